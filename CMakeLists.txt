@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(molten VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MOLTEN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MOLTEN_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+# Debian ships FindOpenVDB.cmake in its multiarch CMake directory, not on the default module path.
+foreach(dir ${CMAKE_SYSTEM_LIBRARY_PATH} /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/local/lib)
+  if(EXISTS "${dir}/cmake/OpenVDB/FindOpenVDB.cmake")
+    list(APPEND CMAKE_MODULE_PATH "${dir}/cmake/OpenVDB")
+    break()
+  endif()
+endforeach()
+
+find_package(TBB REQUIRED)
+find_package(OpenVDB REQUIRED)
+find_package(CLI11 REQUIRED)
+
+include(cmake/MoltenTarget.cmake)
+
+add_subdirectory(libs/core)
+add_subdirectory(libs/grid)
+# apps
+
+if(MOLTEN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(MOLTEN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,14 @@
+#pragma once
+// The frame every molten tool runs in: CLI11 parsing and one mapping from failures to exit codes.
+//   0  success          1  usage error (the message points to --help)
+//   2  bad input or failed I/O, reported as one line: "file:line:column: what is wrong (got 'x')"
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace molten {
+
+// Parses argv into `app`, then calls `run`; returns the process exit code.
+int runTool(CLI::App& app, int argc, char** argv, const std::function<void()>& run);
+
+}  // namespace molten

@@ -1,0 +1,41 @@
+#include "molten/core/cli.h"
+
+#include <cstdio>
+#include <exception>
+
+#include "molten/core/error.h"
+
+namespace molten {
+
+int runTool(CLI::App& app, int argc, char** argv, const std::function<void()>& run) {
+  const std::string tool = app.get_name();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s\nRun '%s --help' for usage.\n", tool.c_str(), e.what(),
+                 tool.c_str());
+    return 1;
+  }
+  try {
+    run();
+    return 0;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\nRun '%s --help' for usage.\n", tool.c_str(), e.what(),
+                 tool.c_str());
+    return 1;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool.c_str(), e.what());
+    return 2;
+  }
+}
+
+}  // namespace molten

@@ -1,0 +1,21 @@
+include(GoogleTest)
+
+# Where tests find the shared external data (meshes and grids made by others); tests that use it
+# skip with a message when it is absent, as it is in a user's fresh clone.
+set(MOLTEN_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "External test data (skipped when absent)")
+
+# molten_test(NAME SOURCES... DEPS...): one GoogleTest executable, its tests registered in CTest.
+function(molten_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    MOLTEN_SHARED_DATA_DIR="${MOLTEN_SHARED_DATA_DIR}"
+    MOLTEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  molten_target_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(grid)

@@ -1,0 +1,1 @@
+molten_test(test_core SOURCES test_error.cpp test_atomic_file.cpp DEPS molten::core)
