@@ -25,7 +25,7 @@ include(cmake/MoltenTarget.cmake)
 
 add_subdirectory(libs/core)
 add_subdirectory(libs/grid)
-# apps
+add_subdirectory(apps/csv2vdb)
 
 if(MOLTEN_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,124 @@
+// molten-csv2vdb: CSV voxel grids -> sparse OpenVDB grids.
+
+#include <cstdio>
+
+#include "molten/core/cli.h"
+#include "molten/core/error.h"
+#include "molten/grid/csv_import.h"
+#include "molten/grid/grid_summary.h"
+#include "molten/grid/vdb_io.h"
+
+namespace {
+
+molten::Vec3d parseTriple(const std::vector<double>& v, const char* option) {
+  if (v.size() == 1) return {v[0], v[0], v[0]};
+  if (v.size() == 3) return {v[0], v[1], v[2]};
+  throw molten::UsageError(std::string(option) + " takes one value or three (x y z)");
+}
+
+char parseDelimiter(const std::string& name) {
+  if (name == "comma" || name == ",") return ',';
+  if (name == "tab" || name == "\\t" || name == "\t") return '\t';
+  if (name == "semicolon" || name == ";") return ';';
+  if (name == "space" || name == "whitespace" || name == " ") return ' ';
+  throw molten::UsageError("--delimiter takes comma, tab, semicolon or whitespace (got '" + name + "')");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Converts a CSV voxel grid into a sparse OpenVDB grid (float, or Vec3f for three value "
+      "columns).\n\n"
+      "The first non-comment line is a header naming the columns. Coordinates are index "
+      "columns i,j,k (voxel indices) or world columns x,y,z (snapped to a lattice given by "
+      "--voxel-size/--origin or inferred from the data). Without coordinate columns the rows "
+      "are a dense NX x NY x NZ box (--dims) in the order given by --order. An unnamed first "
+      "column (a pandas index) is ignored. Delimiters: comma, tab, semicolon or whitespace, "
+      "detected from the header. '#' starts a comment.\n\n"
+      "Values are emitted radiance per unit length (DESIGN: grid values are emission "
+      "coefficients). Cells whose |value| <= --tolerance stay inactive background (0).\n\n"
+      "Exit codes: 0 success, 1 usage error, 2 bad input (reported as file:line:column).",
+      "molten-csv2vdb"};
+  std::string input, output;
+  molten::CsvImportOptions opt;
+  std::string delimiter, layout = "auto", duplicates = "error", compression = "blosc";
+  std::vector<double> voxelSize, origin;
+  std::vector<std::int64_t> dims;
+  std::vector<std::string> metadata;
+  bool half = false, summary = false;
+
+  app.add_option("input", input, "CSV file to read")->required();
+  app.add_option("output", output, "VDB file to write (written atomically)");
+  app.add_option("--grid-name", opt.gridName, "name of the output grid")->capture_default_str();
+  app.add_option("--columns", opt.columns,
+                 "the columns to use (coordinates and values), when the file has more")
+      ->delimiter(',');
+  app.add_option("--value-columns", opt.valueColumns,
+                 "one value column (float grid) or three (Vec3f grid), e.g. r,g,b")
+      ->delimiter(',');
+  app.add_option("--delimiter", delimiter, "comma, tab, semicolon or whitespace (default: detect)");
+  app.add_option("--layout", layout,
+                 "sparse (rows name their cells), dense (a complete box in order), or auto "
+                 "(dense when there are no coordinate columns)")
+      ->check(CLI::IsMember({"auto", "sparse", "dense"}))
+      ->capture_default_str();
+  app.add_option("--dims", dims, "dense box size NX NY NZ (needed without coordinate columns)")
+      ->expected(3);
+  app.add_option("--order", opt.order,
+                 "dense row order, fastest axis first: xyz = x fastest, zyx = z fastest "
+                 "(default: inferred from coordinates, else xyz)");
+  app.add_option("--voxel-size", voxelSize, "voxel size h or hx hy hz (default: 1 for index "
+                                            "coordinates, inferred for world coordinates)")
+      ->expected(1, 3);
+  app.add_option("--origin", origin, "world position of cell (0,0,0) (default: 0 for index "
+                                     "coordinates, inferred for world coordinates)")
+      ->expected(3);
+  app.add_flag("--cell-centered", opt.cellCentered,
+               "--origin names the lower corner of cell (0,0,0) rather than its centre, so "
+               "voxel centres sit at origin + (i + 1/2) * h (OpenVDB stores values at voxel "
+               "centres either way)");
+  app.add_option("--tolerance", opt.tolerance, "|value| <= tolerance stays inactive background")
+      ->capture_default_str();
+  app.add_option("--lattice-tolerance", opt.latticeTolerance,
+                 "how far a world coordinate may sit off the lattice, in voxels")
+      ->capture_default_str();
+  app.add_option("--duplicates", duplicates, "a cell named twice: error, last, sum or max")
+      ->capture_default_str();
+  app.add_flag("--allow-negative", opt.allowNegative, "keep negative values instead of refusing them");
+  app.add_option("--compression", compression, "blosc, zip or none")->capture_default_str();
+  app.add_flag("--half", half, "store values as 16-bit halves");
+  app.add_option("--metadata", metadata, "key=value string metadata for the grid (repeatable)");
+  app.add_flag("--summary", summary, "print what the grid holds");
+  app.add_flag("--quiet", opt.quiet, "no progress bar");
+
+  return molten::runTool(app, argc, argv, [&] {
+    if (output.empty() && !summary) {
+      throw molten::UsageError("give an output file, or --summary to only inspect the grid");
+    }
+    if (!delimiter.empty()) opt.delimiter = parseDelimiter(delimiter);
+    opt.layout = layout == "dense"    ? molten::CsvLayout::Dense
+                 : layout == "sparse" ? molten::CsvLayout::Sparse
+                                      : molten::CsvLayout::Auto;
+    opt.duplicates = molten::parseDuplicatePolicy(duplicates);
+    const molten::WriteOptions write{molten::parseCompression(compression), half};
+    if (!voxelSize.empty()) opt.voxelSize = parseTriple(voxelSize, "--voxel-size");
+    if (!origin.empty()) opt.origin = parseTriple(origin, "--origin");
+    if (!dims.empty()) opt.dims = std::array<std::int64_t, 3>{dims[0], dims[1], dims[2]};
+    if (!(opt.tolerance >= 0)) throw molten::UsageError("--tolerance must be >= 0");
+
+    const molten::CsvImportResult result = molten::importCsv(input, opt);
+    auto& grid = *result.grid;
+    molten::setMetadataPairs(grid, metadata);
+    molten::setMetadataPairs(grid, {"source_file=" + input, "source_rows=" + std::to_string(result.rows),
+                                    "source_columns=" + result.columnMapping,
+                                    "source_layout=" + result.layout});
+    if (!output.empty()) molten::writeGrids(output, {result.grid}, write);
+    if (summary) {
+      std::printf("%s: %llu rows, %s, columns %s\n%s", input.c_str(),
+                  (unsigned long long)result.rows, result.layout.c_str(),
+                  result.columnMapping.c_str(),
+                  molten::formatSummary(molten::summarizeGrid(grid)).c_str());
+    }
+  });
+}

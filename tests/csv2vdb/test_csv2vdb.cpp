@@ -1,0 +1,411 @@
+// molten-csv2vdb end to end: the binary is run on CSV files written here, its VDB output read
+// back with OpenVDB, and its exit codes, messages and (absent) outputs checked for bad input.
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "molten/grid/vdb_io.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ToolRun {
+  int exitCode = -1;
+  std::string output;  // stdout and stderr together
+};
+
+class Csv2Vdb : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    molten::initializeVdb();
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / "molten-test-csv2vdb" / info->name();
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+  ToolRun run(const std::string& args) {
+    const fs::path log = dir_ / "run.log";
+    const std::string cmd = std::string(MOLTEN_CSV2VDB) + " --quiet " + args + " > " +
+                            log.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    ToolRun r;
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    r.output = ss.str();
+    return r;
+  }
+
+  // Converts and reads the grid back; fails the test when the tool fails.
+  openvdb::GridBase::Ptr convert(const std::string& csvText, const std::string& options,
+                                 const std::string& gridName = "emission") {
+    const fs::path csv = write("in.csv", csvText);
+    const fs::path vdb = dir_ / "out.vdb";
+    const ToolRun r = run(csv.string() + " " + vdb.string() + " " + options);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    if (r.exitCode != 0) return nullptr;
+    return molten::readGrid(vdb, gridName);
+  }
+
+  // Runs on bad input: exit code 2, the one-line message, and no output file left behind.
+  void expectRejected(const std::string& csvText, const std::string& options,
+                      const std::string& where, const std::string& what) {
+    const fs::path csv = write("bad.csv", csvText);
+    const fs::path vdb = dir_ / "bad.vdb";
+    const ToolRun r = run(csv.string() + " " + vdb.string() + " " + options);
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_EQ(r.output.rfind(csv.string() + where, 0), 0u) << r.output;
+    EXPECT_NE(r.output.find(what), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(fs::exists(vdb));
+    for (const auto& entry : fs::directory_iterator(dir_)) {  // no temporary left either
+      EXPECT_EQ(entry.path().filename().string().find(".bad.tmp"), std::string::npos);
+    }
+  }
+
+  fs::path dir_;
+};
+
+float valueAt(const openvdb::GridBase::Ptr& g, int i, int j, int k) {
+  return openvdb::gridPtrCast<openvdb::FloatGrid>(g)->tree().getValue(openvdb::Coord(i, j, k));
+}
+
+// A 2x3x4 box (asymmetric, so a swapped axis cannot pass) with value 100x + 10y + z + 1.
+float boxValue(int x, int y, int z) { return float(100 * x + 10 * y + z + 1); }
+
+std::string denseBox(const std::string& order, bool withCoords) {
+  const int n[3] = {2, 3, 4};
+  const int fast = order[0] - 'x', mid = order[1] - 'x', slow = order[2] - 'x';
+  std::string s = withCoords ? "i,j,k,value\n" : "value\n";
+  for (int c = 0; c < n[slow]; ++c) {
+    for (int b = 0; b < n[mid]; ++b) {
+      for (int a = 0; a < n[fast]; ++a) {
+        int xyz[3];
+        xyz[fast] = a, xyz[mid] = b, xyz[slow] = c;
+        if (withCoords) s += std::to_string(xyz[0]) + "," + std::to_string(xyz[1]) + "," + std::to_string(xyz[2]) + ",";
+        s += std::to_string(boxValue(xyz[0], xyz[1], xyz[2])) + "\n";
+      }
+    }
+  }
+  return s;
+}
+
+void expectBox(const openvdb::GridBase::Ptr& g) {
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->activeVoxelCount(), 24u);
+  for (int x = 0; x < 2; ++x)
+    for (int y = 0; y < 3; ++y)
+      for (int z = 0; z < 4; ++z) EXPECT_EQ(valueAt(g, x, y, z), boxValue(x, y, z)) << x << y << z;
+}
+
+}  // namespace
+
+// ---- round trips -------------------------------------------------------------------------------
+
+TEST_F(Csv2Vdb, SparseIndexRowsRoundTrip) {
+  auto g = convert("i,j,k,value\n3,-2,7,1.5\n-100,0,5,0.25\n0,0,0,0\n", "--voxel-size 0.5");
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->activeVoxelCount(), 2u);  // the zero stays inactive background
+  EXPECT_FLOAT_EQ(valueAt(g, 3, -2, 7), 1.5f);
+  EXPECT_FLOAT_EQ(valueAt(g, -100, 0, 5), 0.25f);
+  const openvdb::Vec3d world = g->transform().indexToWorld(openvdb::Coord(3, -2, 7));
+  EXPECT_DOUBLE_EQ(world.x(), 1.5);
+  EXPECT_DOUBLE_EQ(world.y(), -1.0);
+  EXPECT_EQ(g->metaValue<std::string>("source_layout"), "sparse");
+  EXPECT_EQ(g->metaValue<std::string>("source_rows"), "3");
+  EXPECT_EQ(g->metaValue<std::string>("source_columns"), "i=i j=j k=k value=value");
+}
+
+TEST_F(Csv2Vdb, DenseWithoutCoordinatesInXyzAndZyxOrder) {
+  expectBox(convert(denseBox("xyz", false), "--dims 2 3 4 --order xyz"));
+  expectBox(convert(denseBox("zyx", false), "--dims 2 3 4 --order zyx"));
+}
+
+TEST_F(Csv2Vdb, DenseWithCoordinatesInfersOrderAndDims) {
+  for (const std::string order : {"xyz", "zyx", "yzx"}) {
+    const fs::path csv = write("in.csv", denseBox(order, true));
+    const ToolRun r = run(csv.string() + " " + (dir_ / "o.vdb").string() + " --layout dense --summary");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("dense " + order + " 2x3x4"), std::string::npos) << r.output;
+    expectBox(molten::readGrid(dir_ / "o.vdb", "emission"));
+  }
+}
+
+TEST_F(Csv2Vdb, SwappedAxesAreCaught) {
+  // zyx rows declared as xyz: the values land elsewhere, or the box does not fit the dims.
+  const fs::path csv = write("in.csv", denseBox("zyx", false));
+  const ToolRun r = run(csv.string() + " " + (dir_ / "o.vdb").string() + " --dims 2 3 4 --order xyz");
+  ASSERT_EQ(r.exitCode, 0);
+  auto g = molten::readGrid(dir_ / "o.vdb", "emission");
+  EXPECT_NE(valueAt(g, 1, 0, 0), boxValue(1, 0, 0));
+}
+
+TEST_F(Csv2Vdb, WorldCoordinatesInferSpacingAndOrigin) {
+  // A 3x2x2 lattice at spacing 0.25 starting at (-1, 2, 0.5), rows in scrambled order.
+  std::string csv = "x,y,z,value\n";
+  std::vector<std::string> rows;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) {
+        char line[128];
+        std::snprintf(line, sizeof line, "%.7g,%.7g,%.7g,%d\n", -1 + 0.25 * i, 2 + 0.25 * j,
+                      0.5 + 0.25 * k, 1 + i + 3 * j + 6 * k);
+        rows.push_back(line);
+      }
+  std::shuffle(rows.begin(), rows.end(), std::mt19937(7));
+  for (const auto& row : rows) csv += row;
+  auto g = convert(csv, "");
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->voxelSize()[0], 0.25);
+  EXPECT_EQ(g->activeVoxelCount(), 12u);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) {
+        const openvdb::Vec3d w(-1 + 0.25 * i, 2 + 0.25 * j, 0.5 + 0.25 * k);
+        const openvdb::Coord ijk = g->transform().worldToIndexCellCentered(w);
+        EXPECT_EQ(valueAt(g, ijk.x(), ijk.y(), ijk.z()), float(1 + i + 3 * j + 6 * k));
+      }
+}
+
+TEST_F(Csv2Vdb, CellCenteredOriginIsTheLowerCorner) {
+  auto g = convert("i,j,k,value\n0,0,0,1\n", "--voxel-size 2 --origin 10 0 0 --cell-centered");
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->transform().indexToWorld(openvdb::Coord(0, 0, 0)).x(), 11.0);
+  auto h = convert("i,j,k,value\n0,0,0,1\n", "--voxel-size 2 --origin 10 0 0");
+  EXPECT_DOUBLE_EQ(h->transform().indexToWorld(openvdb::Coord(0, 0, 0)).x(), 10.0);
+}
+
+TEST_F(Csv2Vdb, RgbColumnsMakeAVectorGrid) {
+  auto g = convert("x,y,z,b,g,r\n0,0,0,0.1,0.2,0.3\n1,0,0,1,2,3\n", "--grid-name Le", "Le");
+  ASSERT_TRUE(g);
+  auto v = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
+  ASSERT_TRUE(v);
+  const openvdb::Vec3s c = v->tree().getValue(openvdb::Coord(0, 0, 0));
+  EXPECT_FLOAT_EQ(c[0], 0.3f);  // r, g, b in that order, whatever the column order
+  EXPECT_FLOAT_EQ(c[2], 0.1f);
+}
+
+TEST_F(Csv2Vdb, DelimitersCommentsCrlfBomQuotesAndPandasIndex) {
+  const std::string expected = "3 rows";
+  for (const std::string& text :
+       {std::string("\xEF\xBB\xBF# exported\n\"i\";\"j\";\"k\";\"value\"\r\n0;0;0;1\r\n1;0;0;2\r\n# mid\r\n2;0;0;3\r\n"),
+        std::string("i\tj\tk\tvalue\n0\t0\t0\t1\n1\t0\t0\t2\n2\t0\t0\t3   # trailing comment\n"),
+        std::string("  i   j k value\n 0 0  0 1\n1 0 0 2\n\n2 0 0 3\n"),
+        std::string(",i,j,k,value\n0,0,0,0,1\n1,1,0,0,2\n2,2,0,0,3\n")}) {
+    const fs::path csv = write("in.csv", text);
+    const ToolRun r = run(csv.string() + " " + (dir_ / "o.vdb").string() + " --summary");
+    ASSERT_EQ(r.exitCode, 0) << text << "\n" << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << r.output;
+    auto g = molten::readGrid(dir_ / "o.vdb", "emission");
+    EXPECT_FLOAT_EQ(valueAt(g, 2, 0, 0), 3.0f) << text;
+  }
+}
+
+TEST_F(Csv2Vdb, ExtraColumnsAreRefusedUntilChosen) {
+  const std::string text = "x,y,z,density,heat\n0,0,0,1,5\n";
+  const fs::path csv = write("in.csv", text);
+  const ToolRun refused = run(csv.string() + " " + (dir_ / "o.vdb").string());
+  EXPECT_EQ(refused.exitCode, 1);
+  EXPECT_NE(refused.output.find("'density', 'heat'"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--help"), std::string::npos) << refused.output;
+  EXPECT_FALSE(fs::exists(dir_ / "o.vdb"));
+  auto g = convert(text, "--columns x,y,z,heat");
+  EXPECT_FLOAT_EQ(valueAt(g, 0, 0, 0), 5.0f);
+  auto h = convert(text, "--value-columns density");
+  EXPECT_FLOAT_EQ(valueAt(h, 0, 0, 0), 1.0f);
+}
+
+TEST_F(Csv2Vdb, DuplicatePoliciesCombineInFileOrder) {
+  const std::string text = "i,j,k,value\n0,0,0,2\n0,0,0,5\n0,0,0,1\n";
+  EXPECT_FLOAT_EQ(valueAt(convert(text, "--duplicates last"), 0, 0, 0), 1.0f);
+  EXPECT_FLOAT_EQ(valueAt(convert(text, "--duplicates sum"), 0, 0, 0), 8.0f);
+  EXPECT_FLOAT_EQ(valueAt(convert(text, "--duplicates max"), 0, 0, 0), 5.0f);
+}
+
+TEST_F(Csv2Vdb, ToleranceLeavesSmallValuesInactive) {
+  auto g = convert("i,j,k,value\n0,0,0,0.001\n1,0,0,0.5\n2,0,0,0\n", "--tolerance 0.01");
+  EXPECT_EQ(g->activeVoxelCount(), 1u);
+  EXPECT_EQ(valueAt(g, 0, 0, 0), 0.0f);
+}
+
+TEST_F(Csv2Vdb, NegativeValuesNeedPermission) {
+  auto g = convert("i,j,k,value\n0,0,0,-2\n", "--allow-negative");
+  EXPECT_FLOAT_EQ(valueAt(g, 0, 0, 0), -2.0f);
+}
+
+TEST_F(Csv2Vdb, MetadataAndHalfStorage) {
+  auto g = convert("i,j,k,value\n0,0,0,0.1\n", "--metadata artist=ada --metadata shot=7 --half");
+  EXPECT_EQ(g->metaValue<std::string>("artist"), "ada");
+  EXPECT_EQ(g->metaValue<std::string>("shot"), "7");
+  EXPECT_NE(valueAt(g, 0, 0, 0), 0.1f);  // stored as a 16-bit half
+  EXPECT_NEAR(valueAt(g, 0, 0, 0), 0.1f, 1e-4);
+}
+
+TEST_F(Csv2Vdb, LargeFileSpanningManyChunksKeepsEveryRowAndLineNumbers) {
+  // > 2 MiB, so rows cross several parse chunks; the error line must still be exact.
+  std::string text = "i,j,k,value\n";
+  const int n = 150000;
+  for (int r = 0; r < n; ++r) text += std::to_string(r % 97) + "," + std::to_string(r / 97) + ",3,1.25\n";
+  auto g = convert(text, "");
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->activeVoxelCount(), std::uint64_t(n));
+  text += "1,2,3,oops\n";
+  expectRejected(text, "", ":" + std::to_string(n + 2) + ":7:", "not a number in column 'value'");
+}
+
+// ---- bad input: exit code 2, file:line:column, nothing written ---------------------------------
+
+TEST_F(Csv2Vdb, WrongColumnCount) {
+  expectRejected("i,j,k,value\n0,0,0,1\n1,0,0\n", "", ":3:6:", "row has 3 columns, the header names 4");
+  expectRejected("i,j,k,value\n0,0,0,1,9\n", "", ":2:9:", "row has 5 columns");
+}
+
+TEST_F(Csv2Vdb, NonNumericText) {
+  expectRejected("i,j,k,value\n0,0,0,1\n0,1,0,bright\n", "", ":3:7:", "not a number in column 'value' (got 'bright')");
+  expectRejected("i,j,k,value\n0,x,0,1\n", "", ":2:3:", "not a number in column 'j'");
+}
+
+TEST_F(Csv2Vdb, NanAndInf) {
+  expectRejected("i,j,k,value\n0,0,0,nan\n", "", ":2:7:", "is not finite (got 'nan')");
+  expectRejected("i,j,k,value\n0,0,0,1\n0,0,1,-inf\n", "--allow-negative", ":3:7:", "is not finite");
+  expectRejected("x,y,z,value\n0,inf,0,1\n", "", ":2:3:", "is not finite");
+}
+
+TEST_F(Csv2Vdb, NegativeValue) {
+  expectRejected("i,j,k,value\n0,0,0,1\n0,0,1,-0.5\n", "", ":3:7:", "negative value in column 'value'");
+}
+
+TEST_F(Csv2Vdb, DuplicateCell) {
+  expectRejected("i,j,k,value\n0,0,0,1\n1,0,0,1\n0,0,0,2\n", "", ":4:1:", "duplicate cell [0, 0, 0]");
+  // Zero values are inactive, yet still name their cell.
+  expectRejected("i,j,k,value\n0,0,0,0\n0,0,0,2\n", "", ":3:1:", "duplicate cell [0, 0, 0]");
+}
+
+TEST_F(Csv2Vdb, CoordinatesBeyondTheIndexRange) {
+  expectRejected("i,j,k,value\n0,0,2147483648,1\n", "", ":2:5:", "beyond the 32-bit index range");
+  expectRejected("x,y,z,value\n0,0,0,1\n0,0,1e300,1\n", "--voxel-size 1 --origin 0 0 0", ":3:5:",
+                 "beyond the 32-bit index range");
+}
+
+TEST_F(Csv2Vdb, IncompleteDenseGridNamesTheFirstMissingCell) {
+  std::string box = denseBox("xyz", false);
+  box.erase(box.rfind('\n', box.size() - 2) + 1);  // drop the last row
+  expectRejected(box, "--dims 2 3 4", ":24:", "first missing cell [1, 2, 3]");
+  // With coordinates: a row missing in the middle is found where the lattice breaks.
+  std::string withCoords = denseBox("xyz", true);
+  const std::string gone = "1,1,0," + std::to_string(boxValue(1, 1, 0)) + "\n";
+  withCoords.erase(withCoords.find(gone), gone.size());
+  expectRejected(withCoords, "--layout dense", ":5:1:", "expected [1, 1, 0], got [0, 2, 0]");
+}
+
+TEST_F(Csv2Vdb, EmptyFile) {
+  expectRejected("", "", ":1", "empty file");
+  expectRejected("# only a comment\n\n", "", ":2", "no header and no rows");
+  expectRejected("i,j,k,value\n# nothing\n", "", ":1", "no data rows after the header");
+}
+
+TEST_F(Csv2Vdb, HeaderWithNoUsableColumns) {
+  expectRejected("i,j,k\n0,0,0\n", "", ":1:1:", "names no usable value column");
+  expectRejected("1,2,3,4\n5,6,7,8\n", "", ":1:1:", "expected a header naming the columns");
+}
+
+TEST_F(Csv2Vdb, ScatteredPointsAreNotALattice) {
+  expectRejected("x,y,z,value\n0,0,0,1\n1,0,0,1\n0.37,0,0,1\n", "", ":3:1:", "not a lattice");
+  expectRejected("x,y,z,value\n0,0,0,1\n0.5,0,0,1\n", "--voxel-size 1 --origin 0 0 0", ":3:1:",
+                 "lies 0.5 voxels off the lattice");
+}
+
+TEST_F(Csv2Vdb, UsageErrorsExitWithOneAndPointToHelp) {
+  const fs::path csv = write("in.csv", "i,j,k,value\n0,0,0,1\n");
+  for (const std::string& args : {std::string(""), csv.string() + " o.vdb --duplicates often",
+                                  csv.string() + " o.vdb --order xxz", csv.string() + " o.vdb --no-such-flag"}) {
+    const ToolRun r = run(args);
+    EXPECT_EQ(r.exitCode, 1) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("--help"), std::string::npos) << r.output;
+  }
+  const ToolRun help = run("--help");
+  EXPECT_EQ(help.exitCode, 0);
+  EXPECT_NE(help.output.find("--cell-centered"), std::string::npos);
+}
+
+TEST_F(Csv2Vdb, FailureLeavesAnExistingOutputUntouched) {
+  const fs::path vdb = dir_ / "keep.vdb";
+  std::ofstream(vdb) << "previous good output";
+  const fs::path csv = write("in.csv", "i,j,k,value\n0,0,0,1\n0,0,0,oops\n");
+  EXPECT_EQ(run(csv.string() + " " + vdb.string()).exitCode, 2);
+  std::ifstream in(vdb);
+  std::string s;
+  std::getline(in, s);
+  EXPECT_EQ(s, "previous good output");
+}
+
+// ---- files made by others (skipped when the shared data is absent) ----------------------------
+
+class SharedCsv : public Csv2Vdb {
+ protected:
+  fs::path shared(const std::string& name) {
+    const fs::path p = fs::path(MOLTEN_SHARED_DATA_DIR) / "csv" / name;
+    if (!fs::exists(p)) return {};
+    return p;
+  }
+};
+
+TEST_F(SharedCsv, ClebschCubicBecomesA25CubedGridMatchingItsRows) {
+  const fs::path csv = shared("plotly_clebsch-cubic.csv");
+  if (csv.empty()) GTEST_SKIP() << "shared data absent: " << MOLTEN_SHARED_DATA_DIR;
+  const ToolRun r = run(csv.string() + " " + (dir_ / "c.vdb").string() + " --allow-negative --layout dense --summary");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("dense zyx 25x25x25"), std::string::npos) << r.output;
+  auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(molten::readGrid(dir_ / "c.vdb", "emission"));
+  ASSERT_TRUE(g);
+  const openvdb::CoordBBox box = g->evalActiveVoxelBoundingBox();
+  EXPECT_EQ(box.dim(), openvdb::Coord(25, 25, 25));
+
+  std::ifstream in(csv);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::mt19937 rng(2026);
+  std::uniform_int_distribution<std::size_t> pick(1, lines.size() - 1);
+  for (int n = 0; n < 20; ++n) {
+    const std::string& line = lines[pick(rng)];
+    double idx, x, y, z, v;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &idx, &x, &y, &z, &v), 5) << line;
+    const openvdb::Coord ijk = g->transform().worldToIndexCellCentered(openvdb::Vec3d(x, y, z));
+    const openvdb::Vec3d back = g->transform().indexToWorld(ijk);
+    EXPECT_NEAR(back.x(), x, 1e-9);
+    EXPECT_NEAR(back.z(), z, 1e-9);
+    EXPECT_FLOAT_EQ(g->tree().getValue(ijk), float(v)) << line;
+  }
+}
+
+TEST_F(SharedCsv, VortexPointsAreRejectedAsNotALattice) {
+  const fs::path csv = shared("plotly_vortex.csv");
+  if (csv.empty()) GTEST_SKIP() << "shared data absent: " << MOLTEN_SHARED_DATA_DIR;
+  const ToolRun r = run(csv.string() + " " + (dir_ / "v.vdb").string() + " --value-columns u,v,w --allow-negative");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("not a lattice"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "v.vdb"));
+}
+
+TEST_F(SharedCsv, TabSeparatedScatteredPointsAreRejected) {
+  const fs::path csv = shared("vtkdata_sparsePoints.txt");
+  if (csv.empty()) GTEST_SKIP() << "shared data absent: " << MOLTEN_SHARED_DATA_DIR;
+  const ToolRun r = run(csv.string() + " " + (dir_ / "p.vdb").string());
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("not a lattice"), std::string::npos) << r.output;
+}
