@@ -1,1 +1,3 @@
-# Benchmarks (see docs/BENCHMARKS.md)
+# Benchmarks: Google Benchmark executables and helpers for whole-process runs (scripts in bench/).
+# Figures and the commands that produced them are in docs/BENCHMARKS.md.
+add_subdirectory(csv2vdb)

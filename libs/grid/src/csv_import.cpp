@@ -330,6 +330,19 @@ struct ParseSettings {
 
 const char* kAxisName[2][3] = {{"i", "j", "k"}, {"x", "y", "z"}};
 
+// Snaps world coordinate x on axis a to its cell; `offBy` is how far off the lattice it is.
+enum class Snap { Ok, OutOfRange, OffLattice };
+Snap snapToLattice(double x, int a, const Lattice& lattice, double tolerance, std::int32_t& cell,
+                   double& offBy) {
+  const double u = (x - lattice.origin[a]) / lattice.spacing[a];
+  const double n = std::nearbyint(u);
+  if (!(n >= double(kIndexMin) && n <= double(kIndexMax))) return Snap::OutOfRange;
+  offBy = std::abs(u - n);
+  if (offBy > tolerance) return Snap::OffLattice;
+  cell = std::int32_t(n);
+  return Snap::Ok;
+}
+
 // Parses one data line into `row` (and raw world coordinates). Returns false with `err` filled.
 template <int NV>
 bool parseRow(std::string_view line, const ParseSettings& s, Row<NV>& row,
@@ -373,23 +386,23 @@ bool parseRow(std::string_view line, const ParseSettings& s, Row<NV>& row,
         if (!parseDouble(field.text, x)) return fail("not a number in column '" + name + "'");
         if (!std::isfinite(x)) return fail("coordinate in column '" + name + "' is not finite");
         world[role] = x;
+        double offBy = 0;
         if (s.lattice) {
-          const double u = (x - s.lattice->origin[role]) / s.lattice->spacing[role];
-          const double n = std::nearbyint(u);
-          if (!(n >= double(kIndexMin) && n <= double(kIndexMax))) {
-            return fail("coordinate in column '" + name + "' is beyond the 32-bit index range of "
-                        "the lattice (spacing " + std::to_string(s.lattice->spacing[role]) + ")");
+          switch (snapToLattice(x, role, *s.lattice, s.latticeTolerance, row.cell[role], offBy)) {
+            case Snap::Ok: break;
+            case Snap::OutOfRange:
+              return fail("coordinate in column '" + name + "' is beyond the 32-bit index range "
+                          "of the lattice (spacing " + std::to_string(s.lattice->spacing[role]) + ")");
+            case Snap::OffLattice: {
+              char buf[200];
+              std::snprintf(buf, sizeof buf,
+                            "not a lattice: %s = %.9g lies %.3g voxels off the lattice with "
+                            "origin %.9g and spacing %.9g",
+                            kAxisName[1][role], x, offBy, s.lattice->origin[role],
+                            s.lattice->spacing[role]);
+              return fail(buf);
+            }
           }
-          if (std::abs(u - n) > s.latticeTolerance) {
-            char buf[200];
-            std::snprintf(buf, sizeof buf,
-                          "not a lattice: %s = %.9g lies %.3g voxels off the lattice with origin "
-                          "%.9g and spacing %.9g",
-                          kAxisName[1][role], x, std::abs(u - n), s.lattice->origin[role],
-                          s.lattice->spacing[role]);
-            return fail(buf);
-          }
-          row.cell[role] = std::int32_t(n);
         }
       }
     } else {
@@ -420,6 +433,57 @@ bool parseRow(std::string_view line, const ParseSettings& s, Row<NV>& row,
   return true;
 }
 
+// The common case at full speed: plain numbers between single-character delimiters. Anything
+// else (quotes, blank-separated fields, comments, bad values) returns false, and parseRow, which
+// accepts the same rows and explains the rest, takes over.
+template <int NV>
+bool parseRowFast(std::string_view line, const ParseSettings& s, Row<NV>& row,
+                  std::array<double, 3>& world) {
+  if (s.delimiter == ' ') return false;
+  const char* p = line.data();
+  const char* end = p + line.size();
+  if (end > p && end[-1] == '\r') --end;
+  const std::vector<int>& roles = s.plan->role;
+  const std::size_t n = roles.size();
+  const bool index = s.plan->coords == CoordKind::Index;
+  for (std::size_t f = 0; f < n; ++f) {
+    while (p < end && *p == ' ') ++p;
+    const int role = roles[f];
+    if (role < 0) {
+      const void* d = std::memchr(p, s.delimiter, std::size_t(end - p));
+      p = d ? static_cast<const char*>(d) : end;
+    } else if (role < 3 && index) {
+      std::int64_t v;
+      const auto [q, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc() || v < kIndexMin || v > kIndexMax) return false;
+      row.cell[role] = std::int32_t(v);
+      p = q;
+    } else if (role < 3) {
+      double x, offBy;
+      const auto [q, ec] = std::from_chars(p, end, x);
+      if (ec != std::errc() || !std::isfinite(x)) return false;
+      if (s.lattice && snapToLattice(x, role, *s.lattice, s.latticeTolerance, row.cell[role],
+                                     offBy) != Snap::Ok) {
+        return false;
+      }
+      world[role] = x;
+      p = q;
+    } else {
+      float v;
+      const auto [q, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc() || !std::isfinite(v) || (v < 0 && !s.allowNegative)) return false;
+      row.value[role - 3] = v;
+      p = q;
+    }
+    while (p < end && *p == ' ') ++p;
+    if (f + 1 < n) {
+      if (p >= end || *p != s.delimiter) return false;
+      ++p;
+    }
+  }
+  return p == end;
+}
+
 template <int NV>
 void parseChunk(Chunk<NV>& chunk, const ParseSettings& s, bool keepWorld) {
   const std::string_view text = chunk.text();
@@ -430,25 +494,28 @@ void parseChunk(Chunk<NV>& chunk, const ParseSettings& s, bool keepWorld) {
   chunk.error.reset();
   Row<NV> row{};
   std::array<double, 3> world{};
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    const bool hasNewline = end != std::string_view::npos;
-    if (!hasNewline) end = text.size();
-    const std::string_view raw = stripLine(text.substr(pos, end - pos));
-    if (!chunk.error && !isBlankLine(raw)) {
+  while (pos < text.size() && !chunk.error) {
+    const std::size_t newline = text.find('\n', pos);
+    const std::size_t end = newline == std::string_view::npos ? text.size() : newline;
+    const std::string_view whole = text.substr(pos, end - pos);
+    bool parsed = parseRowFast<NV>(whole, s, row, world);
+    if (!parsed && !isBlankLine(stripLine(whole))) {
       PendingError err;
-      if (parseRow<NV>(raw, s, row, world, err)) {
-        row.line = line;
-        chunk.rows.push_back(row);
-        if (keepWorld) chunk.world.push_back(world);
-      } else {
+      parsed = parseRow<NV>(stripLine(whole), s, row, world, err);
+      if (!parsed) {
         err.line = line;
         chunk.error = std::move(err);
       }
     }
-    line += hasNewline ? 1 : 0;
+    if (parsed) {
+      row.line = line;
+      chunk.rows.push_back(row);
+      if (keepWorld) chunk.world.push_back(world);
+    }
+    line += newline == std::string_view::npos ? 0 : 1;
     pos = end + 1;
   }
+  if (pos < text.size()) line += std::uint32_t(std::count(text.begin() + pos, text.end(), '\n'));
   chunk.lineCount = line;
 }
 
