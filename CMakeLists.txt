@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MOLTEN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOLTEN_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(MOLTEN_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 
 # Debian ships FindOpenVDB.cmake in its multiarch CMake directory, not on the default module path.
 foreach(dir ${CMAKE_SYSTEM_LIBRARY_PATH} /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/local/lib)
@@ -35,4 +36,8 @@ endif()
 
 if(MOLTEN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(MOLTEN_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -23,7 +23,7 @@ esac
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config
-  libopenvdb-dev libboost-iostreams-dev libopenmesh-dev libembree-dev
+  libopenvdb-dev libboost-iostreams-dev libopenmesh-dev libembree-dev clang libclang-rt-14-dev
   libopenexr-dev libimath-dev libtbb-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
   python3 python3-numpy python3-matplotlib python3-openvdb

@@ -33,7 +33,7 @@ vdb.write(sys.argv[2], grids=[grid])
 
 
 def timed(cmd):
-    """Runs cmd; returns (seconds, peak RSS in MiB, stdout)."""
+    """Runs cmd; returns (wall seconds, peak RSS in MiB, stdout, CPU seconds)."""
     start = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     out = proc.stdout.read()
@@ -42,7 +42,7 @@ def timed(cmd):
     seconds = time.perf_counter() - start
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"failed: {' '.join(cmd)}\n{err}")
-    return seconds, usage.ru_maxrss / 1024.0, out
+    return seconds, usage.ru_maxrss / 1024.0, out, usage.ru_utime + usage.ru_stime
 
 
 def main():
@@ -59,27 +59,28 @@ def main():
         csv = os.path.join(tmp, "ball.csv")
         rows = int(subprocess.check_output([gen, csv, str(args.radius)], text=True))
         size_mb = os.path.getsize(csv) / 1e6
-        print(f"input: {rows} rows, {size_mb:.1f} MB ({csv})")
+        print(f"load average before the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    print(f"input: {rows} rows, {size_mb:.1f} MB ({csv})")
 
-        _, _, summary = timed([tool, csv, "--summary", "--quiet"])
+        _, _, summary, _ = timed([tool, csv, "--summary", "--quiet"])
         grid_mib = float(re.search(r"memory\s+([\d.]+) MiB", summary).group(1))
 
         best = None
         for _ in range(args.runs):
-            s, rss, _ = timed([tool, csv, os.path.join(tmp, "out.vdb"), "--quiet"])
+            s, rss, _, cpu = timed([tool, csv, os.path.join(tmp, "out.vdb"), "--quiet"])
             if best is None or s < best[0]:
-                best = (s, rss)
-        s, rss = best
+                best = (s, rss, cpu)
+        s, rss, cpu = best
         print(f"molten-csv2vdb: {s:.2f} s, {size_mb / s:.0f} MB/s, {rows / s / 1e6:.2f} Mrows/s, "
-              f"peak RSS {rss:.0f} MiB (grid in memory {grid_mib:.1f} MiB; "
+              f"CPU {cpu:.2f} s, peak RSS {rss:.0f} MiB (grid in memory {grid_mib:.1f} MiB; "
               f"limit 2x grid + 64 = {2 * grid_mib + 64:.0f} MiB)")
         print(f"  target >= 200 MB/s: {'met' if size_mb / s >= 200 else 'MISSED'}; "
               f"memory target: {'met' if rss <= 2 * grid_mib + 64 else 'MISSED'}")
 
         if not args.skip_baseline:
-            bs, brss, _ = timed(["/usr/bin/python3", "-c", BASELINE, csv, os.path.join(tmp, "py.vdb")])
+            bs, brss, _, bcpu = timed(["/usr/bin/python3", "-c", BASELINE, csv, os.path.join(tmp, "py.vdb")])
             print(f"python baseline (numpy.loadtxt + copyFromArray + write): {bs:.2f} s, "
-                  f"{size_mb / bs:.0f} MB/s, peak RSS {brss:.0f} MiB")
+                  f"{size_mb / bs:.0f} MB/s, CPU {bcpu:.2f} s, peak RSS {brss:.0f} MiB")
             print(f"  speed-up {bs / s:.1f}x (target >= 5x: {'met' if bs / s >= 5 else 'MISSED'})")
 
 

@@ -242,7 +242,7 @@ struct Chunk {
   void reserve(std::size_t n) {
     if (n <= capacity) return;
     auto bigger = std::make_unique_for_overwrite<char[]>(n);
-    std::memcpy(bigger.get(), buffer.get(), size);
+    if (size > 0) std::memcpy(bigger.get(), buffer.get(), size);
     buffer = std::move(bigger);
     capacity = n;
   }
