@@ -20,12 +20,16 @@ endforeach()
 find_package(TBB REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMesh REQUIRED)
 
 include(cmake/MoltenTarget.cmake)
 
 add_subdirectory(libs/core)
 add_subdirectory(libs/grid)
+add_subdirectory(libs/mesh)
 # apps
+add_subdirectory(apps/snail)
+add_subdirectory(apps/voxelize)
 
 if(MOLTEN_BUILD_TESTS)
   enable_testing()

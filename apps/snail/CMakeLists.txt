@@ -1,0 +1,1 @@
+molten_app(molten-snail SOURCES main.cpp DEPS molten::mesh)

@@ -1,0 +1,211 @@
+// molten-voxelize: a closed mesh -> a sparse emission field (height or temperature rule).
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+
+#include "molten/core/cli.h"
+#include "molten/core/error.h"
+#include "molten/grid/grid_summary.h"
+#include "molten/grid/vdb_io.h"
+#include "molten/mesh/emission_rules.h"
+#include "molten/mesh/mesh_check.h"
+#include "molten/mesh/mesh_io.h"
+#include "molten/mesh/voxel_size.h"
+#include "molten/mesh/voxelize.h"
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Peak resident memory of this process (Linux VmHWM), MiB; 0 when unknown.
+double peakMemoryMiB() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      double kib = 0;
+      status >> kib;
+      return kib / 1024.0;
+    }
+    status.ignore(1 << 12, '\n');
+  }
+  return 0;
+}
+
+int parseAxis(const std::string& name) {
+  if (name == "x") return 0;
+  if (name == "y") return 1;
+  if (name == "z") return 2;
+  throw molten::UsageError("unknown axis '" + name + "' (choose x, y or z)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Voxelizes the interior of a closed triangle mesh (PLY, OBJ, OFF, STL) into a sparse "
+      "OpenVDB emission field: only voxels whose centres lie inside are active, deep interior "
+      "regions are built from tiles, and the voxel size is the coarsest the scene needs. The "
+      "height rule ramps emission along an axis (float 'emission', or Vec3f 'Le' with --color); "
+      "the temperature rule writes a float 'temperature' grid in kelvin, hotter at the bottom "
+      "and cooler in a skin below the surface. Open or non-manifold meshes are refused unless "
+      "--allow-open; inside-out meshes are flipped with a warning.",
+      "molten-voxelize"};
+  std::string checkPath, meshPath, outPath, rule = "height", sizeFrom;
+  std::string axisName = "y", rampName = "linear", compression = "blosc", cameraPath;
+  double voxelSize = 0, pixelsPerVoxel = 1;
+  int resolution = 0, threads = 0;
+  std::vector<double> range, colour;
+  double bottomValue = 1, topValue = 0.2;
+  double bottomKelvin = 1400, topKelvin = 1000, skinDepth = -1, skinDrop = 200;
+  bool allowOpen = false, half = false, quiet = false;
+  std::vector<std::string> metadata;
+
+  app.add_option("--check", checkPath,
+                 "Only print the mesh report; exit 0 for a closed manifold mesh, 2 otherwise");
+  app.add_option("mesh", meshPath, "Input mesh");
+  app.add_option("-o,--output", outPath, "Output .vdb (written atomically)");
+  app.add_option("--rule", rule, "height | temperature")->capture_default_str();
+  auto* sizeGroup = app.add_option_group("voxel size", "Exactly one of these");
+  sizeGroup->add_option("--voxel-size", voxelSize, "Voxel edge length, mesh units");
+  sizeGroup->add_option("--resolution", resolution, "Voxels across the mesh's largest extent");
+  sizeGroup->add_option("--camera", cameraPath,
+                        "pbrt-v4 scene: voxel = --pixels-per-voxel pixels at the mesh point "
+                        "nearest the camera (reads LookAt/Transform, perspective fov, Film "
+                        "resolution; the mesh is taken in world space as is)");
+  sizeGroup->require_option(0, 1);
+  app.add_option("--pixels-per-voxel", pixelsPerVoxel, "With --camera")->capture_default_str();
+  app.add_option("--axis", axisName, "Height axis: x, y or z")->capture_default_str();
+  app.add_option("--range", range, "Height range START END along the axis (default: mesh bounds)")
+      ->expected(2);
+  app.add_option("--ramp", rampName, "linear | smoothstep")->capture_default_str();
+  app.add_option("--bottom-value", bottomValue, "height: emission at the range start")
+      ->capture_default_str();
+  app.add_option("--top-value", topValue, "height: emission at the range end")->capture_default_str();
+  app.add_option("--color", colour, "height: linear RGB colour; writes a Vec3f 'Le' grid")
+      ->expected(3);
+  app.add_option("--bottom-kelvin", bottomKelvin, "temperature: at the range start")
+      ->capture_default_str();
+  app.add_option("--top-kelvin", topKelvin, "temperature: at the range end")->capture_default_str();
+  app.add_option("--skin-depth", skinDepth,
+                 "temperature: skin thickness, mesh units (default 2% of the largest extent)");
+  app.add_option("--skin-drop", skinDrop, "temperature: kelvin cooler at the surface")
+      ->capture_default_str();
+  app.add_flag("--allow-open", allowOpen,
+               "Voxelize open or non-manifold meshes with a winding-number inside test");
+  app.add_option("--metadata", metadata, "Extra key=value grid metadata, repeatable");
+  app.add_option("--compression", compression, "blosc | zip | none")->capture_default_str();
+  app.add_flag("--half", half, "Store values as 16-bit floats");
+  app.add_option("--threads", threads, "Worker threads (default: all cores)");
+  app.add_flag("-q,--quiet", quiet, "No progress bar");
+
+  return molten::runTool(app, argc, argv, [&] {
+    std::optional<tbb::global_control> threadLimit;
+    if (threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+
+    if (!checkPath.empty()) {
+      const molten::TriangleMesh mesh = molten::readMesh(checkPath);
+      const molten::MeshReport report = molten::checkMesh(mesh);
+      std::printf("%s\n%s", checkPath.c_str(), molten::formatReport(report, mesh).c_str());
+      if (!report.closedManifold()) throw molten::InputError(checkPath + ": not a closed manifold mesh");
+      return;
+    }
+    if (meshPath.empty() || outPath.empty()) {
+      throw molten::UsageError("give a mesh and -o OUTPUT.vdb (or --check MESH)");
+    }
+    if (rule != "height" && rule != "temperature") {
+      throw molten::UsageError("unknown rule '" + rule + "' (choose height or temperature)");
+    }
+    const auto start = std::chrono::steady_clock::now();
+    molten::TriangleMesh mesh = molten::readMesh(meshPath);
+    const molten::MeshReport report = molten::checkMesh(mesh);
+    molten::requireVoxelizable(report, mesh, meshPath, allowOpen);
+    if (report.insideOut()) {
+      std::fprintf(stderr, "warning: %s is inside-out (signed volume %g); flipped its triangles\n",
+                   meshPath.c_str(), report.volume);
+      molten::flipOrientation(mesh);
+    }
+    const double loadSeconds = secondsSince(start);
+
+    if (resolution > 0) {
+      voxelSize = molten::voxelSizeForResolution(mesh, resolution);
+      sizeFrom = "resolution " + std::to_string(resolution);
+    } else if (!cameraPath.empty()) {
+      const molten::PbrtCamera camera = molten::readPbrtCamera(cameraPath);
+      voxelSize = molten::voxelSizeForCamera(camera, mesh, pixelsPerVoxel);
+      sizeFrom = "camera " + cameraPath + ", " + std::to_string(pixelsPerVoxel) + " pixels per voxel";
+    } else if (voxelSize > 0) {
+      sizeFrom = "given";
+    } else {
+      throw molten::UsageError("choose the voxel size: --voxel-size, --resolution or --camera");
+    }
+
+    const molten::Bounds3d bounds = mesh.bounds();
+    molten::HeightRamp height;
+    height.axis = parseAxis(axisName);
+    height.ramp = molten::parseRamp(rampName);
+    height.start = range.empty() ? bounds.min[height.axis] : range[0];
+    height.end = range.empty() ? bounds.max[height.axis] : range[1];
+    if (skinDepth < 0) skinDepth = 0.02 * bounds.maxExtent();
+
+    molten::VoxelizeOptions options;
+    options.voxelSize = voxelSize;
+    options.exactDepth = rule == "temperature" ? skinDepth : 0.0;
+    options.windingNumber = allowOpen && !report.closedManifold();
+    options.quiet = quiet;
+    const auto voxelizeStart = std::chrono::steady_clock::now();
+    const molten::Interior interior = molten::voxelizeInterior(mesh, options);
+    const double voxelizeSeconds = secondsSince(voxelizeStart);
+
+    const auto ruleStart = std::chrono::steady_clock::now();
+    molten::GridPtr grid;
+    if (rule == "height") {
+      molten::HeightRule heightRule{height, bottomValue, topValue, std::nullopt};
+      if (!colour.empty()) heightRule.colour = molten::Rgb(float(colour[0]), float(colour[1]), float(colour[2]));
+      grid = molten::applyHeightRule(*interior.distance, heightRule);
+    } else {
+      const molten::TemperatureRule temperatureRule{height, bottomKelvin, topKelvin, skinDepth, skinDrop};
+      grid = molten::applyTemperatureRule(*interior.distance, temperatureRule);
+    }
+    const double ruleSeconds = secondsSince(ruleStart);
+
+    metadata.push_back("molten_source_mesh=" + meshPath);
+    metadata.push_back("molten_voxel_size=" + std::to_string(voxelSize));
+    metadata.push_back("molten_voxel_size_from=" + sizeFrom);
+    metadata.push_back(std::string("molten_inside_test=") +
+                       (options.windingNumber ? "winding number" : "OpenVDB sign flood fill"));
+    if (report.insideOut()) metadata.push_back("molten_flipped_inside_out=1");
+    molten::setMetadataPairs(*grid, metadata);
+
+    const auto writeStart = std::chrono::steady_clock::now();
+    molten::WriteOptions writeOptions;
+    writeOptions.compression = molten::parseCompression(compression);
+    writeOptions.half = half;
+    molten::writeGrids(outPath, {grid}, writeOptions);
+    const double writeSeconds = secondsSince(writeStart);
+
+    std::printf("%s: %zu triangles -> %s, voxel %g (%s)\n", meshPath.c_str(), mesh.triangles.size(),
+                outPath.c_str(), voxelSize, sizeFrom.c_str());
+    if (options.windingNumber) {
+      std::printf("inside test: winding number, %llu ambiguous voxels (1/4 < w < 3/4)\n",
+                  (unsigned long long)interior.ambiguousVoxels);
+    }
+    const molten::GridSummary interiorSummary = molten::summarizeGrid(*interior.distance);
+    std::printf("interior: %llu voxels in %llu leaves + %llu tiles, %.2f MiB\n",
+                (unsigned long long)interiorSummary.activeVoxels,
+                (unsigned long long)interiorSummary.leafNodes,
+                (unsigned long long)interiorSummary.activeTiles,
+                double(interiorSummary.memoryBytes) / (1 << 20));
+    std::printf("%s", molten::formatSummary(molten::summarizeGrid(*grid)).c_str());
+    std::printf("time: load+check %.2f s, voxelize %.2f s, rule %.2f s, write %.2f s, total %.2f s; "
+                "peak memory %.0f MiB\n",
+                loadSeconds, voxelizeSeconds, ruleSeconds, writeSeconds, secondsSince(start),
+                peakMemoryMiB());
+  });
+}

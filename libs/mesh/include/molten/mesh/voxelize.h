@@ -1,0 +1,39 @@
+#pragma once
+// A closed mesh's interior as a sparse OpenVDB grid: a narrow band of exact signed distance just
+// inside the surface (as deep as the emission rules need) and constant tiles for the deep interior.
+
+#include <cstdint>
+
+#include "molten/grid/vdb_fwd.h"
+#include "molten/mesh/triangle_mesh.h"
+
+namespace molten {
+
+struct VoxelizeOptions {
+  double voxelSize = 0;  // world units (the mesh's object space)
+  // Depth below the surface, in world units, down to which the exact signed distance is kept;
+  // deeper voxels hold -depth. At least two voxels are always kept for the sign.
+  double exactDepth = 0;
+  // Inside test by generalized winding number instead of OpenVDB's sign flood fill: slower, but
+  // well defined for open or non-manifold meshes (voxels with a winding number near 1/2 count as
+  // ambiguous).
+  bool windingNumber = false;
+  bool quiet = false;  // no progress bar
+};
+
+struct Interior {
+  // FloatGrid "distance": active exactly at the voxels whose centres lie inside the mesh, value =
+  // signed distance to the surface (negative) clamped at -depth; deep interior as active tiles.
+  GridPtr distance;
+  double depth = 0;                  // the clamp, world units
+  std::uint64_t ambiguousVoxels = 0; // winding-number test only: 1/4 < w < 3/4
+};
+
+// Throws InputError when no voxel centre falls inside the mesh (voxel too coarse or flat mesh).
+Interior voxelizeInterior(const TriangleMesh& mesh, const VoxelizeOptions& options);
+
+// The generalized winding number of the mesh at p (Jacobson et al. 2013): 1 inside a closed
+// outward mesh, 0 outside, a smooth value in between near holes.
+double windingNumber(const TriangleMesh& mesh, const Vec3d& p);
+
+}  // namespace molten

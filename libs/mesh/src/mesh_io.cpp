@@ -1,0 +1,160 @@
+#include "molten/mesh/mesh_io.h"
+
+#include <OpenMesh/Core/IO/IOManager.hh>
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+
+#include "molten/core/atomic_file.h"
+#include "molten/core/error.h"
+
+namespace molten {
+
+namespace {
+
+namespace OM = OpenMesh;
+
+// Receives OpenMesh's readers' output as raw indexed polygons. OpenMesh's own mesh kernel would
+// refuse or split non-manifold faces while loading, hiding exactly the defects checkMesh() reports.
+class RawImporter final : public OM::IO::BaseImporter {
+ public:
+  explicit RawImporter(TriangleMesh& mesh) : mesh_(mesh) {}
+
+  std::size_t invalidFaces = 0;  // faces naming a vertex that does not exist
+
+  OM::VertexHandle add_vertex(const OM::Vec3f& p) override {
+    mesh_.points.push_back({p[0], p[1], p[2]});
+    return OM::VertexHandle(int(mesh_.points.size()) - 1);
+  }
+  OM::VertexHandle add_vertex() override { return add_vertex(OM::Vec3f(0, 0, 0)); }
+  OM::FaceHandle add_face(const VHandles& corners) override {
+    for (const OM::VertexHandle& v : corners) {
+      if (!v.is_valid() || std::size_t(v.idx()) >= mesh_.points.size()) {
+        ++invalidFaces;
+        return OM::FaceHandle();
+      }
+    }
+    // Fan triangulation of the polygon as stored; triangles keep the polygon's winding.
+    for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
+      mesh_.triangles.push_back({std::uint32_t(corners[0].idx()), std::uint32_t(corners[i].idx()),
+                                 std::uint32_t(corners[i + 1].idx())});
+    }
+    ++faces_;
+    return OM::FaceHandle(int(faces_) - 1);
+  }
+  void set_point(OM::VertexHandle v, const OM::Vec3f& p) override {
+    if (v.is_valid() && std::size_t(v.idx()) < mesh_.points.size()) {
+      mesh_.points[std::size_t(v.idx())] = {p[0], p[1], p[2]};
+    }
+  }
+  std::size_t n_vertices() const override { return mesh_.points.size(); }
+  std::size_t n_faces() const override { return faces_; }
+  std::size_t n_edges() const override { return 0; }
+
+  // Attributes the voxelizer does not use (normals, colours, texture coordinates, status).
+  OM::HalfedgeHandle add_edge(OM::VertexHandle, OM::VertexHandle) override { return OM::HalfedgeHandle(); }
+  OM::FaceHandle add_face(OM::HalfedgeHandle) override { return OM::FaceHandle(); }
+  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle, const std::vector<OM::Vec2f>&) override {}
+  void add_face_texcoords(OM::FaceHandle, OM::VertexHandle, const std::vector<OM::Vec3f>&) override {}
+  void set_face_texindex(OM::FaceHandle, int) override {}
+  void set_halfedge(OM::VertexHandle, OM::HalfedgeHandle) override {}
+  void set_normal(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_normal(OM::VertexHandle, const OM::Vec3d&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_color(OM::VertexHandle, const OM::Vec4f&) override {}
+  void set_texcoord(OM::VertexHandle, const OM::Vec2f&) override {}
+  void set_status(OM::VertexHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_next(OM::HalfedgeHandle, OM::HalfedgeHandle) override {}
+  void set_face(OM::HalfedgeHandle, OM::FaceHandle) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(OM::HalfedgeHandle, const OM::Vec2f&) override {}
+  void set_texcoord(OM::VertexHandle, const OM::Vec3f&) override {}
+  void set_texcoord(OM::HalfedgeHandle, const OM::Vec3f&) override {}
+  void set_status(OM::HalfedgeHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec3f&) override {}
+  void set_color(OM::EdgeHandle, const OM::Vec4f&) override {}
+  void set_status(OM::EdgeHandle, const OM::Attributes::StatusInfo&) override {}
+  void set_normal(OM::FaceHandle, const OM::Vec3f&) override {}
+  void set_normal(OM::FaceHandle, const OM::Vec3d&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec3uc&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec4uc&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec3f&) override {}
+  void set_color(OM::FaceHandle, const OM::Vec4f&) override {}
+  void set_status(OM::FaceHandle, const OM::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+
+ private:
+  TriangleMesh& mesh_;
+  std::size_t faces_ = 0;
+};
+
+// "ply" for "Snail.PLY": the form OpenMesh's IOManager looks formats up by.
+std::string lowerExtension(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  if (!ext.empty()) ext.erase(0, 1);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+}  // namespace
+
+TriangleMesh readMesh(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  if (!std::filesystem::exists(file)) throw InputError(name + ": no such file");
+  if (std::filesystem::is_directory(file)) throw InputError(name + ": is a directory, not a mesh");
+  // Not IOManager::can_read: OpenMesh's PLY reader answers by opening a file named "dummy.ply".
+  const std::string ext = lowerExtension(file);
+  if (ext != "ply" && ext != "obj" && ext != "off" && ext != "stl") {
+    throw InputError(name + ": unknown mesh format '" + file.extension().string() +
+                     "' (readable: .ply, .obj, .off, .stl)");
+  }
+  if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
+  TriangleMesh mesh;
+  RawImporter importer(mesh);
+  OM::IO::Options options;
+  if (!OM::IO::IOManager().read(name, importer, options)) {
+    throw InputError(name + ": not a readable " + file.extension().string() + " mesh");
+  }
+  if (importer.invalidFaces > 0) {
+    throw InputError(name + ": " + std::to_string(importer.invalidFaces) +
+                     " faces refer to vertices that do not exist");
+  }
+  if (mesh.triangles.empty()) {
+    throw InputError(name + ": the mesh has no faces (" + std::to_string(mesh.points.size()) +
+                     " vertices)");
+  }
+  return mesh;
+}
+
+void writeMesh(const std::filesystem::path& file, const TriangleMesh& mesh) {
+  const std::string ext = lowerExtension(file);
+  if (!OM::IO::IOManager().can_write(ext)) {
+    throw UsageError(file.string() + ": unknown mesh format '" + file.extension().string() +
+                     "' (writable: .ply, .obj, .off, .stl)");
+  }
+  OM::TriMesh_ArrayKernelT<> om;
+  om.reserve(mesh.points.size(), 3 * mesh.triangles.size() / 2, mesh.triangles.size());
+  for (const Vec3f& p : mesh.points) om.add_vertex({p.x, p.y, p.z});
+  for (const auto& t : mesh.triangles) {
+    const OM::FaceHandle f = om.add_face(OM::VertexHandle(int(t[0])), OM::VertexHandle(int(t[1])),
+                                         OM::VertexHandle(int(t[2])));
+    if (!f.is_valid()) {
+      throw InputError(file.string() + ": cannot write a non-manifold mesh through OpenMesh");
+    }
+  }
+  AtomicFile out(file);
+  ::omlog().disable();  // OpenMesh's writers announce themselves on stdout otherwise
+  ::omout().disable();
+  OM::IO::Options options;
+  if (ext == "ply") options += OM::IO::Options::Binary;
+  if (!OM::IO::write_mesh(om, out.tempPath().string(), options)) {
+    throw InputError(file.string() + ": cannot write the mesh");
+  }
+  out.commit();
+}
+
+}  // namespace molten
