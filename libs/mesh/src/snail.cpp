@@ -60,8 +60,8 @@ class SnailSpheres {
   // tube radius c·r, and the apex pushed sideways (+z) as the whorls shrink. With growth g per
   // turn and c chosen so successive whorls overlap, the shell is one solid with spiral grooves.
   void addShell(double turns) {
-    const openvdb::Vec3R centre(-0.15, 0.9, 0.0);
-    const double growth = 2.2, tube = 0.48, cone = 0.5, rEnd = 0.372;
+    const openvdb::Vec3R centre(-0.2, 1.0, 0.0);
+    const double growth = 2.2, tube = 0.48, cone = 0.5, rEnd = 0.45;
     const double b = std::log(growth) / (2 * pi);
     const double phiEnd = -0.5 * pi;  // the largest whorl ends at the bottom, on the foot
     const double step = tube / (10 * std::sqrt(1 + b * b * (1 + cone * cone)));

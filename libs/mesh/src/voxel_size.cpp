@@ -151,6 +151,10 @@ class SceneReader {
     return values;
   }
 
+  void skipArguments() {
+    while (haveNext_ && !isDirective(next_)) haveNext_ = tokens_.next(next_);
+  }
+
   std::string quoted(const Token& directive) {
     if (!haveNext_ || !next_.quoted) throw InputError(directive.where, "expected a quoted type after " + directive.text);
     std::string s = next_.text;
@@ -312,8 +316,7 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene) {
       throw InputError(d.where, "the --camera reader does not follow " + name +
                                     " before WorldBegin; render with molten-render's parser instead");
     } else {
-      reader.looseValues();  // e.g. Sampler, Integrator, PixelFilter, ColorSpace, Option
-      reader.parameters();
+      reader.skipArguments();  // e.g. Sampler, Integrator, PixelFilter, ColorSpace, Option
     }
   }
   if (!haveCamera) throw InputError(scene.string() + ": no Camera directive before WorldBegin");
