@@ -4,11 +4,11 @@
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <optional>
 
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
+#include "molten/core/peak_memory.h"
 #include "molten/grid/grid_summary.h"
 #include "molten/grid/vdb_io.h"
 #include "molten/mesh/emission_rules.h"
@@ -21,21 +21,6 @@ namespace {
 
 double secondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-// Peak resident memory of this process (Linux VmHWM), MiB; 0 when unknown.
-double peakMemoryMiB() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      double kib = 0;
-      status >> kib;
-      return kib / 1024.0;
-    }
-    status.ignore(1 << 12, '\n');
-  }
-  return 0;
 }
 
 int parseAxis(const std::string& name) {
@@ -206,6 +191,6 @@ int main(int argc, char** argv) {
     std::printf("time: load+check %.2f s, voxelize %.2f s, rule %.2f s, write %.2f s, total %.2f s; "
                 "peak memory %.0f MiB\n",
                 loadSeconds, voxelizeSeconds, ruleSeconds, writeSeconds, secondsSince(start),
-                peakMemoryMiB());
+                molten::peakMemoryMiB());
   });
 }
