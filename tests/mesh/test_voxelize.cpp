@@ -11,6 +11,7 @@
 #include "molten/mesh/mesh_io.h"
 #include "molten/mesh/voxel_size.h"
 #include "molten/mesh/voxelize.h"
+#include "molten/mesh/winding_number.h"
 #include "test_meshes.h"
 
 namespace molten {
@@ -69,6 +70,27 @@ TEST(Voxelize, WindingNumberIsOneInsideAndZeroOutside) {
   const TriangleMesh sphere = test::makeSphere(1.0, 3);
   EXPECT_NEAR(windingNumber(sphere, {0.1, 0.2, -0.3}), 1.0, 1e-9);
   EXPECT_NEAR(windingNumber(sphere, {2.0, 0.0, 0.0}), 0.0, 1e-9);
+}
+
+TEST(Voxelize, FastWindingNumberAgreesWithTheExactSum) {
+  // An open mesh (a sphere with a cap removed), where the winding number takes every value.
+  TriangleMesh open = test::makeSphere(1.0, 4);
+  std::erase_if(open.triangles, [&](const auto& t) { return open.points[t[0]].y > 0.7f; });
+  const auto worstError = [&](double accuracy) {
+    const FastWindingNumber fast(open, accuracy);
+    double worst = 0;
+    for (int i = 0; i < 400; ++i) {
+      // A fixed scatter of points in and around the sphere.
+      const Vec3d p(-1.3 + 2.6 * ((i * 37) % 400) / 400.0, -1.3 + 2.6 * ((i * 91) % 400) / 400.0,
+                    -1.3 + 2.6 * i / 400.0);
+      worst = std::max(worst, std::abs(fast(p) - windingNumber(open, p)));
+    }
+    return worst;
+  };
+  // Far below the 1/4 margin the inside test keeps around 1/2, and shrinking with the accuracy.
+  const double coarse = worstError(3.0), fine = worstError(6.0);
+  EXPECT_LT(coarse, 0.02);
+  EXPECT_LT(fine, 0.5 * coarse);
 }
 
 TEST(Voxelize, ExactDistanceReachesTheRequestedDepth) {

@@ -9,11 +9,11 @@
 
 #include <atomic>
 #include <cmath>
-#include <numbers>
 
 #include "molten/core/error.h"
 #include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
+#include "molten/mesh/winding_number.h"
 
 namespace molten {
 
@@ -107,6 +107,7 @@ FloatGrid::Ptr windingNumberInterior(const TriangleMesh& mesh, const VdbMesh& m,
     }
   }
 
+  const FastWindingNumber windingNumber(mesh);
   std::vector<double> w(queries.size());
   Progress progress("winding numbers", queries.size(), "points", 1.0, quiet);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 64),
@@ -115,7 +116,7 @@ FloatGrid::Ptr windingNumberInterior(const TriangleMesh& mesh, const VdbMesh& m,
       const Query& q = queries[i];
       const openvdb::Vec3d p = q.wholeBlock ? xform->indexToWorld(q.ijk.asVec3d() + 0.5 * (block - 1))
                                             : xform->indexToWorld(q.ijk);
-      w[i] = windingNumber(mesh, {p.x(), p.y(), p.z()});
+      w[i] = windingNumber({p.x(), p.y(), p.z()});
     }
     progress.add(r.size());
   });
@@ -136,20 +137,6 @@ FloatGrid::Ptr windingNumberInterior(const TriangleMesh& mesh, const VdbMesh& m,
 }
 
 }  // namespace
-
-double windingNumber(const TriangleMesh& mesh, const Vec3d& p) {
-  // Sum of the signed solid angles of the triangles seen from p (Van Oosterom & Strackee).
-  double total = 0;
-  for (const auto& t : mesh.triangles) {
-    const Vec3d a = Vec3d(mesh.points[t[0]]) - p, b = Vec3d(mesh.points[t[1]]) - p,
-                c = Vec3d(mesh.points[t[2]]) - p;
-    const double la = length(a), lb = length(b), lc = length(c);
-    const double numerator = dot(a, cross(b, c));
-    const double denominator = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-    total += 2.0 * std::atan2(numerator, denominator);
-  }
-  return total / (4.0 * std::numbers::pi);
-}
 
 Interior voxelizeInterior(const TriangleMesh& mesh, const VoxelizeOptions& options) {
   if (!(options.voxelSize > 0) || !std::isfinite(options.voxelSize)) {

@@ -32,8 +32,4 @@ struct Interior {
 // Throws InputError when no voxel centre falls inside the mesh (voxel too coarse or flat mesh).
 Interior voxelizeInterior(const TriangleMesh& mesh, const VoxelizeOptions& options);
 
-// The generalized winding number of the mesh at p (Jacobson et al. 2013): 1 inside a closed
-// outward mesh, 0 outside, a smooth value in between near holes.
-double windingNumber(const TriangleMesh& mesh, const Vec3d& p);
-
 }  // namespace molten
