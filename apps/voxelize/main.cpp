@@ -23,6 +23,12 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+std::string formatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
 int parseAxis(const std::string& name) {
   if (name == "x") return 0;
   if (name == "y") return 1;
@@ -124,7 +130,7 @@ int main(int argc, char** argv) {
     } else if (!cameraPath.empty()) {
       const molten::PbrtCamera camera = molten::readPbrtCamera(cameraPath);
       voxelSize = molten::voxelSizeForCamera(camera, mesh, pixelsPerVoxel);
-      sizeFrom = "camera " + cameraPath + ", " + std::to_string(pixelsPerVoxel) + " pixels per voxel";
+      sizeFrom = "camera " + cameraPath + ", " + formatNumber(pixelsPerVoxel) + " pixels per voxel";
     } else if (voxelSize > 0) {
       sizeFrom = "given";
     } else {
@@ -161,7 +167,7 @@ int main(int argc, char** argv) {
     const double ruleSeconds = secondsSince(ruleStart);
 
     metadata.push_back("molten_source_mesh=" + meshPath);
-    metadata.push_back("molten_voxel_size=" + std::to_string(voxelSize));
+    metadata.push_back("molten_voxel_size=" + formatNumber(voxelSize));
     metadata.push_back("molten_voxel_size_from=" + sizeFrom);
     metadata.push_back(std::string("molten_inside_test=") +
                        (options.windingNumber ? "winding number" : "OpenVDB sign flood fill"));

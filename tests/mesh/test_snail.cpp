@@ -2,7 +2,10 @@
 
 #include <cmath>
 
+#include <filesystem>
+
 #include "molten/mesh/mesh_check.h"
+#include "molten/mesh/mesh_io.h"
 #include "molten/mesh/snail.h"
 
 namespace molten {
@@ -30,6 +33,21 @@ TEST(Snail, LengthScalesTheMesh) {
   const double a = checkMesh(makeSnail(small).mesh).volume;
   const double b = checkMesh(makeSnail(large).mesh).volume;
   EXPECT_NEAR(b / a, 27.0, 27.0 * 0.1);
+}
+
+}  // namespace
+}  // namespace molten
+
+namespace molten {
+namespace {
+
+TEST(Snail, BundledSmallSnailIsClosedManifold) {
+  const std::filesystem::path file = std::filesystem::path(MOLTEN_SOURCE_DIR) / "data/meshes/snail_10k.ply";
+  const MeshReport r = checkMesh(readMesh(file));
+  EXPECT_TRUE(r.closedManifold());
+  EXPECT_EQ(r.components, 1u);
+  EXPECT_GT(r.volume, 0);
+  EXPECT_NEAR(double(r.triangles), 10000.0, 1000.0);
 }
 
 }  // namespace
