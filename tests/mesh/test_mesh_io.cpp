@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "molten/core/error.h"
 #include "molten/mesh/mesh_check.h"
@@ -86,6 +87,22 @@ TEST_F(MeshIo, ReadsAsciiPlyWithQuadsAndBinaryStl) {
   EXPECT_EQ(s.vertices, 8u);
   EXPECT_TRUE(s.closedManifold());
   EXPECT_NEAR(s.volume, 1.0, 1e-6);
+}
+
+TEST_F(MeshIo, NaNCoordinatesSurviveBinaryPlyAndAreRefused) {
+  TriangleMesh sphere = test::makeSphere(1.0, 1);
+  sphere.points[7].z = std::numeric_limits<float>::quiet_NaN();
+  writeMesh(path("nan.ply"), sphere);
+  const TriangleMesh back = readMesh(path("nan.ply"));
+  const MeshReport r = checkMesh(back);
+  EXPECT_EQ(r.nonFiniteVertices, 1u);
+  EXPECT_FALSE(r.closedManifold());
+  EXPECT_THROW(requireVoxelizable(r, back, "nan.ply", true), InputError);
+  // ASCII OBJ readers cannot parse 'nan': the faces using that vertex are then an error.
+  std::ofstream(path("nan.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 0 1\n"
+                                    "f 1 2 3\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+  EXPECT_NE(readError(path("nan.obj")).find("3 faces refer to vertices that do not exist"),
+            std::string::npos);
 }
 
 TEST_F(MeshIo, BadFilesAreClearErrors) {

@@ -120,8 +120,10 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
     throw InputError(name + ": not a readable " + file.extension().string() + " mesh");
   }
   if (importer.invalidFaces > 0) {
-    throw InputError(name + ": " + std::to_string(importer.invalidFaces) +
-                     " faces refer to vertices that do not exist");
+    throw InputError(name + ": " + std::to_string(importer.invalidFaces) + " faces refer to " +
+                     "vertices that do not exist (the reader kept " +
+                     std::to_string(mesh.points.size()) + "; it drops vertex lines that do not " +
+                     "parse as numbers, such as 'nan')");
   }
   if (mesh.triangles.empty()) {
     throw InputError(name + ": the mesh has no faces (" + std::to_string(mesh.points.size()) +
