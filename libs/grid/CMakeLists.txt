@@ -1,3 +1,3 @@
 molten_library(grid
-  SOURCES src/vdb_io.cpp src/grid_summary.cpp
+  SOURCES src/vdb_io.cpp src/grid_summary.cpp src/emission_field.cpp
   PUBLIC_DEPS molten::core OpenVDB::openvdb TBB::tbb)
