@@ -1,1 +1,3 @@
 # Benchmarks (see docs/BENCHMARKS.md)
+find_package(benchmark REQUIRED)
+add_subdirectory(grid)

@@ -83,35 +83,73 @@ class CornerReader {
 
   // out[c][k]: channel c at corner k = 4·dx + 2·dy + dz of dual cell `cell`.
   void read(const Coord& cell, double out[C][8]) {
+    int lx, ly, lz;
+    enterBlock(cell, lx, ly, lz);
+    if (lx < 7 && ly < 7 && lz < 7) {  // all 8 corners in one leaf
+      load(0);
+      const int base = (lx << 6) | (ly << 3) | lz;
+      for (int k = 0; k < 8; ++k) store(data_[0][(base + kOffset[k]) & mask_[0]], k, out);
+      return;
+    }
+    for (int k = 0; k < 8; ++k) corner(lx, ly, lz, k, out);
+  }
+
+  // After the walk stepped from one dual cell to its neighbour `cell` along `axis` (0..2) in
+  // direction `step` (±1): the 4 shared corners move over, only the 4 new ones are read.
+  void advance(const Coord& cell, int axis, int step, double out[C][8]) {
+    const int bit = 4 >> axis;
+    const int keep = step > 0 ? 0 : bit;  // corners of the new cell that the old one had
+    for (int k = 0; k < 8; ++k) {
+      if ((k & bit) == keep) {
+        for (int c = 0; c < C; ++c) out[c][k] = out[c][k ^ bit];
+      }
+    }
+    int lx, ly, lz;
+    enterBlock(cell, lx, ly, lz);
+    if (lx < 7 && ly < 7 && lz < 7) {
+      load(0);
+      const int base = (lx << 6) | (ly << 3) | lz;
+      for (int k = 0; k < 8; ++k) {
+        if ((k & bit) != keep) store(data_[0][(base + kOffset[k]) & mask_[0]], k, out);
+      }
+      return;
+    }
+    for (int k = 0; k < 8; ++k) {
+      if ((k & bit) != keep) corner(lx, ly, lz, k, out);
+    }
+  }
+
+ private:
+  void enterBlock(const Coord& cell, int& lx, int& ly, int& lz) {
     const Coord origin(cell.x() & ~7, cell.y() & ~7, cell.z() & ~7);
     if (origin != block_ || !blockValid_) {
       block_ = origin;
       blockValid_ = true;
       loaded_ = 0;
     }
-    const int lx = cell.x() - origin.x(), ly = cell.y() - origin.y(), lz = cell.z() - origin.z();
-    if (lx < 7 && ly < 7 && lz < 7) {  // all 8 corners in one leaf
-      load(0);
-      const int base = (lx << 6) | (ly << 3) | lz;
-      static constexpr int kOffset[8] = {0, 1, 8, 9, 64, 65, 72, 73};
-      for (int k = 0; k < 8; ++k) {
-        const ValueT& v = data_[0][(base + kOffset[k]) & mask_[0]];
-        for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
-      }
-      return;
-    }
-    for (int k = 0; k < 8; ++k) {
-      const int x = lx + (k >> 2), y = ly + ((k >> 1) & 1), z = lz + (k & 1);
-      const int leaf = ((x >> 3) << 2) | ((y >> 3) << 1) | (z >> 3);
-      load(leaf);
-      const ValueT& v = data_[leaf][(((x & 7) << 6) | ((y & 7) << 3) | (z & 7)) & mask_[leaf]];
-      for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
-    }
+    lx = cell.x() - origin.x(), ly = cell.y() - origin.y(), lz = cell.z() - origin.z();
   }
 
- private:
+  void corner(int lx, int ly, int lz, int k, double out[C][8]) {
+    const int x = lx + (k >> 2), y = ly + ((k >> 1) & 1), z = lz + (k & 1);
+    const int leaf = ((x >> 3) << 2) | ((y >> 3) << 1) | (z >> 3);
+    load(leaf);
+    store(data_[leaf][(((x & 7) << 6) | ((y & 7) << 3) | (z & 7)) & mask_[leaf]], k, out);
+  }
+
+  // Leaf-buffer offsets of the corners k = 4·dx + 2·dy + dz from corner 0.
+  static constexpr int kOffset[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+
+  static void store(const ValueT& v, int k, double out[C][8]) {
+    for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
+  }
+
   void load(int leaf) {
-    if (loaded_ & (1u << leaf)) return;
+    if (!(loaded_ & (1u << leaf))) fetch(leaf);
+  }
+
+  // The tree walk, kept out of line so that the hot path above stays small.
+  [[gnu::noinline]] void fetch(int leaf) {
     const Coord o = block_.offsetBy(leaf & 4 ? 8 : 0, leaf & 2 ? 8 : 0, leaf & 1 ? 8 : 0);
     if (const auto* node = accessor_.probeConstLeaf(o)) {
       data_[leaf] = node->buffer().data();
@@ -490,16 +528,18 @@ class Field final : public EmissionField::Impl {
     if (chain) {
       for (int c = 0; c < 3; ++c) att[c] = std::exp(-sigma_[c] * ta);
     }
+    double values[C][8];
+    state.corners.read(Coord(cell[0], cell[1], cell[2]), values);
     double t = ta;
     while (true) {
-      const int a = next[0] < next[1] ? (next[0] < next[2] ? 0 : 2) : (next[1] < next[2] ? 1 : 2);
+      // Axis of the nearest cell face, without branches (they mispredict on oblique rays).
+      const int a01 = next[1] < next[0];
+      const int a = next[2] < next[a01] ? 2 : a01;
       const double tExit = std::min(next[a], tb);
       const double h = tExit - t;
       if (h > 0) {
         if (state.stats) ++state.stats->cells;
         const Vec3d local = p0 + v * t - Vec3d(cell[0], cell[1], cell[2]);
-        double values[C][8];
-        state.corners.read(Coord(cell[0], cell[1], cell[2]), values);
         if (chain) {
           for (int c = 0; c < 3; ++c) decay[c] = std::exp(-sigma_[c] * h);
         }
@@ -516,6 +556,7 @@ class Field final : public EmissionField::Impl {
       if (next[a] >= tb) break;
       cell[a] += step[a];
       next[a] += delta[a];
+      state.corners.advance(Coord(cell[0], cell[1], cell[2]), a, step[a], values);
     }
   }
 

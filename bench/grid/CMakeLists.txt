@@ -1,0 +1,3 @@
+add_executable(bench_line_integrals line_integrals.cpp)
+target_link_libraries(bench_line_integrals PRIVATE molten::grid benchmark::benchmark)
+molten_target_defaults(bench_line_integrals)
