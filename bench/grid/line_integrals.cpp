@@ -103,18 +103,18 @@ Scene& scene(const std::string& kind, int voxelsPerUnit, const Options& opt) {
   return s;
 }
 
-std::array<double, 3> errors(Scene& s, const LineIntegrator& li, const Options& opt);
+std::array<double, 4> errors(Scene& s, const LineIntegrator& li, const Options& opt);
 
 void runIntegral(benchmark::State& state, const std::string& kind, int voxelsPerUnit,
                  LineIntegrator li, const Options& opt) {
   Scene& s = scene(kind, voxelsPerUnit, opt);
   const size_t n = s.segments.size();
-  static std::map<std::string, std::array<double, 3>> measured;  // benchmarks rerun; measure once
+  static std::map<std::string, std::array<double, 4>> measured;  // benchmarks rerun; measure once
   const std::string key = kind + std::to_string(voxelsPerUnit) + std::string(lineMethodName(li.method)) +
                           std::to_string(li.steps);
   auto found = measured.find(key);
   if (found == measured.end()) found = measured.emplace(key, errors(s, li, opt)).first;
-  const std::array<double, 3>& m = found->second;
+  const std::array<double, 4>& m = found->second;
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> uniform(0.f, 1.f);
   std::vector<float> jitter(n);
@@ -127,20 +127,23 @@ void runIntegral(benchmark::State& state, const std::string& kind, int voxelsPer
   state.counters["cells_per_segment"] = s.cellsPerSegment;
   state.counters["rel_error"] = m[0];
   state.counters["stratified_bias"] = m[1];
-  state.counters["stratified_std"] = m[2];
+  state.counters["stratified_bias_stderr"] = m[2];
+  state.counters["stratified_std"] = m[3];
 }
 
-// Mean |E − exact|/exact over the chords; for stratified, the bias of the mean and the standard
-// deviation over `seeds` random numbers per chord (both relative, averaged over chords).
-std::array<double, 3> errors(Scene& s, const LineIntegrator& li, const Options& opt) {
+// Errors, measured outside the timed loop (relative to the exact value, averaged over chords):
+//   [0] mean |E − exact|/exact (exact itself: against a 65536-step midpoint);
+//   [1] stratified's pooled bias Σ(mean − exact)/Σ exact over all chords × seeds (signed),
+//   [2] its standard error (so [1]/[2] is a z-score: unbiased means |z| ≲ 3),
+//   [3] stratified's standard deviation per segment, mean over chords of sd/exact.
+std::array<double, 4> errors(Scene& s, const LineIntegrator& li, const Options& opt) {
   const size_t n = s.segments.size();
-  // Errors, outside the timed loop: mean |E − exact|/exact over the chords; for stratified,
-  // the bias of the mean and the standard deviation over `seeds` random numbers per chord.
-  double error = 0, bias = 0, deviation = 0;
+  double error = 0, biasSum = 0, truthSum = 0, varianceOfMean = 0, deviation = 0;
   std::mt19937 rng(3);
   std::uniform_real_distribution<float> uniform(0.f, 1.f);
   for (size_t i = 0; i < n; ++i) {
     const double truth = s.exact[i];
+    truthSum += truth;
     if (li.method != LineMethod::Stratified) {
       error += std::fabs(s.field->integrate(s.segments[i], li).r - truth) / truth;
       continue;
@@ -151,11 +154,13 @@ std::array<double, 3> errors(Scene& s, const LineIntegrator& li, const Options& 
       sum += e, sum2 += e * e;
     }
     const double mean = sum / opt.seeds;
-    bias += std::fabs(mean - truth) / truth;
-    deviation += std::sqrt(std::max(0.0, sum2 / opt.seeds - mean * mean)) / truth;
+    const double variance = std::max(0.0, (sum2 - sum * mean) / (opt.seeds - 1));
+    biasSum += mean - truth;
+    varianceOfMean += variance / opt.seeds;
+    deviation += std::sqrt(variance) / truth;
   }
   if (li.method == LineMethod::Exact) error = s.exactVsFineMidpoint * n;
-  return {error / n, bias / n, deviation / n};
+  return {error / n, biasSum / truthSum, std::sqrt(varianceOfMean) / truthSum, deviation / n};
 }
 
 // OpenVDB's own trilinear BoxSampler per midpoint sample, the cost the issue measured first.

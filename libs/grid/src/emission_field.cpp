@@ -82,7 +82,7 @@ class CornerReader {
   CornerReader(const CornerReader& o) : accessor_(o.accessor_.tree()) {}
 
   // out[c][k]: channel c at corner k = 4·dx + 2·dy + dz of dual cell `cell`.
-  void read(const Coord& cell, double out[C][8]) {
+  [[gnu::always_inline]] void read(const Coord& cell, double out[C][8]) {
     int lx, ly, lz;
     enterBlock(cell, lx, ly, lz);
     if (lx < 7 && ly < 7 && lz < 7) {  // all 8 corners in one leaf
@@ -96,27 +96,23 @@ class CornerReader {
 
   // After the walk stepped from one dual cell to its neighbour `cell` along `axis` (0..2) in
   // direction `step` (±1): the 4 shared corners move over, only the 4 new ones are read.
-  void advance(const Coord& cell, int axis, int step, double out[C][8]) {
-    const int bit = 4 >> axis;
-    const int keep = step > 0 ? 0 : bit;  // corners of the new cell that the old one had
-    for (int k = 0; k < 8; ++k) {
-      if ((k & bit) == keep) {
-        for (int c = 0; c < C; ++c) out[c][k] = out[c][k ^ bit];
-      }
+  [[gnu::always_inline]] void advance(const Coord& cell, int axis, int step, double out[C][8]) {
+    // Corner lists instead of per-corner tests: the axis changes from step to step, so tests
+    // on it would be mispredicted branches.
+    const int* kept = kFace[axis][step > 0 ? 0 : 1];  // the face the two cells share
+    const int* fresh = kFace[axis][step > 0 ? 1 : 0];
+    for (int i = 0; i < 4; ++i) {
+      for (int c = 0; c < C; ++c) out[c][kept[i]] = out[c][fresh[i]];
     }
     int lx, ly, lz;
     enterBlock(cell, lx, ly, lz);
     if (lx < 7 && ly < 7 && lz < 7) {
       load(0);
       const int base = (lx << 6) | (ly << 3) | lz;
-      for (int k = 0; k < 8; ++k) {
-        if ((k & bit) != keep) store(data_[0][(base + kOffset[k]) & mask_[0]], k, out);
-      }
+      for (int i = 0; i < 4; ++i) store(data_[0][(base + kOffset[fresh[i]]) & mask_[0]], fresh[i], out);
       return;
     }
-    for (int k = 0; k < 8; ++k) {
-      if ((k & bit) != keep) corner(lx, ly, lz, k, out);
-    }
+    for (int i = 0; i < 4; ++i) corner(lx, ly, lz, fresh[i], out);
   }
 
  private:
@@ -139,6 +135,11 @@ class CornerReader {
 
   // Leaf-buffer offsets of the corners k = 4·dx + 2·dy + dz from corner 0.
   static constexpr int kOffset[8] = {0, 1, 8, 9, 64, 65, 72, 73};
+  // kFace[axis][side]: the corners on the low (0) or high (1) face of a cell along an axis,
+  // listed so that kFace[a][1][i] = kFace[a][0][i] + (4 >> a).
+  static constexpr int kFace[3][2][4] = {{{0, 1, 2, 3}, {4, 5, 6, 7}},
+                                         {{0, 1, 4, 5}, {2, 3, 6, 7}},
+                                         {{0, 2, 4, 6}, {1, 3, 5, 7}}};
 
   static void store(const ValueT& v, int k, double out[C][8]) {
     for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
@@ -153,6 +154,9 @@ class CornerReader {
     const Coord o = block_.offsetBy(leaf & 4 ? 8 : 0, leaf & 2 ? 8 : 0, leaf & 1 ? 8 : 0);
     if (const auto* node = accessor_.probeConstLeaf(o)) {
       data_[leaf] = node->buffer().data();
+      // A ray reads scattered rows of the leaf; asking for all 32 cache lines at once overlaps
+      // their memory latencies instead of paying them one after another.
+      for (int i = 0; i < 512; i += 64 / int(sizeof(ValueT))) __builtin_prefetch(data_[leaf] + i);
       mask_[leaf] = 511;
     } else {  // a tile or the background: one value for the whole 8³ block
       tile_[leaf] = accessor_.getValue(o);
@@ -178,7 +182,7 @@ struct Cubic {
   double operator()(double s) const { return a[0] + s * (a[1] + s * (a[2] + s * a[3])); }
 };
 
-Cubic cubicAlong(const double v[8], const Vec3d& p, const Vec3d& w) {
+[[gnu::always_inline]] inline Cubic cubicAlong(const double v[8], const Vec3d& p, const Vec3d& w) {
   const double c0 = v[0], cx = v[4] - v[0], cy = v[2] - v[0], cz = v[1] - v[0];
   const double cxy = v[6] - v[4] - v[2] + v[0], cxz = v[5] - v[4] - v[1] + v[0];
   const double cyz = v[3] - v[2] - v[1] + v[0];
@@ -442,7 +446,11 @@ class Field final : public EmissionField::Impl {
   // Emission before the gain, at an index-space point.
   void pointEmission(State& state, const Vec3d& x, double e[3]) const {
     e[0] = e[1] = e[2] = 0;
-    if (!hasCells_) return;
+    // Outside the box nothing emits; the test also keeps far points from overflowing int.
+    if (!hasCells_ || !(x.x >= lo_.x && x.x < hi_.x && x.y >= lo_.y && x.y < hi_.y &&
+                        x.z >= lo_.z && x.z < hi_.z)) {
+      return;
+    }
     const Vec3d cellLow(std::floor(x.x), std::floor(x.y), std::floor(x.z));
     double v[C][8];
     state.corners.read(Coord(int(cellLow.x), int(cellLow.y), int(cellLow.z)), v);
@@ -507,8 +515,9 @@ class Field final : public EmissionField::Impl {
 
   // 3D DDA over the dual cells between ta and tb, integrating each piece in closed form.
   void walkCells(State& state, const Vec3d& p0, const Vec3d& v, double ta, double tb,
-                 double sum[3]) const {
+                 double total[3]) const {
     if (!(ta < tb)) return;
+    double sum[3] = {0, 0, 0};  // local, so that it stays in registers
     const Vec3d start = p0 + v * ta;
     int cell[3], step[3];
     double next[3], delta[3];
@@ -558,14 +567,16 @@ class Field final : public EmissionField::Impl {
       next[a] += delta[a];
       state.corners.advance(Coord(cell[0], cell[1], cell[2]), a, step[a], values);
     }
+    for (int c = 0; c < 3; ++c) total[c] += sum[c];
   }
 
-  void linearPiece(const double values[C][8], const Vec3d& local, const Vec3d& v, double h,
+  [[gnu::always_inline]] void linearPiece(const double values[C][8], const Vec3d& local, const Vec3d& v, double h,
                    const double att[3], const double decay[3], double sum[3]) const {
     for (int c = 0; c < C; ++c) {
       const Cubic q = cubicAlong(values[c], local, v);
       if (!attenuated_) {
-        sum[c] += h * (q.a[0] + h * (q.a[1] / 2 + h * (q.a[2] / 3 + h * q.a[3] / 4)));
+        constexpr double kThird = 1.0 / 3;  // a multiplication: division is slow
+        sum[c] += h * (q.a[0] + h * (0.5 * q.a[1] + h * (kThird * q.a[2] + h * 0.25 * q.a[3])));
         continue;
       }
       // A scalar grid is attenuated differently per colour channel; an RGB grid per its own.

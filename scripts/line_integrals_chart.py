@@ -1,0 +1,155 @@
+#!/usr/bin/python3
+"""Runs bench_line_integrals, writes its figures as CSV and plots error versus time per segment.
+
+Usage (from the repository root, after building the preset with benchmarks, e.g. `ci`):
+    /usr/bin/python3 scripts/line_integrals_chart.py            # full run, a few minutes
+    /usr/bin/python3 scripts/line_integrals_chart.py --quick    # toy settings, seconds
+
+Writes docs/charts/line_integrals.csv and docs/charts/line_integrals.png (or --out-dir).
+Time is CPU time per segment; error is relative to the exact integral (for stratified: the
+standard deviation of one segment's estimate, and the pooled bias, over many random numbers).
+"""
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+COLUMNS = ["field", "voxels_per_unit", "method", "steps", "ns_per_segment", "real_ns_per_segment",
+           "cells_per_segment", "ns_per_cell", "rel_error", "stratified_bias",
+           "stratified_bias_stderr", "stratified_std"]
+
+
+def run_benchmark(exe, quick, min_time):
+    with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as tmp:
+        out = tmp.name
+    try:
+        cmd = [exe, f"--benchmark_out={out}", "--benchmark_out_format=json",
+               f"--benchmark_min_time={min_time}"]
+        if quick:
+            cmd.append("--quick")
+        print("running:", " ".join(cmd), file=sys.stderr)
+        subprocess.run(cmd, check=True, stdout=sys.stderr)
+        with open(out) as f:
+            return json.load(f)
+    finally:
+        os.unlink(out)
+
+
+def to_ns(value, unit):
+    return value * {"ns": 1, "us": 1e3, "ms": 1e6, "s": 1e9}[unit]
+
+
+def rows_from(report):
+    rows = []
+    for b in report["benchmarks"]:
+        parts = b["name"].split("/")  # line/<field>/<voxels>/<method>[/<steps>]
+        if parts[0] != "line":
+            continue
+        cpu = to_ns(b["cpu_time"], b["time_unit"])
+        cells = b.get("cells_per_segment", 0)
+        rows.append({
+            "field": parts[1], "voxels_per_unit": int(parts[2]), "method": parts[3],
+            "steps": int(parts[4]) if len(parts) > 4 else 0,
+            "ns_per_segment": cpu, "real_ns_per_segment": to_ns(b["real_time"], b["time_unit"]),
+            "cells_per_segment": cells, "ns_per_cell": cpu / cells if cells else 0,
+            "rel_error": b.get("rel_error", 0), "stratified_bias": b.get("stratified_bias", 0),
+            "stratified_bias_stderr": b.get("stratified_bias_stderr", 0),
+            "stratified_std": b.get("stratified_std", 0)})
+    return rows
+
+
+def write_atomically(path, write):
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def write_csv(rows, path):
+    def write(tmp):
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=COLUMNS)
+            w.writeheader()
+            w.writerows(rows)
+    write_atomically(path, write)
+
+
+def plot(rows, path, floor=1e-8):
+    fields = sorted({r["field"] for r in rows}, reverse=True)  # smooth, noise
+    voxels = sorted({r["voxels_per_unit"] for r in rows})
+    fig, axes = plt.subplots(1, len(fields), figsize=(6.5 * len(fields), 5.2), squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, field in zip(axes[0], fields):
+        for vi, v in enumerate(voxels):
+            c = colours[vi % len(colours)]
+            sel = [r for r in rows if r["field"] == field and r["voxels_per_unit"] == v]
+            mid = sorted((r for r in sel if r["method"] == "midpoint"), key=lambda r: r["steps"])
+            strat = sorted((r for r in sel if r["method"] == "stratified"), key=lambda r: r["steps"])
+            ax.plot([r["ns_per_segment"] for r in mid], [max(r["rel_error"], floor) for r in mid],
+                    "o-", color=c, label=f"midpoint N=1..{mid[-1]['steps']}, voxel 1/{v}")
+            ax.plot([r["ns_per_segment"] for r in strat], [max(r["stratified_std"], floor) for r in strat],
+                    "s--", color=c, label=f"stratified (std of one segment), voxel 1/{v}")
+            ax.plot([r["ns_per_segment"] for r in strat],
+                    [max(abs(r["stratified_bias"]), floor) for r in strat], ":", color=c, alpha=0.6,
+                    label=f"stratified |pooled bias| (noise floor), voxel 1/{v}")
+            for r in sel:
+                if r["method"] == "exact":
+                    ax.plot(r["ns_per_segment"], max(r["rel_error"], floor), "*", color=c, markersize=16,
+                            markeredgecolor="k",
+                            label=f"exact ({r['cells_per_segment']:.0f} cells, {r['ns_per_cell']:.0f} ns/cell)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_title(f"{field} field in a unit sphere")
+        ax.set_xlabel("CPU time per segment [ns]")
+        ax.set_ylabel("relative error vs exact (exact: vs 65536-step midpoint)")
+        ax.axhline(floor, color="grey", lw=0.5)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("Line integrals of a trilinear emission field: error versus time "
+                 f"(points at {floor:g} are at or below float round-off)", fontsize=10)
+    fig.tight_layout()
+    write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.dirname(here)
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--quick", action="store_true", help="toy settings: coarse voxels, few chords (seconds)")
+    p.add_argument("--bench", default=os.path.join(root, "build/release/bench/grid/bench_line_integrals"),
+                   help="the benchmark executable (default: %(default)s)")
+    p.add_argument("--out-dir", default=os.path.join(root, "docs/charts"), help="where CSV and PNG go")
+    p.add_argument("--min-time", type=float, default=None,
+                   help="Google Benchmark min time per benchmark in s (default 0.5, quick 0.01)")
+    args = p.parse_args()
+    if not os.path.exists(args.bench):
+        sys.exit(f"{args.bench}: no such file; build it first: "
+                 "cmake --preset ci && cmake --build --preset ci --target bench_line_integrals")
+    min_time = args.min_time if args.min_time is not None else (0.01 if args.quick else 0.5)
+    rows = rows_from(run_benchmark(args.bench, args.quick, min_time))
+    if not rows:
+        sys.exit("the benchmark reported no line/ results")
+    suffix = "_quick" if args.quick else ""
+    csv_path = os.path.join(args.out_dir, f"line_integrals{suffix}.csv")
+    png_path = os.path.join(args.out_dir, f"line_integrals{suffix}.png")
+    write_csv(rows, csv_path)
+    plot(rows, png_path)
+    print(f"wrote {csv_path} and {png_path}")
+
+
+if __name__ == "__main__":
+    main()
