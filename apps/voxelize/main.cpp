@@ -29,6 +29,12 @@ std::string formatNumber(double v) {
   return buf;
 }
 
+molten::BlackbodyMode parseBlackbodyMode(const std::string& name) {
+  if (name == "normalized") return molten::BlackbodyMode::Normalized;
+  if (name == "physical") return molten::BlackbodyMode::Physical;
+  throw molten::UsageError("unknown blackbody mode '" + name + "' (choose normalized or physical)");
+}
+
 int parseAxis(const std::string& name) {
   if (name == "x") return 0;
   if (name == "y") return 1;
@@ -45,7 +51,8 @@ int main(int argc, char** argv) {
       "regions are built from tiles, and the voxel size is the coarsest the scene needs. The "
       "height rule ramps emission along an axis (float 'emission', or Vec3f 'Le' with --color); "
       "the temperature rule writes a float 'temperature' grid in kelvin, hotter at the bottom "
-      "and cooler in a skin below the surface. Open or non-manifold meshes are refused unless "
+      "and cooler in a skin below the surface (or, with --bake-rgb, its blackbody colour as "
+      "Vec3f 'Le'). Open or non-manifold meshes are refused unless "
       "--allow-open; inside-out meshes are flipped with a warning.",
       "molten-voxelize"};
   std::string checkPath, meshPath, outPath, rule = "height", sizeFrom;
@@ -55,7 +62,9 @@ int main(int argc, char** argv) {
   std::vector<double> range, colour;
   double bottomValue = 1, topValue = 0.2;
   double bottomKelvin = 1400, topKelvin = 1000, skinDepth = -1, skinDrop = 200;
-  bool allowOpen = false, half = false, quiet = false;
+  bool allowOpen = false, half = false, quiet = false, bakeRgb = false;
+  std::string blackbodyMode = "normalized";
+  double bakeScale = 1;
   std::vector<std::string> metadata;
 
   app.add_option("--check", checkPath,
@@ -88,6 +97,12 @@ int main(int argc, char** argv) {
                  "temperature: skin thickness, mesh units (default 2% of the largest extent)");
   app.add_option("--skin-drop", skinDrop, "temperature: kelvin cooler at the surface")
       ->capture_default_str();
+  app.add_flag("--bake-rgb", bakeRgb,
+               "temperature: write a Vec3f 'Le' grid = --scale x blackbody colour instead of kelvin");
+  app.add_option("--blackbody", blackbodyMode,
+                 "With --bake-rgb: normalized (luminance 1) | physical (sigma T^4 / pi)")
+      ->capture_default_str();
+  app.add_option("--scale", bakeScale, "With --bake-rgb: factor on the colour")->capture_default_str();
   app.add_flag("--allow-open", allowOpen,
                "Voxelize open or non-manifold meshes with a winding-number inside test");
   app.add_option("--metadata", metadata, "Extra key=value grid metadata, repeatable");
@@ -110,6 +125,7 @@ int main(int argc, char** argv) {
     if (meshPath.empty() || outPath.empty()) {
       throw molten::UsageError("give a mesh and -o OUTPUT.vdb (or --check MESH)");
     }
+    if (bakeRgb && rule != "temperature") throw molten::UsageError("--bake-rgb needs --rule temperature");
     if (rule != "height" && rule != "temperature") {
       throw molten::UsageError("unknown rule '" + rule + "' (choose height or temperature)");
     }
@@ -163,6 +179,7 @@ int main(int argc, char** argv) {
     } else {
       const molten::TemperatureRule temperatureRule{height, bottomKelvin, topKelvin, skinDepth, skinDrop};
       grid = molten::applyTemperatureRule(*interior.distance, temperatureRule);
+      if (bakeRgb) grid = molten::bakeBlackbody(*grid, parseBlackbodyMode(blackbodyMode), bakeScale);
     }
     const double ruleSeconds = secondsSince(ruleStart);
 

@@ -243,3 +243,37 @@ TEST(TemperatureRule, SkinIsCoolerThanTheSameHeightDeeperIn) {
 
 }  // namespace
 }  // namespace molten
+
+namespace molten {
+namespace {
+
+TEST(TemperatureRule, BakedRgbIsTheBlackbodyColourOfEachVoxel) {
+  TemperatureRule rule;
+  rule.height = {1, -1, 1, Ramp::Linear};
+  rule.startKelvin = 3000;
+  rule.endKelvin = 1500;
+  const Interior interior = voxelizeSphere(1.0, 1.0 / 8, false);
+  const GridPtr kelvin = applyTemperatureRule(*interior.distance, rule);
+  const GridPtr baked = bakeBlackbody(*kelvin, BlackbodyMode::Normalized, 2.0);
+  const auto& le = dynamic_cast<const openvdb::Vec3SGrid&>(*baked);
+  EXPECT_EQ(le.getName(), "Le");
+  EXPECT_EQ(le.activeVoxelCount(), kelvin->activeVoxelCount());
+  EXPECT_EQ(le.metaValue<std::string>("molten_rule"), "temperature");
+  EXPECT_EQ(le.metaValue<std::string>("molten_baked"), "blackbody normalized");
+  const FloatGrid& t = asFloat(kelvin);
+  for (const int j : {-7, 0, 7}) {
+    const openvdb::Coord ijk(0, j, 0);
+    const Rgb expected = blackbodyRgb(double(t.tree().getValue(ijk)), BlackbodyMode::Normalized) * 2.0f;
+    const openvdb::Vec3s v = le.tree().getValue(ijk);
+    EXPECT_FLOAT_EQ(v.x(), expected.r);
+    EXPECT_FLOAT_EQ(v.z(), expected.b);
+    EXPECT_NEAR(0.2126 * v.x() + 0.7152 * v.y() + 0.0722 * v.z(), 2.0, 1e-3);  // luminance 1, x2
+  }
+  // Hotter (bottom) is bluer relative to red than cooler (top).
+  const openvdb::Vec3s hot = le.tree().getValue(openvdb::Coord(0, -7, 0));
+  const openvdb::Vec3s cool = le.tree().getValue(openvdb::Coord(0, 7, 0));
+  EXPECT_GT(hot.z() / hot.x(), cool.z() / cool.x());
+}
+
+}  // namespace
+}  // namespace molten

@@ -124,4 +124,31 @@ GridPtr applyTemperatureRule(const openvdb::GridBase& interiorBase, const Temper
   return grid;
 }
 
+GridPtr bakeBlackbody(const openvdb::GridBase& temperatureBase, BlackbodyMode mode, double scale) {
+  const auto* temperature = dynamic_cast<const FloatGrid*>(&temperatureBase);
+  if (!temperature) throw UsageError("bakeBlackbody needs a float temperature grid");
+  auto tree = std::make_shared<openvdb::Vec3STree>(temperature->tree(), openvdb::Vec3s(0.0f),
+                                                   openvdb::Vec3s(0.0f), openvdb::TopologyCopy());
+  tree->voxelizeActiveTiles();
+  openvdb::tree::LeafManager<openvdb::Vec3STree> leaves(*tree);
+  leaves.foreach([&](openvdb::Vec3STree::LeafNodeType& leaf, std::size_t) {
+    const FloatGrid::ConstAccessor kelvin = temperature->getConstAccessor();
+    for (auto it = leaf.beginValueOn(); it; ++it) {
+      const Rgb c = blackbodyRgb(double(kelvin.getValue(it.getCoord())), mode) * float(scale);
+      it.setValue(openvdb::Vec3s(c.r, c.g, c.b));
+    }
+  });
+  openvdb::Vec3SGrid::Ptr grid = openvdb::Vec3SGrid::create(tree);
+  grid->setTransform(temperature->transform().copy());
+  for (auto meta = temperature->beginMeta(); meta != temperature->endMeta(); ++meta) {
+    grid->insertMeta(meta->first, *meta->second);
+  }
+  grid->setName("Le");
+  grid->insertMeta("molten_baked", openvdb::StringMetadata(mode == BlackbodyMode::Normalized
+                                                               ? "blackbody normalized"
+                                                               : "blackbody physical"));
+  grid->insertMeta("molten_scale", openvdb::DoubleMetadata(scale));
+  return grid;
+}
+
 }  // namespace molten

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "molten/core/blackbody.h"
 #include "molten/core/rgb.h"
 #include "molten/core/vec.h"
 #include "molten/grid/vdb_fwd.h"
@@ -47,5 +48,9 @@ struct TemperatureRule {
 // Height: float `emission`, or Vec3f `Le` with a colour. Temperature: float `temperature` (K).
 GridPtr applyHeightRule(const openvdb::GridBase& interior, const HeightRule& rule);
 GridPtr applyTemperatureRule(const openvdb::GridBase& interior, const TemperatureRule& rule);
+
+// Temperature grid in (kelvin), Vec3f `Le` grid out: scale · blackbodyRgb(T, mode) per voxel,
+// keeping the temperature grid's metadata and recording the mode and scale.
+GridPtr bakeBlackbody(const openvdb::GridBase& temperature, BlackbodyMode mode, double scale = 1.0);
 
 }  // namespace molten
