@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   sizeGroup->add_option("--voxel-size", voxelSize, "Voxel edge length, mesh units");
   sizeGroup->add_option("--resolution", resolution, "Voxels across the mesh's largest extent");
   sizeGroup->add_option("--camera", cameraPath,
-                        "pbrt-v4 scene: voxel = --pixels-per-voxel pixels at the mesh point "
+                        "pbrt-v4 scene: voxel = --pixels-per-voxel pixels at the mesh vertex "
                         "nearest the camera (reads LookAt/Transform, perspective fov, Film "
                         "resolution; the mesh is taken in world space as is)");
   sizeGroup->require_option(0, 1);
@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   app.add_option("--top-kelvin", topKelvin, "temperature: at the range end")->capture_default_str();
   app.add_option("--skin-depth", skinDepth,
                  "temperature: skin thickness, mesh units (default 2% of the largest extent)");
-  app.add_option("--skin-drop", skinDrop, "temperature: kelvin cooler at the surface")
+  app.add_option("--skin-drop", skinDrop, "temperature: kelvin cooler at the surface, fading linearly to 0 at the skin depth")
       ->capture_default_str();
   app.add_flag("--bake-rgb", bakeRgb,
                "temperature: write a Vec3f 'Le' grid = --scale x blackbody colour instead of kelvin");
