@@ -95,7 +95,8 @@ int main(int argc, char** argv) {
   app.add_option("--top-kelvin", topKelvin, "temperature: at the range end")->capture_default_str();
   app.add_option("--skin-depth", skinDepth,
                  "temperature: skin thickness, mesh units (default 2% of the largest extent)");
-  app.add_option("--skin-drop", skinDrop, "temperature: kelvin cooler at the surface, fading linearly to 0 at the skin depth")
+  app.add_option("--skin-drop", skinDrop,
+                 "temperature: kelvin cooler at the surface, fading linearly to 0 at the skin depth")
       ->capture_default_str();
   app.add_flag("--bake-rgb", bakeRgb,
                "temperature: write a Vec3f 'Le' grid = --scale x blackbody colour instead of kelvin");
