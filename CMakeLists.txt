@@ -25,7 +25,10 @@ include(cmake/MoltenTarget.cmake)
 
 add_subdirectory(libs/core)
 add_subdirectory(libs/grid)
+add_subdirectory(libs/render)
 # apps
+add_subdirectory(apps/render)
+add_subdirectory(apps/imgtool)
 
 if(MOLTEN_BUILD_TESTS)
   enable_testing()

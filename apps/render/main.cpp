@@ -1,0 +1,143 @@
+// molten-render: renders a pbrt-v4 scene (the subset in README) to OpenEXR, with an optional PNG
+// preview and a JSON file of statistics.
+
+#include <sys/resource.h>
+#include <tbb/info.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "molten/core/atomic_file.h"
+#include "molten/core/cli.h"
+#include "molten/core/error.h"
+#include "molten/render/renderer.h"
+
+namespace {
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\', out += c;
+    else if (c == '\n') out += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
+    else out += c;
+  }
+  return out + "\"";
+}
+
+double peakMemoryMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+void writeStats(const std::string& file, const molten::render::Scene& scene,
+                const molten::render::RenderStats& s, int threads) {
+  const auto summary = scene.summary();
+  molten::AtomicFile out(file);
+  {
+    std::ofstream json(out.tempPath());
+    char buf[2048];
+    std::snprintf(
+        buf, sizeof buf,
+        "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
+        "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"render\": %.6f},\n"
+        "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
+        "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
+        "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
+        "  \"mrays_per_second\": %.4f, \"mpaths_per_second\": %.4f,\n"
+        "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"stopped_by_time_limit\": %s\n}\n",
+        jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
+        s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
+        s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
+        (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
+        (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
+        s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,
+        s.renderSeconds > 0 ? double(s.paths) / s.renderSeconds / 1e6 : 0.0, peakMemoryMiB(),
+        (unsigned long long)s.nonFiniteSamples, s.stoppedByTimeLimit ? "true" : "false");
+    json << buf;
+    if (!json) throw molten::InputError(file + ": cannot write the statistics");
+  }
+  out.commit();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace molten::render;
+  CLI::App app{
+      "molten-render: path-traces a pbrt-v4 scene (a subset: see README) with Embree and writes\n"
+      "an OpenEXR image (float RGBA + metadata), optionally a PNG preview and statistics.\n"
+      "Samples are seeded by (pixel, sample index, dimension): the same scene, seed and spp give\n"
+      "the same image for any --nthreads, and --spp-range pieces merged with\n"
+      "'molten-imgtool merge' equal the whole render.",
+      "molten-render"};
+  std::string sceneFile, outfile, pngFile, statsFile, sppRange;
+  int spp = 0, threads = 0;
+  long long seed = -1;
+  std::vector<float> crop;
+  double timeLimit = 0;
+  float exposure = 0;
+  bool quiet = false, lenient = false, aovs = false;
+  app.add_option("scene", sceneFile, "pbrt-v4 scene file")->required()->check(CLI::ExistingFile);
+  app.add_option("--outfile", outfile, "output image (.exr, or .png for an 8-bit sRGB image only); "
+                                       "default: the Film's filename");
+  app.add_option("--spp", spp, "samples per pixel (overrides the Sampler's pixelsamples)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "random seed (overrides the scene's)")->check(CLI::NonNegativeNumber);
+  app.add_option("--nthreads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--cropwindow", crop, "render only the NDC window x0 x1 y0 y1")->expected(4);
+  app.add_option("--spp-range", sppRange,
+                 "render only samples A..B-1 of the spp, as A:B, for splitting a render");
+  app.add_option("--time-limit", timeLimit, "stop after the sample pass that exceeds this many seconds");
+  app.add_option("--png", pngFile, "also write an sRGB PNG preview to this file");
+  app.add_option("--exposure", exposure, "exposure in stops for PNG output (default 0)");
+  app.add_option("--stats", statsFile, "write statistics (phases, rays, Mrays/s, memory) as JSON");
+  app.add_flag("--aovs", aovs, "add albedo, normal and depth (Z) channels to the EXR");
+  app.add_flag("--lenient", lenient, "warn about unsupported scene parameters instead of failing");
+  app.add_flag("--quiet", quiet, "no progress bar or warnings");
+
+  return molten::runTool(app, argc, argv, [&] {
+    RenderOptions options;
+    if (spp > 0) options.samplesPerPixel = spp;
+    if (seed >= 0) options.seed = std::uint64_t(seed);
+    options.threads = threads;
+    if (!crop.empty()) {
+      if (!(crop[0] >= 0 && crop[0] < crop[1] && crop[1] <= 1 && crop[2] >= 0 && crop[2] < crop[3] && crop[3] <= 1))
+        throw molten::UsageError("--cropwindow needs 0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1");
+      options.cropWindow = std::array<float, 4>{crop[0], crop[1], crop[2], crop[3]};
+    }
+    if (!sppRange.empty()) {
+      int a = 0, b = 0;
+      char colon = 0, extra = 0;
+      if (std::sscanf(sppRange.c_str(), "%d%c%d%c", &a, &colon, &b, &extra) != 3 || colon != ':')
+        throw molten::UsageError("--spp-range must be A:B, e.g. 0:16 (got '" + sppRange + "')");
+      options.sampleRange = std::array<int, 2>{a, b};
+    }
+    options.timeLimitSeconds = timeLimit;
+    options.aovs = aovs;
+    options.quiet = quiet;
+
+    SceneLoadOptions load;
+    load.lenient = lenient;
+    if (quiet) load.warn = [](const std::string&) {};
+    Scene scene = Scene::load(sceneFile, load);
+    const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
+    const std::string ext = std::filesystem::path(out).extension().string();
+    if (ext != ".exr" && ext != ".png")
+      throw molten::UsageError("the output file must end in .exr or .png (got '" + out + "')");
+
+    RenderStats stats;
+    Image image = render(scene, options, &stats);
+    if (ext == ".exr") writeExr(image, out);
+    else writePng(image, out, exposure);
+    if (!pngFile.empty()) writePng(image, pngFile, exposure);
+    const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
+    if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
+    if (!quiet)
+      std::fprintf(stderr, "molten-render: %s: %d spp, %.2f s, %.2f Mrays/s%s\n", out.c_str(),
+                   stats.samplesPerPixel, stats.renderSeconds,
+                   stats.renderSeconds > 0 ? double(stats.rays()) / stats.renderSeconds / 1e6 : 0.0,
+                   stats.nonFiniteSamples ? (", " + std::to_string(stats.nonFiniteSamples) + " non-finite samples zeroed").c_str() : "");
+  });
+}

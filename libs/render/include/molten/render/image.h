@@ -1,0 +1,56 @@
+#pragma once
+// Float images with named channels and string metadata, as molten-render writes them and
+// molten-imgtool reads them; OpenEXR and PNG I/O (atomic writes) and the imgtool operations.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace molten::render {
+
+struct Image {
+  int fullWidth = 0, fullHeight = 0;  // display window
+  int x0 = 0, y0 = 0;                 // data window origin inside the display window
+  int width = 0, height = 0;          // data window size
+  std::vector<std::string> channels;  // e.g. R G B A, albedo.R ..., normal.X ..., Z
+  std::vector<float> pixels;          // interleaved: (y * width + x) * channels.size() + c
+  std::map<std::string, std::string> metadata;
+
+  Image() = default;
+  Image(int w, int h, std::vector<std::string> channelNames);
+  int channelIndex(const std::string& name) const;  // -1 when absent
+  float& at(int x, int y, int c) { return pixels[(std::size_t(y) * width + x) * channels.size() + c]; }
+  float at(int x, int y, int c) const { return pixels[(std::size_t(y) * width + x) * channels.size() + c]; }
+};
+
+// Metadata keys written by molten-render and read by merge.
+inline constexpr const char* kSamplesKey = "molten:samples";  // samples per pixel in this image
+
+Image readExr(const std::filesystem::path& file);
+void writeExr(const Image& image, const std::filesystem::path& file);
+// sRGB 8-bit preview of the R, G, B channels scaled by 2^exposure.
+void writePng(const Image& image, const std::filesystem::path& file, float exposure = 0);
+
+struct ChannelStats {
+  std::string name;
+  double min = 0, max = 0, mean = 0;
+  std::uint64_t nanCount = 0, infCount = 0;
+};
+std::vector<ChannelStats> imageStats(const Image& image);
+
+struct ImageDifference {
+  double mse = 0, rmse = 0, relMse = 0, mae = 0, maxAbs = 0;
+  std::uint64_t pixels = 0;
+};
+// Compares the channels both images share among R, G, B (or all shared channels if none of those),
+// over the data window or the crop [x0, x1) x [y0, y1) of it.
+ImageDifference diffImages(const Image& a, const Image& b, const std::array<int, 4>* crop = nullptr);
+
+// Sample-count-weighted average of partial renders of one frame (from --spp-range), reading the
+// counts from kSamplesKey. The result's metadata is the first image's, with the total count.
+Image mergeImages(const std::vector<Image>& parts);
+
+}  // namespace molten::render

@@ -1,0 +1,51 @@
+#pragma once
+// A scene read from a pbrt-v4 file (the subset in README's table), ready to render: shapes in an
+// Embree BVH, materials, lights and a light sampler. Errors are InputErrors with file:line:column.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace molten::render {
+
+struct SceneData;
+
+struct SceneLoadOptions {
+  bool lenient = false;  // unsupported parameters become warnings instead of errors
+  std::function<void(const std::string&)> warn;  // receives warnings; default: stderr
+};
+
+struct SceneSummary {
+  int xResolution = 0, yResolution = 0;
+  std::string filmFilename;
+  int samplesPerPixel = 0;
+  std::size_t shapes = 0, triangles = 0, lights = 0;
+  double parseSeconds = 0, buildSeconds = 0;  // parsing and BVH/light-sampler construction
+};
+
+class Scene {
+ public:
+  static Scene load(const std::filesystem::path& file, const SceneLoadOptions& options = {});
+  // Parses scene text; `name` is what error messages show, relative paths resolve against `dir`.
+  static Scene fromString(const std::string& text, const std::string& name = "<string>",
+                          const std::filesystem::path& dir = ".",
+                          const SceneLoadOptions& options = {});
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  ~Scene();
+
+  SceneSummary summary() const;
+  const std::string& sourceName() const;
+
+  // Renderer internals (libs/render/src).
+  const SceneData& data() const { return *data_; }
+  SceneData& data() { return *data_; }
+
+ private:
+  explicit Scene(std::unique_ptr<SceneData> data);
+  std::unique_ptr<SceneData> data_;
+};
+
+}  // namespace molten::render

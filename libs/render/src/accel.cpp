@@ -1,0 +1,198 @@
+#include "accel.h"
+
+#include <embree3/rtcore.h>
+
+#include <cmath>
+
+namespace molten::render {
+namespace {
+
+// Exact ray-sphere intersection in double precision (a user geometry in Embree).
+struct SphereUserData {
+  const Sphere* sphere;
+  bool occludes;  // false for "interface" spheres, which shadow rays pass through
+};
+
+void sphereBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
+  const Sphere& s = *data->sphere;
+  RTCBounds* b = args->bounds_o;
+  const float r = s.radius * (1 + 1e-6f);
+  b->lower_x = s.center.x - r;
+  b->lower_y = s.center.y - r;
+  b->lower_z = s.center.z - r;
+  b->upper_x = s.center.x + r;
+  b->upper_y = s.center.y + r;
+  b->upper_z = s.center.z + r;
+}
+
+// Returns the nearest root in (tnear, tfar), or a negative value.
+double sphereHit(const Sphere& s, double ox, double oy, double oz, double dx, double dy, double dz,
+                 double tnear, double tfar) {
+  ox -= s.center.x;
+  oy -= s.center.y;
+  oz -= s.center.z;
+  const double a = dx * dx + dy * dy + dz * dz;
+  const double b = ox * dx + oy * dy + oz * dz;
+  // Discriminant via the closest point to the centre (stable for distant origins).
+  const double t0 = -b / a;
+  const double cx = ox + t0 * dx, cy = oy + t0 * dy, cz = oz + t0 * dz;
+  const double h2 = double(s.radius) * s.radius - (cx * cx + cy * cy + cz * cz);
+  if (h2 < 0) return -1;
+  const double h = std::sqrt(h2 / a);
+  const double tA = t0 - h, tB = t0 + h;
+  if (tA > tnear && tA < tfar) return tA;
+  if (tB > tnear && tB < tfar) return tB;
+  return -1;
+}
+
+void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
+  const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
+  RTCRayHitN* rayhit = args->rayhit;
+  RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (!args->valid[i]) continue;
+    float& tfar = RTCRayN_tfar(ray, args->N, i);
+    const double t = sphereHit(*data->sphere, RTCRayN_org_x(ray, args->N, i),
+                               RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i),
+                               RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i),
+                               RTCRayN_dir_z(ray, args->N, i), RTCRayN_tnear(ray, args->N, i), tfar);
+    if (t < 0) continue;
+    tfar = float(t);
+    RTCHitN_u(hit, args->N, i) = 0;
+    RTCHitN_v(hit, args->N, i) = 0;
+    RTCHitN_primID(hit, args->N, i) = args->primID;
+    RTCHitN_geomID(hit, args->N, i) = args->geomID;
+    RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+  }
+}
+
+void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
+  const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
+  if (!data->occludes) return;
+  RTCRayN* ray = args->ray;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (!args->valid[i]) continue;
+    float& tfar = RTCRayN_tfar(ray, args->N, i);
+    const double t = sphereHit(*data->sphere, RTCRayN_org_x(ray, args->N, i),
+                               RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i),
+                               RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i),
+                               RTCRayN_dir_z(ray, args->N, i), RTCRayN_tnear(ray, args->N, i), tfar);
+    if (t >= 0) tfar = -std::numeric_limits<float>::infinity();
+  }
+}
+
+// Shadow rays pass through "interface" triangle meshes.
+void ignoreForShadows(const RTCFilterFunctionNArguments* args) {
+  for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
+}
+
+}  // namespace
+
+struct Accel::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<SphereUserData> sphereData;
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+Accel::Accel(const std::deque<Shape>& shapes) : impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  impl_->sphereData.reserve(shapes.size());
+  for (std::size_t id = 0; id < shapes.size(); ++id) {
+    const Shape& shape = shapes[id];
+    bounds_.extend(shape.bounds());
+    RTCGeometry geom;
+    if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+      geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh->p.size()));
+      for (std::size_t i = 0; i < mesh->p.size(); ++i) {
+        v[3 * i] = mesh->p[i].x;
+        v[3 * i + 1] = mesh->p[i].y;
+        v[3 * i + 2] = mesh->p[i].z;
+      }
+      auto* idx = static_cast<std::uint32_t*>(
+          rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                  3 * sizeof(std::uint32_t), mesh->triangleCount()));
+      std::copy(mesh->indices.begin(), mesh->indices.end(), idx);
+      if (!shape.material) rtcSetGeometryOccludedFilterFunction(geom, ignoreForShadows);
+    } else {
+      impl_->sphereData.push_back({&std::get<Sphere>(shape.geometry), shape.material != nullptr});
+      geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
+      rtcSetGeometryUserPrimitiveCount(geom, 1);
+      rtcSetGeometryUserData(geom, &impl_->sphereData.back());
+      rtcSetGeometryBoundsFunction(geom, sphereBounds, nullptr);
+      rtcSetGeometryIntersectFunction(geom, sphereIntersect);
+      rtcSetGeometryOccludedFunction(geom, sphereOccluded);
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(impl_->scene, geom, unsigned(id));
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(impl_->scene);
+  if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
+    throw std::runtime_error("Embree failed to build the scene");
+}
+
+Accel::~Accel() = default;
+
+void* Accel::embreeScene() const { return impl_->scene; }
+
+bool Accel::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit* hit) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = o.x;
+  rh.ray.org_y = o.y;
+  rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x;
+  rh.ray.dir_y = d.y;
+  rh.ray.dir_z = d.z;
+  rh.ray.tnear = 0;
+  rh.ray.tfar = tMax;
+  rh.ray.time = 0;
+  rh.ray.mask = 0xffffffff;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit->t = rh.ray.tfar;
+  hit->shape = rh.hit.geomID;
+  hit->prim = rh.hit.primID;
+  hit->u = rh.hit.u;
+  hit->v = rh.hit.v;
+  return true;
+}
+
+bool Accel::occluded(const Vec3f& o, const Vec3f& d, float tMax) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray;
+  ray.org_x = o.x;
+  ray.org_y = o.y;
+  ray.org_z = o.z;
+  ray.dir_x = d.x;
+  ray.dir_y = d.y;
+  ray.dir_z = d.z;
+  ray.tnear = 0;
+  ray.tfar = tMax;
+  ray.time = 0;
+  ray.mask = 0xffffffff;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(impl_->scene, &context, &ray);
+  return ray.tfar < 0;
+}
+
+}  // namespace molten::render

@@ -1,0 +1,39 @@
+#pragma once
+// The Embree scene over all shapes: closest hits and occlusion. Embree's headers stay in
+// accel.cpp; a hit is reported as (shape index, primitive index, barycentrics, distance).
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+
+#include "shapes.h"
+
+namespace molten::render {
+
+struct RayHit {
+  float t = 0;
+  std::uint32_t shape = 0, prim = 0;
+  float u = 0, v = 0;
+};
+
+class Accel {
+ public:
+  explicit Accel(const std::deque<Shape>& shapes);
+  ~Accel();
+  Accel(const Accel&) = delete;
+  Accel& operator=(const Accel&) = delete;
+
+  bool intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit* hit) const;
+  // True when something other than an "interface" surface lies on the segment o + t d, t < tMax.
+  bool occluded(const Vec3f& o, const Vec3f& d, float tMax) const;
+  const Bounds3f& bounds() const { return bounds_; }
+  // The RTCScene, for benchmarks that trace bare rays against the same scene.
+  void* embreeScene() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Bounds3f bounds_;
+};
+
+}  // namespace molten::render

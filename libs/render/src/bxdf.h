@@ -1,0 +1,93 @@
+#pragma once
+// BSDFs in the local shading frame (z = shading normal), following pbrt-v4's BxDFs: Lambertian
+// diffuse, dielectric (smooth or GGX rough) and conductor (smooth or GGX rough). Transmission
+// carries the radiance-mode 1/eta^2 factor (DESIGN §3).
+
+#include <optional>
+#include <variant>
+
+#include "geometry.h"
+#include "molten/core/rgb.h"
+
+namespace molten::render {
+
+struct BsdfSample {
+  Rgb f;
+  Vec3f wi;
+  float pdf = 0;
+  bool specular = false;
+  bool transmission = false;
+  float etap = 1;  // relative IOR along the sampled transmission
+};
+
+// Trowbridge-Reitz (GGX) microfacet distribution with visible-normal sampling.
+class TrowbridgeReitz {
+ public:
+  TrowbridgeReitz() = default;
+  TrowbridgeReitz(float ax, float ay) : alphaX_(ax), alphaY_(ay) {}
+  static float roughnessToAlpha(float roughness) { return std::sqrt(roughness); }
+  bool effectivelySmooth() const { return std::max(alphaX_, alphaY_) < 1e-3f; }
+  float D(const Vec3f& wm) const;
+  float lambda(const Vec3f& w) const;
+  float G1(const Vec3f& w) const { return 1 / (1 + lambda(w)); }
+  float G(const Vec3f& wo, const Vec3f& wi) const { return 1 / (1 + lambda(wo) + lambda(wi)); }
+  float D(const Vec3f& w, const Vec3f& wm) const;  // distribution of visible normals
+  float pdf(const Vec3f& w, const Vec3f& wm) const { return D(w, wm); }
+  Vec3f sampleWm(const Vec3f& w, Vec2f u) const;
+
+ private:
+  float alphaX_ = 0, alphaY_ = 0;
+};
+
+struct DiffuseBxdf {
+  Rgb R;
+  Rgb f(const Vec3f& wo, const Vec3f& wi) const;
+  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
+  float pdf(const Vec3f& wo, const Vec3f& wi) const;
+  bool isSpecular() const { return false; }
+};
+
+struct DielectricBxdf {
+  float eta = 1.5f;
+  TrowbridgeReitz distribution;
+  Rgb f(const Vec3f& wo, const Vec3f& wi) const;
+  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
+  float pdf(const Vec3f& wo, const Vec3f& wi) const;
+  bool isSpecular() const { return eta == 1 || distribution.effectivelySmooth(); }
+};
+
+struct ConductorBxdf {
+  Rgb eta, k;
+  TrowbridgeReitz distribution;
+  Rgb f(const Vec3f& wo, const Vec3f& wi) const;
+  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
+  float pdf(const Vec3f& wo, const Vec3f& wi) const;
+  bool isSpecular() const { return distribution.effectivelySmooth(); }
+};
+
+using Bxdf = std::variant<DiffuseBxdf, DielectricBxdf, ConductorBxdf>;
+
+// Unpolarized Fresnel reflectance of a dielectric interface; cosTheta_i < 0 means from inside.
+float frDielectric(float cosThetaI, float eta);
+// Fresnel reflectance of a conductor with complex IOR eta + i k, per channel.
+Rgb frConductor(float cosThetaI, const Rgb& eta, const Rgb& k);
+// Refraction of wi about n (in wi's hemisphere convention); false on total internal reflection.
+bool refract(const Vec3f& wi, Vec3f n, float eta, float* etap, Vec3f* wt);
+
+// A BxDF placed in the shading frame of a surface point.
+class Bsdf {
+ public:
+  Bsdf(const Bxdf& bxdf, const Vec3f& ns) : bxdf_(bxdf), frame_(Frame::fromZ(ns)) {}
+  Rgb f(const Vec3f& woWorld, const Vec3f& wiWorld) const;
+  std::optional<BsdfSample> sample(const Vec3f& woWorld, float uc, Vec2f u) const;
+  float pdf(const Vec3f& woWorld, const Vec3f& wiWorld) const;
+  bool isSpecular() const {
+    return std::visit([](const auto& b) { return b.isSpecular(); }, bxdf_);
+  }
+
+ private:
+  Bxdf bxdf_;
+  Frame frame_;
+};
+
+}  // namespace molten::render

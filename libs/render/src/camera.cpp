@@ -1,0 +1,87 @@
+#include "camera.h"
+
+namespace molten::render {
+
+PerspectiveCamera::PerspectiveCamera(const CameraSettings& s, int xResolution, int yResolution)
+    : worldFromCamera_(s.worldFromCamera),
+      tanHalfFov_(std::tan(s.fov * kPi / 360)),
+      xRes_(float(xResolution)),
+      yRes_(float(yResolution)),
+      lensRadius_(s.lensRadius),
+      focalDistance_(s.focalDistance) {
+  if (s.screenWindow) {
+    for (int i = 0; i < 4; ++i) screen_[i] = (*s.screenWindow)[std::size_t(i)];
+  } else {
+    const float frame = s.frameAspectRatio > 0 ? s.frameAspectRatio : xRes_ / yRes_;
+    if (frame > 1) {
+      screen_[0] = -frame, screen_[1] = frame, screen_[2] = -1, screen_[3] = 1;
+    } else {
+      screen_[0] = -1, screen_[1] = 1, screen_[2] = -1 / frame, screen_[3] = 1 / frame;
+    }
+  }
+}
+
+void PerspectiveCamera::generateRay(Vec2f pFilm, Vec2f uLens, Vec3f* origin, Vec3f* direction) const {
+  // Raster -> screen: x grows to the right, raster y grows downward (screen y upward).
+  const float sx = screen_[0] + pFilm.x / xRes_ * (screen_[1] - screen_[0]);
+  const float sy = screen_[3] - pFilm.y / yRes_ * (screen_[3] - screen_[2]);
+  Vec3f o(0, 0, 0);
+  Vec3f d = normalize(Vec3f(sx * tanHalfFov_, sy * tanHalfFov_, 1));
+  if (lensRadius_ > 0) {
+    const Vec2f lens = sampleUniformDiskConcentric(uLens);
+    const Vec3f focus = d * (focalDistance_ / d.z);
+    o = Vec3f(lens.x * lensRadius_, lens.y * lensRadius_, 0);
+    d = normalize(focus - o);
+  }
+  *origin = worldFromCamera_.point(o);
+  *direction = normalize(worldFromCamera_.vector(d));
+}
+
+FilterSampler::FilterSampler(const FilterSettings& s)
+    : x_(makeAxis(s, s.xRadius)), y_(makeAxis(s, s.yRadius)) {}
+
+FilterSampler::Axis FilterSampler::makeAxis(const FilterSettings& s, float radius) {
+  Axis axis{radius, s.sigma, {}, {}};
+  if (s.kind == FilterKind::Box) return axis;
+  // pbrt-v4's Gaussian, shifted to reach 0 at the radius; tabulated as exact-enough bin averages.
+  auto gauss = [&](double x) { return double(axis.gaussian(float(x))); };
+  const int bins = 64, sub = 32;
+  axis.cdf.push_back(0);
+  for (int i = 0; i < bins; ++i) {
+    double sum = 0;
+    for (int k = 0; k < sub; ++k) {
+      const double x = -radius + (i + (k + 0.5) / sub) * (2.0 * radius / bins);
+      sum += std::max(0.0, gauss(x) - gauss(radius));
+    }
+    axis.value.push_back(float(sum / sub));
+    axis.cdf.push_back(axis.cdf.back() + axis.value.back());
+  }
+  for (float& c : axis.cdf) c /= axis.cdf.back();
+  return axis;
+}
+
+float FilterSampler::Axis::sample(float u, float* weight) const {
+  if (value.empty()) {
+    *weight = 1;
+    return (2 * u - 1) * radius;
+  }
+  const std::size_t bins = value.size();
+  const std::size_t i = std::min<std::size_t>(
+      std::size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()) - 1, bins - 1);
+  const float width = cdf[i + 1] - cdf[i];
+  const float t = width > 0 ? (u - cdf[i]) / width : 0.5f;
+  const float x = -radius + (float(i) + t) * (2 * radius / float(bins));
+  // weight = filter / pdf, normalised by the filter's integral (the bins' sum).
+  const float f = std::max(0.f, gaussian(x) - gaussian(radius));
+  *weight = value[i] > 0 ? f / value[i] : 0;
+  return x;
+}
+
+Vec2f FilterSampler::sample(Vec2f u, float* weight) const {
+  float wx, wy;
+  const Vec2f p{x_.sample(u.x, &wx), y_.sample(u.y, &wy)};
+  *weight = wx * wy;
+  return p;
+}
+
+}  // namespace molten::render

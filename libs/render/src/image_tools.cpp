@@ -1,0 +1,103 @@
+#include <cmath>
+#include <limits>
+
+#include "molten/core/error.h"
+#include "molten/render/image.h"
+
+namespace molten::render {
+
+std::vector<ChannelStats> imageStats(const Image& image) {
+  std::vector<ChannelStats> stats;
+  const std::size_t nc = image.channels.size();
+  for (std::size_t c = 0; c < nc; ++c) {
+    ChannelStats s;
+    s.name = image.channels[c];
+    double sum = 0;
+    std::uint64_t finite = 0;
+    s.min = std::numeric_limits<double>::infinity();
+    s.max = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = c; i < image.pixels.size(); i += nc) {
+      const double v = image.pixels[i];
+      if (std::isnan(v)) ++s.nanCount;
+      else if (std::isinf(v)) ++s.infCount;
+      else {
+        sum += v;
+        ++finite;
+        s.min = std::min(s.min, v);
+        s.max = std::max(s.max, v);
+      }
+    }
+    s.mean = finite ? sum / double(finite) : 0;
+    if (!finite) s.min = s.max = 0;
+    stats.push_back(s);
+  }
+  return stats;
+}
+
+ImageDifference diffImages(const Image& a, const Image& b, const std::array<int, 4>* crop) {
+  if (a.width != b.width || a.height != b.height)
+    throw InputError("the images differ in size: " + std::to_string(a.width) + "x" +
+                     std::to_string(a.height) + " and " + std::to_string(b.width) + "x" +
+                     std::to_string(b.height));
+  std::vector<std::pair<int, int>> pairs;
+  for (const char* c : {"R", "G", "B"})
+    if (a.channelIndex(c) >= 0 && b.channelIndex(c) >= 0) pairs.push_back({a.channelIndex(c), b.channelIndex(c)});
+  if (pairs.empty())
+    for (std::size_t c = 0; c < a.channels.size(); ++c)
+      if (b.channelIndex(a.channels[c]) >= 0) pairs.push_back({int(c), b.channelIndex(a.channels[c])});
+  if (pairs.empty()) throw InputError("the images share no channel");
+  int x0 = 0, x1 = a.width, y0 = 0, y1 = a.height;
+  if (crop) {
+    x0 = std::max(0, (*crop)[0]), x1 = std::min(a.width, (*crop)[1]);
+    y0 = std::max(0, (*crop)[2]), y1 = std::min(a.height, (*crop)[3]);
+    if (x1 <= x0 || y1 <= y0) throw UsageError("the crop window contains no pixels");
+  }
+  ImageDifference d;
+  double se = 0, rel = 0, ae = 0;
+  std::uint64_t n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      for (auto [ca, cb] : pairs) {
+        const double va = a.at(x, y, ca), vb = b.at(x, y, cb);
+        const double e = va - vb;
+        se += e * e;
+        rel += e * e / (vb * vb + 1e-2);  // relMSE against the second (reference) image
+        ae += std::fabs(e);
+        d.maxAbs = std::max(d.maxAbs, std::fabs(e));
+        ++n;
+      }
+      ++d.pixels;
+    }
+  d.mse = se / double(n);
+  d.rmse = std::sqrt(d.mse);
+  d.relMse = rel / double(n);
+  d.mae = ae / double(n);
+  return d;
+}
+
+Image mergeImages(const std::vector<Image>& parts) {
+  if (parts.empty()) throw UsageError("merge needs at least one image");
+  const Image& first = parts.front();
+  Image out = first;
+  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
+  std::vector<double> sum(out.pixels.size(), 0.0);
+  long long total = 0;
+  for (const Image& p : parts) {
+    if (p.width != first.width || p.height != first.height || p.x0 != first.x0 ||
+        p.y0 != first.y0 || p.channels != first.channels)
+      throw InputError("merge: the images differ in size, window or channels");
+    auto it = p.metadata.find(kSamplesKey);
+    long long n = 0;
+    if (it == p.metadata.end() || (n = std::atoll(it->second.c_str())) <= 0)
+      throw InputError(std::string("merge: an image has no positive '") + kSamplesKey +
+                       "' metadata (was it written by molten-render?)");
+    for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += double(n) * p.pixels[i];
+    total += n;
+  }
+  for (std::size_t i = 0; i < sum.size(); ++i) out.pixels[i] = float(sum[i] / double(total));
+  out.metadata[kSamplesKey] = std::to_string(total);
+  out.metadata["molten:mergedFrom"] = std::to_string(parts.size()) + " images";
+  return out;
+}
+
+}  // namespace molten::render

@@ -1,0 +1,71 @@
+#pragma once
+// Lights (pbrt-v4's interface): a light can be sampled from a reference point (sampleLi), says
+// the solid-angle density of a direction toward it (pdfLi, for MIS), and reports its power (phi,
+// for the power light sampler). Area lights are one light per primitive; the VolumeLight is one
+// more area light of this kind whose L depends on the point and direction.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "params.h"
+#include "shapes.h"
+
+namespace molten::render {
+
+enum class LightType { DeltaPosition, DeltaDirection, Area, Infinite };
+
+struct LightSampleContext {
+  Vec3f p;
+  Vec3f n;  // geometric normal at p (zero when p is not on a surface)
+};
+
+struct LightLiSample {
+  Rgb L;
+  Vec3f wi;       // unit direction from the reference point toward the light
+  float pdf = 0;  // solid angle density (1 for delta lights)
+  Vec3f pLight;   // point on the light (for an infinite or distant light: far along wi)
+};
+
+class Light {
+ public:
+  explicit Light(LightType type) : type_(type) {}
+  virtual ~Light() = default;
+  LightType type() const { return type_; }
+  bool isDelta() const { return type_ == LightType::DeltaPosition || type_ == LightType::DeltaDirection; }
+
+  virtual std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const = 0;
+  // Density of sampleLi choosing direction wi, which reaches the light at pLight (normal nLight).
+  virtual float pdfLi(const LightSampleContext& ctx, const Vec3f& wi, const Vec3f& pLight,
+                      const Vec3f& nLight) const = 0;
+  // Radiance leaving an area light's surface point toward w (n: the surface's normal there).
+  virtual Rgb L(const Vec3f& p, const Vec3f& n, Vec2f uv, const Vec3f& w) const;
+  // Radiance arriving along an escaped ray with direction dir (infinite lights).
+  virtual Rgb Le(const Vec3f& dir) const;
+  // Emitted power (luminance), for power-proportional light selection.
+  virtual float phi() const = 0;
+  // Called once with the scene's bounds before rendering (distant and infinite lights).
+  virtual void preprocess(const Bounds3f&) {}
+
+  std::uint32_t index = 0;  // position in the scene's light list
+
+ private:
+  LightType type_;
+};
+
+// LightSource directive: point, spot, distant, infinite.
+std::unique_ptr<Light> createLight(const std::string& type, const ParamList& params,
+                                   const FileLocation& where, const Transform& transform);
+
+struct AreaLightSpec {
+  std::string type;
+  ParamList params;
+  FileLocation where;
+};
+
+// AreaLightSource "diffuse" on a shape: one light per primitive of the shape.
+std::vector<std::unique_ptr<Light>> createAreaLights(const AreaLightSpec& spec, const Shape& shape);
+
+}  // namespace molten::render

@@ -1,0 +1,162 @@
+#include "materials.h"
+
+#include <cmath>
+
+namespace molten::render {
+namespace {
+
+class ConstantTexture final : public RgbTexture {
+ public:
+  explicit ConstantTexture(Rgb value) : value_(value) {}
+  Rgb evaluate(Vec2f) const override { return value_; }
+
+ private:
+  Rgb value_;
+};
+
+// pbrt-v4's 2D checkerboard with the uv mapping: tex1 where floor(s) + floor(t) is even.
+class CheckerboardTexture final : public RgbTexture {
+ public:
+  CheckerboardTexture(std::shared_ptr<const RgbTexture> tex1, std::shared_ptr<const RgbTexture> tex2,
+                      float su, float sv, float du, float dv)
+      : tex1_(std::move(tex1)), tex2_(std::move(tex2)), su_(su), sv_(sv), du_(du), dv_(dv) {}
+  Rgb evaluate(Vec2f uv) const override {
+    const float s = su_ * uv.x + du_, t = sv_ * uv.y + dv_;
+    const long parity = long(std::floor(s)) + long(std::floor(t));
+    return (parity % 2 == 0 ? tex1_ : tex2_)->evaluate(uv);
+  }
+
+ private:
+  std::shared_ptr<const RgbTexture> tex1_, tex2_;
+  float su_, sv_, du_, dv_;
+};
+
+// A spectrum parameter that may be an rgb value or the name of a texture.
+std::shared_ptr<const RgbTexture> rgbOrTexture(const ParamList& params, const std::string& name,
+                                               Rgb fallback, const TextureMap& textures) {
+  if (auto texName = params.getTextureName(name)) {
+    auto it = textures.find(*texName);
+    if (it == textures.end())
+      throw InputError(params.find(name)->where, "undefined spectrum texture", *texName);
+    return it->second;
+  }
+  return std::make_shared<ConstantTexture>(params.getRgb(name).value_or(fallback));
+}
+
+class DiffuseMaterial final : public Material {
+ public:
+  explicit DiffuseMaterial(std::shared_ptr<const RgbTexture> reflectance)
+      : reflectance_(std::move(reflectance)) {}
+  Bxdf bxdf(Vec2f uv) const override {
+    Rgb r = reflectance_->evaluate(uv);
+    r = {std::clamp(r.r, 0.f, 1.f), std::clamp(r.g, 0.f, 1.f), std::clamp(r.b, 0.f, 1.f)};
+    return DiffuseBxdf{r};
+  }
+
+ private:
+  std::shared_ptr<const RgbTexture> reflectance_;
+};
+
+class DielectricMaterial final : public Material {
+ public:
+  explicit DielectricMaterial(DielectricBxdf bxdf) : bxdf_(bxdf) {}
+  Bxdf bxdf(Vec2f) const override { return bxdf_; }
+
+ private:
+  DielectricBxdf bxdf_;
+};
+
+class ConductorMaterial final : public Material {
+ public:
+  explicit ConductorMaterial(ConductorBxdf bxdf) : bxdf_(bxdf) {}
+  Bxdf bxdf(Vec2f) const override { return bxdf_; }
+
+ private:
+  ConductorBxdf bxdf_;
+};
+
+TrowbridgeReitz readRoughness(const ParamList& params) {
+  const float roughness = params.getFloat("roughness", 0);
+  float u = params.getFloat("uroughness", roughness);
+  float v = params.getFloat("vroughness", roughness);
+  if (u < 0 || v < 0) throw InputError(params.find("roughness") ? params.find("roughness")->where
+                                                                : FileLocation{},
+                                       "roughness must not be negative");
+  if (params.getBool("remaproughness", true)) {
+    u = TrowbridgeReitz::roughnessToAlpha(u);
+    v = TrowbridgeReitz::roughnessToAlpha(v);
+  }
+  return {u, v};
+}
+
+}  // namespace
+
+std::optional<Rgb> namedMetalSpectrum(const std::string& name) {
+  // Complex IOR averaged over the R, G and B bands of linear sRGB (the values used by RGB
+  // renderers for pbrt's measured metal-*-eta / metal-*-k data).
+  static const std::map<std::string, Rgb> table = {
+      {"metal-Ag-eta", {0.15943f, 0.14512f, 0.13547f}}, {"metal-Ag-k", {3.9291f, 3.1900f, 2.3808f}},
+      {"metal-Al-eta", {1.65746f, 0.88037f, 0.52122f}}, {"metal-Al-k", {9.22387f, 6.26952f, 4.83702f}},
+      {"metal-Au-eta", {0.18299f, 0.42108f, 1.37340f}}, {"metal-Au-k", {3.42420f, 2.34590f, 1.77040f}},
+      {"metal-Cu-eta", {0.27105f, 0.67693f, 1.31640f}}, {"metal-Cu-k", {3.60920f, 2.62480f, 2.29210f}},
+      {"metal-CuZn-eta", {0.44400f, 0.52700f, 1.09400f}}, {"metal-CuZn-k", {3.69500f, 2.76500f, 1.82900f}},
+  };
+  auto it = table.find(name);
+  if (it == table.end()) return std::nullopt;
+  return it->second;
+}
+
+std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
+                                                const ParamList& params, const FileLocation& where,
+                                                const TextureMap& textures) {
+  if (className == "constant") return rgbOrTexture(params, "value", Rgb(1), textures);
+  if (className == "checkerboard") {
+    if (params.getInt("dimension", 2) != 2)
+      throw InputError(params.find("dimension")->where, "checkerboard: only dimension 2 is supported");
+    const std::string mapping = params.getString("mapping", "uv");
+    if (mapping != "uv")
+      throw InputError(params.find("mapping")->where, "checkerboard: only the \"uv\" mapping is supported", mapping);
+    auto tex1 = rgbOrTexture(params, "tex1", Rgb(1), textures);
+    auto tex2 = rgbOrTexture(params, "tex2", Rgb(0), textures);
+    return std::make_shared<CheckerboardTexture>(tex1, tex2, params.getFloat("uscale", 1),
+                                                 params.getFloat("vscale", 1),
+                                                 params.getFloat("udelta", 0),
+                                                 params.getFloat("vdelta", 0));
+  }
+  throw InputError(where, "unsupported texture class; supported: constant, checkerboard", className);
+}
+
+std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
+                                         const FileLocation& where, const TextureMap& textures) {
+  if (type == "diffuse")
+    return std::make_unique<DiffuseMaterial>(rgbOrTexture(params, "reflectance", Rgb(0.5f), textures));
+  if (type == "dielectric") {
+    DielectricBxdf bxdf;
+    bxdf.eta = params.getFloat("eta", 1.5f);
+    if (!(bxdf.eta > 0)) throw InputError(params.find("eta")->where, "dielectric eta must be > 0");
+    bxdf.distribution = readRoughness(params);
+    return std::make_unique<DielectricMaterial>(bxdf);
+  }
+  if (type == "conductor") {
+    ConductorBxdf bxdf;
+    if (auto r = params.getRgb("reflectance")) {
+      // pbrt-v4: an artist-friendly reflectance becomes eta = 1 and k = 2 sqrt(r) / sqrt(1 - r).
+      auto kOf = [](float c) {
+        c = std::clamp(c, 0.f, 0.9999f);
+        return 2 * std::sqrt(c) / std::sqrt(1 - c);
+      };
+      bxdf.eta = Rgb(1);
+      bxdf.k = {kOf(r->r), kOf(r->g), kOf(r->b)};
+    } else {
+      bxdf.eta = params.getRgb("eta", namedMetalSpectrum).value_or(*namedMetalSpectrum("metal-Cu-eta"));
+      bxdf.k = params.getRgb("k", namedMetalSpectrum).value_or(*namedMetalSpectrum("metal-Cu-k"));
+    }
+    bxdf.distribution = readRoughness(params);
+    return std::make_unique<ConductorMaterial>(bxdf);
+  }
+  if (type == "interface") return nullptr;
+  throw InputError(where, "unsupported material type; supported: diffuse, dielectric, conductor, interface",
+                   type);
+}
+
+}  // namespace molten::render

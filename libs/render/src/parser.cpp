@@ -1,0 +1,518 @@
+// The pbrt-v4 scene parser: directives, graphics state, named materials/textures/coordinate
+// systems, object instances (flattened), Include/Import. Unsupported things are errors.
+
+#include <charconv>
+#include <chrono>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "scene_data.h"
+#include "tokenizer.h"
+
+namespace molten::render {
+namespace {
+
+const char* const kDirectives =
+    "Attribute, AttributeBegin, AttributeEnd, AreaLightSource, Camera, ConcatTransform, "
+    "CoordinateSystem, CoordSysTransform, Film, Identity, Import, Include, Integrator, "
+    "LightSource, LookAt, MakeNamedMaterial, Material, NamedMaterial, ObjectBegin, ObjectEnd, "
+    "ObjectInstance, Option, PixelFilter, ReverseOrientation, Rotate, Sampler, Scale, Shape, "
+    "Texture, Transform, TransformBegin, TransformEnd, Translate, WorldBegin";
+
+struct GraphicsState {
+  Transform ctm;
+  bool reverseOrientation = false;
+  const Material* material = nullptr;
+  std::optional<AreaLightSpec> areaLight;
+  std::map<std::string, ParamList> attributes;  // "shape", "light", "material", "texture"
+};
+
+struct Source {
+  Tokenizer tokenizer;
+  std::filesystem::path dir;
+};
+
+class Parser {
+ public:
+  Parser(SceneData& scene, bool lenient, const WarningSink& warn)
+      : scene_(scene), lenient_(lenient), warn_(warn) {
+    scene_.materials.push_back(createMaterial("diffuse", {}, {}, textures_));
+    state_.material = scene_.materials.back().get();
+  }
+
+  void parse(const std::string& text, const std::string& name, const std::filesystem::path& dir) {
+    sources_.push_back({Tokenizer(text, name), dir});
+    while (auto token = next()) directive(*token);
+    if (!stack_.empty())
+      throw InputError(stack_.back().where, "AttributeBegin without a matching AttributeEnd");
+    if (currentObject_) throw InputError(objectWhere_, "ObjectBegin without a matching ObjectEnd");
+    if (!inWorld_) throw InputError(FileLocation{name}, "the scene has no WorldBegin");
+  }
+
+ private:
+  struct SavedState {
+    GraphicsState state;
+    FileLocation where;
+    bool transformOnly;
+  };
+
+  // --- tokens ---
+  std::optional<Token> next() {
+    if (peeked_) {
+      auto t = std::move(peeked_);
+      peeked_.reset();
+      return t;
+    }
+    while (!sources_.empty()) {
+      if (auto t = sources_.back().tokenizer.next()) return t;
+      sources_.pop_back();
+    }
+    return std::nullopt;
+  }
+  const Token* peek() {
+    if (!peeked_) peeked_ = next();
+    return peeked_ ? &*peeked_ : nullptr;
+  }
+  Token expect(const Token& after, const char* what) {
+    auto t = next();
+    if (!t) throw InputError(after.where, std::string("expected ") + what + " after '" + after.text + "'");
+    return *t;
+  }
+  std::string expectString(const Token& after, const char* what) {
+    Token t = expect(after, what);
+    if (!t.quoted) throw InputError(t.where, std::string("expected ") + what + " in quotes", t.text);
+    return t.text;
+  }
+  static double toNumber(const Token& t) {
+    double v = 0;
+    const char* b = t.text.data();
+    const char* e = b + t.text.size();
+    if (!t.text.empty() && *b == '+') ++b;
+    auto [ptr, ec] = std::from_chars(b, e, v);
+    if (t.quoted || ec != std::errc() || ptr != e) throw InputError(t.where, "expected a number", t.text);
+    return v;
+  }
+  double expectNumber(const Token& after) { return toNumber(expect(after, "a number")); }
+  // n numbers, optionally inside brackets.
+  std::vector<double> expectNumbers(const Token& after, std::size_t n) {
+    std::vector<double> v;
+    const Token* p = peek();
+    const bool bracket = p && p->is("[");
+    if (bracket) next();
+    for (std::size_t i = 0; i < n; ++i) v.push_back(expectNumber(after));
+    if (bracket) {
+      Token close = expect(after, "']'");
+      if (!close.is("]")) throw InputError(close.where, "expected ']' after " + std::to_string(n) + " numbers", close.text);
+    }
+    return v;
+  }
+
+  ParamList parameters() {
+    ParamList list;
+    while (const Token* p = peek()) {
+      if (!p->quoted) break;
+      Token decl = *next();
+      std::istringstream words(decl.text);
+      Param param;
+      std::string extra;
+      words >> param.type >> param.name >> extra;
+      if (param.name.empty() || !extra.empty())
+        throw InputError(decl.where, "expected a parameter declaration \"type name\"", decl.text);
+      static const char* const types[] = {"integer", "float", "point2", "vector2", "point3",
+                                          "vector3", "normal3", "normal", "point", "vector",
+                                          "bool", "string", "texture", "rgb", "spectrum",
+                                          "blackbody"};
+      if (std::find_if(std::begin(types), std::end(types),
+                       [&](const char* t) { return param.type == t; }) == std::end(types))
+        throw InputError(decl.where,
+                         "unknown parameter type '" + param.type +
+                             "'; supported: integer, float, point2, vector2, point3, vector3, "
+                             "normal3, bool, string, texture, rgb, spectrum",
+                         decl.text);
+      param.where = decl.where;
+      auto addValue = [&](const Token& v) {
+        if (v.quoted) {
+          if (param.type == "bool" && (v.text == "true" || v.text == "false")) param.bools.push_back(v.text == "true");
+          else param.strings.push_back(v.text);
+        } else if (v.text == "true" || v.text == "false") {
+          param.bools.push_back(v.text == "true");
+        } else {
+          param.numbers.push_back(toNumber(v));
+        }
+      };
+      Token value = expect(decl, "a parameter value");
+      if (value.is("[")) {
+        while (true) {
+          Token v = expect(decl, "']'");
+          if (v.is("]")) break;
+          addValue(v);
+        }
+      } else {
+        addValue(value);
+      }
+      const bool stringType = param.type == "string" || param.type == "texture";
+      if (stringType && (!param.numbers.empty() || !param.bools.empty()))
+        throw InputError(decl.where, "parameter '" + param.name + "' needs quoted strings", decl.text);
+      if (!stringType && param.type != "spectrum" && param.type != "bool" && !param.strings.empty())
+        throw InputError(decl.where, "parameter '" + param.name + "' needs numbers", decl.text);
+      list.add(std::move(param));
+    }
+    return list;
+  }
+
+  void check(const ParamList& params, const std::string& what) const {
+    params.reportUnused(what, lenient_, warn_);
+  }
+  void requireWorld(const Token& t) const {
+    if (!inWorld_) throw InputError(t.where, "'" + t.text + "' is only allowed after WorldBegin");
+  }
+  void requireOptions(const Token& t) const {
+    if (inWorld_) throw InputError(t.where, "'" + t.text + "' is only allowed before WorldBegin");
+  }
+  void concat(const Transform& t) { state_.ctm = state_.ctm * t; }
+  ParamList withAttributes(ParamList params, const std::string& target) const {
+    auto it = state_.attributes.find(target);
+    if (it != state_.attributes.end()) params.addDefaults(it->second);
+    return params;
+  }
+
+  // --- directives ---
+  void directive(const Token& t) {
+    if (t.quoted) throw InputError(t.where, "expected a directive", t.text);
+    const std::string& d = t.text;
+    const std::filesystem::path dir = sources_.empty() ? "." : sources_.back().dir;
+    if (d == "Include" || d == "Import") {
+      const std::string name = expectString(t, "a file name");
+      const std::filesystem::path file = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+      std::ifstream in(file, std::ios::binary);
+      if (!in) throw InputError(t.where, "cannot open the included file", file.string());
+      std::stringstream ss;
+      ss << in.rdbuf();
+      if (peeked_) throw InputError(t.where, "internal: lookahead across Include");
+      sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path()});
+    } else if (d == "Translate") {
+      auto v = expectNumbers(t, 3);
+      concat(Transform::translate({v[0], v[1], v[2]}));
+    } else if (d == "Scale") {
+      auto v = expectNumbers(t, 3);
+      if (v[0] == 0 || v[1] == 0 || v[2] == 0) throw InputError(t.where, "Scale by zero");
+      concat(Transform::scale({v[0], v[1], v[2]}));
+    } else if (d == "Rotate") {
+      auto v = expectNumbers(t, 4);
+      if (v[1] == 0 && v[2] == 0 && v[3] == 0) throw InputError(t.where, "Rotate about a zero axis");
+      concat(Transform::rotate(v[0], {v[1], v[2], v[3]}));
+    } else if (d == "LookAt") {
+      auto v = expectNumbers(t, 9);
+      Transform look;
+      if (!Transform::lookAt({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]}, &look))
+        throw InputError(t.where, "LookAt: the eye equals the target, or 'up' is parallel to the view direction");
+      concat(look);
+    } else if (d == "Transform" || d == "ConcatTransform") {
+      auto v = expectNumbers(t, 16);
+      Transform::Matrix m;
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) m[i][j] = v[std::size_t(j * 4 + i)];  // pbrt's transposed order
+      Transform tr;
+      if (!Transform::fromMatrix(m, &tr)) throw InputError(t.where, d + ": the matrix is singular");
+      if (d == "Transform") state_.ctm = tr;
+      else concat(tr);
+    } else if (d == "Identity") {
+      state_.ctm = Transform();
+    } else if (d == "CoordinateSystem") {
+      coordinateSystems_[expectString(t, "a name")] = state_.ctm;
+    } else if (d == "CoordSysTransform") {
+      Token name = expect(t, "a name");
+      auto it = coordinateSystems_.find(name.text);
+      if (it == coordinateSystems_.end()) throw InputError(name.where, "unknown coordinate system", name.text);
+      state_.ctm = it->second;
+    } else if (d == "ReverseOrientation") {
+      state_.reverseOrientation = !state_.reverseOrientation;
+    } else if (d == "AttributeBegin" || d == "TransformBegin") {
+      stack_.push_back({state_, t.where, d == "TransformBegin"});
+    } else if (d == "AttributeEnd" || d == "TransformEnd") {
+      if (stack_.empty() || stack_.back().transformOnly != (d == "TransformEnd"))
+        throw InputError(t.where, "'" + d + "' without a matching '" +
+                                      (d == "AttributeEnd" ? "AttributeBegin'" : "TransformBegin'"));
+      if (stack_.back().transformOnly) state_.ctm = stack_.back().state.ctm;
+      else state_ = stack_.back().state;
+      stack_.pop_back();
+    } else if (d == "Option") {
+      ParamList params = parameters();
+      if (params.find("seed")) scene_.sampler.seed = std::uint64_t(params.getInt("seed", 0));
+      for (const char* ignored : {"disablepixeljitter", "disabletexturefiltering",
+                                  "disablewavelengthjitter", "forcediffuse", "pixelstats",
+                                  "wavefront", "rendercoordsys", "displacementedgescale"})
+        if (const Param* p = params.find(ignored)) {
+          p->used = true;
+          if (warn_) warn_(p->where.str() + ": warning: Option \"" + ignored + "\" has no effect here");
+        }
+      check(params, "Option");
+    } else if (d == "Camera") {
+      requireOptions(t);
+      camera(t);
+    } else if (d == "Film") {
+      requireOptions(t);
+      film(t);
+    } else if (d == "Sampler") {
+      requireOptions(t);
+      sampler(t);
+    } else if (d == "PixelFilter") {
+      requireOptions(t);
+      pixelFilter(t);
+    } else if (d == "Integrator") {
+      requireOptions(t);
+      integrator(t);
+    } else if (d == "WorldBegin") {
+      requireOptions(t);
+      inWorld_ = true;
+      state_.ctm = Transform();
+      coordinateSystems_["world"] = state_.ctm;
+    } else if (d == "Attribute") {
+      requireWorld(t);
+      Token target = expect(t, "an attribute target");
+      if (!target.quoted || (target.text != "shape" && target.text != "light" &&
+                             target.text != "material" && target.text != "texture"))
+        throw InputError(target.where, "unsupported Attribute target; supported: shape, light, material, texture", target.text);
+      ParamList params = parameters();
+      ParamList& attributes = state_.attributes[target.text];
+      params.addDefaults(attributes);
+      attributes = params;
+    } else if (d == "Material") {
+      requireWorld(t);
+      const std::string type = expectString(t, "a material type");
+      state_.material = material(type, withAttributes(parameters(), "material"), t.where);
+    } else if (d == "MakeNamedMaterial") {
+      requireWorld(t);
+      const std::string name = expectString(t, "a material name");
+      ParamList params = withAttributes(parameters(), "material");
+      const std::string type = params.getString("type", "");
+      if (type.empty()) throw InputError(t.where, "MakeNamedMaterial needs \"string type\"", name);
+      namedMaterials_[name] = material(type, params, t.where);
+    } else if (d == "NamedMaterial") {
+      requireWorld(t);
+      Token name = expect(t, "a material name");
+      auto it = namedMaterials_.find(name.text);
+      if (it == namedMaterials_.end()) throw InputError(name.where, "undefined named material", name.text);
+      state_.material = it->second;
+    } else if (d == "Texture") {
+      requireWorld(t);
+      const std::string name = expectString(t, "a texture name");
+      Token kind = expect(t, "a texture type");
+      if (kind.text != "spectrum")
+        throw InputError(kind.where, "unsupported texture type; supported: spectrum", kind.text);
+      const std::string className = expectString(t, "a texture class");
+      ParamList params = withAttributes(parameters(), "texture");
+      textures_[name] = createTexture(className, params, t.where, textures_);
+      check(params, "Texture \"" + className + "\"");
+    } else if (d == "AreaLightSource") {
+      requireWorld(t);
+      const std::string type = expectString(t, "an area light type");
+      if (type != "diffuse")
+        throw InputError(t.where, "unsupported area light type; supported: diffuse", type);
+      state_.areaLight = AreaLightSpec{type, withAttributes(parameters(), "light"), t.where};
+    } else if (d == "LightSource") {
+      requireWorld(t);
+      const std::string type = expectString(t, "a light type");
+      ParamList params = withAttributes(parameters(), "light");
+      if (currentObject_) throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
+      addLight(createLight(type, params, t.where, state_.ctm));
+      check(params, "LightSource \"" + type + "\"");
+    } else if (d == "Shape") {
+      requireWorld(t);
+      shape(t);
+    } else if (d == "ObjectBegin") {
+      requireWorld(t);
+      const std::string name = expectString(t, "an object name");
+      if (currentObject_) throw InputError(t.where, "ObjectBegin inside another ObjectBegin", name);
+      if (objects_.count(name)) throw InputError(t.where, "object defined twice", name);
+      stack_.push_back({state_, t.where, false});
+      currentObject_ = &objects_[name];
+      objectWhere_ = t.where;
+    } else if (d == "ObjectEnd") {
+      requireWorld(t);
+      if (!currentObject_) throw InputError(t.where, "ObjectEnd without ObjectBegin");
+      currentObject_ = nullptr;
+      state_ = stack_.back().state;
+      stack_.pop_back();
+    } else if (d == "ObjectInstance") {
+      requireWorld(t);
+      const std::string name = expectString(t, "an object name");
+      auto it = objects_.find(name);
+      if (it == objects_.end()) throw InputError(t.where, "undefined object", name);
+      if (currentObject_) throw InputError(t.where, "ObjectInstance inside ObjectBegin", name);
+      for (const Shape& prototype : it->second) scene_.shapes.push_back(transformShape(prototype, state_.ctm, t.where));
+    } else {
+      throw InputError(t.where, std::string("unsupported directive; supported: ") + kDirectives, d);
+    }
+  }
+
+  const Material* material(const std::string& type, const ParamList& params, const FileLocation& where) {
+    std::unique_ptr<Material> m = createMaterial(type, params, where, textures_);
+    check(params, "Material \"" + type + "\"");
+    if (!m) return nullptr;  // interface
+    scene_.materials.push_back(std::move(m));
+    return scene_.materials.back().get();
+  }
+
+  void addLight(std::unique_ptr<Light> light) {
+    light->index = std::uint32_t(scene_.lights.size());
+    if (light->type() == LightType::Infinite) scene_.infiniteLights.push_back(light.get());
+    scene_.lights.push_back(std::move(light));
+  }
+
+  void shape(const Token& t) {
+    const std::string type = expectString(t, "a shape type");
+    ParamList params = withAttributes(parameters(), "shape");
+    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, sources_.back().dir);
+    check(params, "Shape \"" + type + "\"");
+    s.material = state_.material;
+    if (currentObject_) {
+      if (state_.areaLight) throw InputError(t.where, "area lights are not supported on object instances");
+      currentObject_->push_back(std::move(s));
+      return;
+    }
+    scene_.shapes.push_back(std::move(s));
+    Shape& stored = scene_.shapes.back();
+    if (state_.areaLight) {
+      std::vector<std::unique_ptr<Light>> lights = createAreaLights(*state_.areaLight, stored);
+      check(state_.areaLight->params, "AreaLightSource \"" + state_.areaLight->type + "\"");
+      stored.firstLight = std::int64_t(scene_.lights.size());
+      for (auto& light : lights) addLight(std::move(light));
+    }
+  }
+
+  void camera(const Token& t) {
+    const std::string type = expectString(t, "a camera type");
+    ParamList params = parameters();
+    if (type != "perspective") throw InputError(t.where, "unsupported camera type; supported: perspective", type);
+    CameraSettings& c = scene_.camera;
+    c.worldFromCamera = state_.ctm.inverse();
+    coordinateSystems_["camera"] = c.worldFromCamera;
+    c.fov = params.getFloat("fov", 90);
+    if (!(c.fov > 0 && c.fov < 180)) throw InputError(params.find("fov")->where, "fov must be in (0, 180) degrees");
+    c.lensRadius = params.getFloat("lensradius", 0);
+    c.focalDistance = params.getFloat("focaldistance", 1e6f);
+    c.frameAspectRatio = params.getFloat("frameaspectratio", 0);
+    const std::vector<float> sw = params.getFloats("screenwindow");
+    if (!sw.empty()) {
+      if (sw.size() != 4) throw InputError(params.find("screenwindow")->where, "screenwindow needs 4 values");
+      c.screenWindow = std::array<float, 4>{sw[0], sw[1], sw[2], sw[3]};
+    }
+    check(params, "Camera \"perspective\"");
+  }
+
+  void film(const Token& t) {
+    const std::string type = expectString(t, "a film type");
+    ParamList params = parameters();
+    if (type != "rgb") throw InputError(t.where, "unsupported film type; supported: rgb", type);
+    FilmSettings& f = scene_.film;
+    f.xResolution = params.getInt("xresolution", 1280);
+    f.yResolution = params.getInt("yresolution", 720);
+    if (f.xResolution <= 0 || f.yResolution <= 0) throw InputError(t.where, "film resolution must be positive");
+    f.filename = params.getString("filename", "pbrt.exr");
+    const std::vector<float> crop = params.getFloats("cropwindow");
+    if (!crop.empty()) {
+      const Param* p = params.find("cropwindow");
+      if (crop.size() != 4 || !(crop[0] < crop[1] && crop[2] < crop[3]))
+        throw InputError(p->where, "cropwindow needs 4 values x0 x1 y0 y1 with x0 < x1 and y0 < y1");
+      f.cropWindow = {std::clamp(crop[0], 0.f, 1.f), std::clamp(crop[1], 0.f, 1.f),
+                      std::clamp(crop[2], 0.f, 1.f), std::clamp(crop[3], 0.f, 1.f)};
+    }
+    check(params, "Film \"rgb\"");
+  }
+
+  void sampler(const Token& t) {
+    const std::string type = expectString(t, "a sampler type");
+    ParamList params = parameters();
+    SamplerSettings& s = scene_.sampler;
+    if (type == "independent") s.kind = SamplerKind::Independent;
+    else if (type == "paddedsobol") {
+      s.kind = SamplerKind::PaddedSobol;
+      const std::string r = params.getString("randomization", "fastowen");
+      if (r != "fastowen") throw InputError(params.find("randomization")->where, "paddedsobol: only \"fastowen\" randomization is supported", r);
+    } else {
+      throw InputError(t.where, "unsupported sampler; supported: independent, paddedsobol", type);
+    }
+    s.name = type;
+    s.samplesPerPixel = params.getInt("pixelsamples", 16);
+    if (s.samplesPerPixel <= 0) throw InputError(params.find("pixelsamples")->where, "pixelsamples must be positive");
+    if (params.find("seed")) s.seed = std::uint64_t(params.getInt("seed", 0));
+    check(params, "Sampler \"" + type + "\"");
+  }
+
+  void pixelFilter(const Token& t) {
+    const std::string type = expectString(t, "a filter type");
+    ParamList params = parameters();
+    FilterSettings& f = scene_.filter;
+    if (type == "box") {
+      f.kind = FilterKind::Box;
+      f.xRadius = params.getFloat("xradius", 0.5f);
+      f.yRadius = params.getFloat("yradius", 0.5f);
+    } else if (type == "gaussian") {
+      f.kind = FilterKind::Gaussian;
+      f.xRadius = params.getFloat("xradius", 1.5f);
+      f.yRadius = params.getFloat("yradius", 1.5f);
+      f.sigma = params.getFloat("sigma", 0.5f);
+      if (!(f.sigma > 0)) throw InputError(t.where, "gaussian filter sigma must be > 0");
+    } else {
+      throw InputError(t.where, "unsupported pixel filter; supported: box, gaussian", type);
+    }
+    if (!(f.xRadius > 0 && f.yRadius > 0)) throw InputError(t.where, "filter radii must be > 0");
+    check(params, "PixelFilter \"" + type + "\"");
+  }
+
+  void integrator(const Token& t) {
+    const std::string type = expectString(t, "an integrator type");
+    ParamList params = parameters();
+    if (type != "path") throw InputError(t.where, "unsupported integrator; supported: path", type);
+    IntegratorSettings& s = scene_.integrator;
+    s.maxDepth = params.getInt("maxdepth", 5);
+    if (s.maxDepth < 0) throw InputError(params.find("maxdepth")->where, "maxdepth must be >= 0");
+    s.lightSampler = params.getString("lightsampler", "power");
+    if (s.lightSampler != "uniform" && s.lightSampler != "power")
+      throw InputError(params.find("lightsampler")->where, "unsupported light sampler; supported: uniform, power", s.lightSampler);
+    if (params.getBool("regularize", false))
+      throw InputError(params.find("regularize")->where, "path: \"regularize\" is not supported");
+    check(params, "Integrator \"path\"");
+  }
+
+  SceneData& scene_;
+  bool lenient_;
+  WarningSink warn_;
+  std::vector<Source> sources_;
+  std::optional<Token> peeked_;
+  GraphicsState state_;
+  std::vector<SavedState> stack_;
+  bool inWorld_ = false;
+  std::map<std::string, Transform> coordinateSystems_;
+  std::map<std::string, const Material*> namedMaterials_;
+  TextureMap textures_;
+  std::map<std::string, std::vector<Shape>> objects_;
+  std::vector<Shape>* currentObject_ = nullptr;
+  FileLocation objectWhere_;
+};
+
+}  // namespace
+
+std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
+                                      const std::filesystem::path& dir, bool lenient,
+                                      const WarningSink& warn) {
+  using Clock = std::chrono::steady_clock;
+  auto scene = std::make_unique<SceneData>();
+  scene->sourceName = name;
+  const auto start = Clock::now();
+  Parser(*scene, lenient, warn).parse(text, name, dir);
+  const auto parsed = Clock::now();
+
+  scene->accel = std::make_unique<Accel>(scene->shapes);
+  for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
+  std::vector<const Light*> lights;
+  for (const auto& light : scene->lights) lights.push_back(light.get());
+  scene->lightSampler = createLightSampler(scene->integrator.lightSampler, lights, {name});
+  scene->parseSeconds = std::chrono::duration<double>(parsed - start).count();
+  scene->buildSeconds = std::chrono::duration<double>(Clock::now() - parsed).count();
+  return scene;
+}
+
+}  // namespace molten::render

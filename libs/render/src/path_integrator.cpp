@@ -1,0 +1,112 @@
+#include "path_integrator.h"
+
+#include <limits>
+
+namespace molten::render {
+namespace {
+constexpr float kShadowEpsilon = 1e-4f;  // pbrt-v4's ShadowEpsilon
+constexpr int kMaxInterfaceCrossings = 256;
+
+Rgb albedoOf(const Bxdf& bxdf) {
+  if (const auto* d = std::get_if<DiffuseBxdf>(&bxdf)) return d->R;
+  if (const auto* c = std::get_if<ConductorBxdf>(&bxdf)) return frConductor(1, c->eta, c->k);
+  return Rgb(1);
+}
+}  // namespace
+
+Rgb PathIntegrator::sampleLd(const SurfaceInteraction& si, const Bsdf& bsdf, const Vec3f& wo,
+                             PixelSampler& sampler, RayCounters& rays) const {
+  const LightSampleContext ctx{si.p, si.n};
+  const float uLight = sampler.get1D();
+  const Vec2f uPoint = sampler.get2D();
+  const auto sampled = scene_.lightSampler->sample(ctx, uLight);
+  if (!sampled) return {};
+  const auto ls = sampled->light->sampleLi(ctx, uPoint);
+  if (!ls || ls->L.isBlack() || ls->pdf == 0) return {};
+  const Rgb f = bsdf.f(wo, ls->wi) * absDot(ls->wi, si.ns);
+  if (f.isBlack()) return {};
+  const Vec3f origin = si.spawnOrigin(ls->wi);
+  ++rays.shadow;
+  if (scene_.accel->occluded(origin, ls->pLight - origin, 1 - kShadowEpsilon)) return {};
+  const float pLight = sampled->p * ls->pdf;
+  if (sampled->light->isDelta() || strategy_ == LightStrategy::LightSamplingOnly)
+    return ls->L * f / pLight;
+  const float pBsdf = bsdf.pdf(wo, ls->wi);
+  return ls->L * f * (powerHeuristic(pLight, pBsdf) / pLight);
+}
+
+Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounters& rays,
+                       FirstHit* first) const {
+  Rgb L, beta(1);
+  bool specularBounce = false;
+  int depth = 0, interfaceCrossings = 0;
+  float pBsdf = 1, etaScale = 1, distance = 0;
+  LightSampleContext previous;
+  // Whether emission found by following the path is added with weight 1 (camera rays, after
+  // specular bounces, or when light sampling is off), with an MIS weight, or not at all.
+  auto emissionWeight = [&](const Light& light, const Vec3f& pLight, const Vec3f& nLight) -> float {
+    if (depth == 0 || specularBounce || strategy_ == LightStrategy::BsdfSamplingOnly) return 1;
+    if (strategy_ == LightStrategy::LightSamplingOnly) return 0;
+    const float pLightSample = scene_.lightSampler->pmf(previous, light) *
+                               light.pdfLi(previous, dir, pLight, nLight);
+    return powerHeuristic(pBsdf, pLightSample);
+  };
+
+  while (true) {
+    RayHit hit;
+    const bool found =
+        scene_.accel->intersect(origin, dir, std::numeric_limits<float>::infinity(), &hit);
+    if (!found) {
+      for (const Light* light : scene_.infiniteLights) {
+        const Rgb Le = light->Le(dir);
+        if (!Le.isBlack()) L += beta * Le * emissionWeight(*light, {}, {});
+      }
+      break;
+    }
+    const Shape& shape = scene_.shapes[hit.shape];
+    const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, origin, dir, hit.t);
+    const Vec3f wo = -dir;
+    distance += hit.t;
+    if (const Light* area = scene_.areaLight(hit.shape, hit.prim)) {
+      const Rgb Le = area->L(si.p, si.n, si.uv, wo);
+      if (!Le.isBlack()) L += beta * Le * emissionWeight(*area, si.p, si.n);
+    }
+    if (!shape.material) {  // "interface": continue the ray unchanged, without a bounce
+      if (++interfaceCrossings > kMaxInterfaceCrossings) break;
+      specularBounce = true;
+      origin = si.spawnOrigin(dir);
+      ++(depth == 0 ? rays.camera : rays.bounce);
+      continue;
+    }
+    if (depth++ == maxDepth_) break;
+    const Bxdf bxdf = shape.material->bxdf(si.uv);
+    const Bsdf bsdf(bxdf, si.ns);
+    if (first && !first->valid) *first = {albedoOf(bxdf), si.ns, distance, true};
+
+    if (!bsdf.isSpecular() && strategy_ != LightStrategy::BsdfSamplingOnly)
+      L += beta * sampleLd(si, bsdf, wo, sampler, rays);
+
+    const float uc = sampler.get1D();
+    const auto bs = bsdf.sample(wo, uc, sampler.get2D());
+    if (!bs) break;
+    beta *= bs->f * (absDot(bs->wi, si.ns) / bs->pdf);
+    pBsdf = bs->pdf;
+    specularBounce = bs->specular;
+    if (bs->transmission) etaScale *= sqr(bs->etap);
+    previous = {si.p, si.n};
+    origin = si.spawnOrigin(bs->wi);
+    dir = bs->wi;
+    ++rays.bounce;
+
+    // Russian roulette on the throughput without the radiance-scaling of refraction.
+    const Rgb rrBeta = beta * etaScale;
+    if (rrBeta.maxComponent() < 1 && depth > 1) {
+      const float q = std::max(0.f, 1 - rrBeta.maxComponent());
+      if (sampler.get1D() < q) break;
+      beta = beta / (1 - q);
+    }
+  }
+  return L;
+}
+
+}  // namespace molten::render

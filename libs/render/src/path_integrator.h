@@ -1,0 +1,41 @@
+#pragma once
+// pbrt-v4's PathIntegrator: unidirectional path tracing with next-event estimation, MIS with the
+// power heuristic, Russian roulette and maxdepth.
+
+#include <cstdint>
+
+#include "molten/render/renderer.h"
+#include "sampler.h"
+#include "scene_data.h"
+
+namespace molten::render {
+
+struct RayCounters {
+  std::uint64_t camera = 0, bounce = 0, shadow = 0;
+};
+
+// First-hit quantities for the AOV channels.
+struct FirstHit {
+  Rgb albedo;
+  Vec3f normal;
+  float depth = 0;
+  bool valid = false;
+};
+
+class PathIntegrator {
+ public:
+  PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy)
+      : scene_(scene), maxDepth_(maxDepth), strategy_(strategy) {}
+
+  // Radiance arriving at `origin` from direction -`dir` (dir is a unit vector).
+  Rgb Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounters& rays, FirstHit* first) const;
+
+ private:
+  Rgb sampleLd(const SurfaceInteraction& si, const class Bsdf& bsdf, const Vec3f& wo,
+               PixelSampler& sampler, RayCounters& rays) const;
+  const SceneData& scene_;
+  int maxDepth_;
+  LightStrategy strategy_;
+};
+
+}  // namespace molten::render

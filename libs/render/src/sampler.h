@@ -1,0 +1,134 @@
+#pragma once
+// Per-sample random numbers, derived only from (pixel, sample index, dimension, seed): the image
+// does not depend on the thread count, the tile order or how the sample range is split.
+
+#include <cstdint>
+
+#include "geometry.h"
+
+namespace molten::render {
+
+inline std::uint64_t mixBits(std::uint64_t v) {
+  v ^= v >> 31;
+  v *= 0x7fb5d329728ea185ull;
+  v ^= v >> 27;
+  v *= 0x81dadef4bc2dd44dull;
+  v ^= v >> 33;
+  return v;
+}
+
+inline std::uint64_t hashValues(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {
+  return mixBits(a ^ mixBits(b ^ mixBits(c ^ mixBits(d + 0x9e3779b97f4a7c15ull))));
+}
+
+inline float bitsToFloat(std::uint32_t bits) {
+  return std::min(float(bits) * 0x1p-32f, kOneMinusEpsilon);
+}
+
+// Kensler's hash-based permutation of [0, n): element i of the permutation selected by seed.
+inline std::uint32_t permutationElement(std::uint32_t i, std::uint32_t n, std::uint32_t seed) {
+  std::uint32_t w = n - 1;
+  w |= w >> 1;
+  w |= w >> 2;
+  w |= w >> 4;
+  w |= w >> 8;
+  w |= w >> 16;
+  do {
+    i ^= seed;
+    i *= 0xe170893d;
+    i ^= seed >> 16;
+    i ^= (i & w) >> 4;
+    i ^= seed >> 8;
+    i *= 0x0929eb3f;
+    i ^= seed >> 23;
+    i ^= (i & w) >> 1;
+    i *= 1 | seed >> 27;
+    i *= 0x6935fa69;
+    i ^= (i & w) >> 11;
+    i *= 0x74dcb303;
+    i ^= (i & w) >> 2;
+    i *= 0x9e501cc3;
+    i ^= (i & w) >> 2;
+    i *= 0xc860a3df;
+    i &= w;
+    i ^= i >> 5;
+  } while (i >= n);
+  return (i + seed) % n;
+}
+
+inline std::uint32_t reverseBits32(std::uint32_t v) {
+  v = (v << 16) | (v >> 16);
+  v = ((v & 0x00ff00ff) << 8) | ((v & 0xff00ff00) >> 8);
+  v = ((v & 0x0f0f0f0f) << 4) | ((v & 0xf0f0f0f0) >> 4);
+  v = ((v & 0x33333333) << 2) | ((v & 0xcccccccc) >> 2);
+  v = ((v & 0x55555555) << 1) | ((v & 0xaaaaaaaa) >> 1);
+  return v;
+}
+
+// pbrt-v4's FastOwenScrambler: a nested uniform scramble of the bits, keyed by seed.
+inline std::uint32_t fastOwenScramble(std::uint32_t v, std::uint32_t seed) {
+  v = reverseBits32(v);
+  v ^= v * 0x3d20adea;
+  v += seed;
+  v *= (seed >> 16) | 1;
+  v ^= v * 0x05526c56;
+  v ^= v * 0x53a22864;
+  return reverseBits32(v);
+}
+
+// The first two Sobol' dimensions: van der Corput, and the one from the polynomial x + 1.
+inline std::uint32_t sobol2D(std::uint32_t index, int dim) {
+  std::uint32_t v = 0;
+  std::uint32_t direction = 1u << 31;
+  for (; index; index >>= 1) {
+    if (index & 1) v ^= direction;
+    direction = dim == 0 ? direction >> 1 : direction ^ (direction >> 1);
+  }
+  return v;
+}
+
+enum class SamplerKind { Independent, PaddedSobol };
+
+// Generates the dimensions of one pixel sample in order. `samplesPerPixel` is the full count of
+// the render (not of a --spp-range piece), so a piece reproduces the whole render's samples.
+class PixelSampler {
+ public:
+  PixelSampler(SamplerKind kind, std::uint32_t samplesPerPixel, std::uint64_t seed)
+      : kind_(kind), spp_(samplesPerPixel), seed_(seed) {}
+
+  void startPixelSample(int x, int y, std::uint32_t sampleIndex) {
+    px_ = std::uint32_t(x);
+    py_ = std::uint32_t(y);
+    index_ = sampleIndex;
+    dimension_ = 0;
+  }
+
+  float get1D() {
+    const std::uint64_t h = hashValues(px_, py_, dimension_++, seed_);
+    if (kind_ == SamplerKind::Independent) return bitsToFloat(std::uint32_t(mixBits(h ^ mixBits(index_ + 0x632be59bd9b4e019ull))));
+    const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
+    return bitsToFloat(fastOwenScramble(sobol2D(i, 0), std::uint32_t(h >> 32)));
+  }
+
+  Vec2f get2D() {
+    const std::uint64_t h = hashValues(px_, py_, dimension_, seed_);
+    dimension_ += 2;
+    if (kind_ == SamplerKind::Independent) {
+      const std::uint64_t bits = mixBits(h ^ mixBits(index_ + 0x632be59bd9b4e019ull));
+      return {bitsToFloat(std::uint32_t(bits)), bitsToFloat(std::uint32_t(bits >> 32))};
+    }
+    const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
+    const std::uint64_t h2 = mixBits(h);
+    return {bitsToFloat(fastOwenScramble(sobol2D(i, 0), std::uint32_t(h2))),
+            bitsToFloat(fastOwenScramble(sobol2D(i, 1), std::uint32_t(h2 >> 32)))};
+  }
+
+ private:
+  SamplerKind kind_;
+  std::uint32_t spp_;
+  std::uint64_t seed_;
+  std::uint32_t px_ = 0, py_ = 0, index_ = 0;
+  std::uint64_t dimension_ = 0;
+};
+
+}  // namespace molten::render

@@ -1,0 +1,54 @@
+#include "molten/render/scene.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "molten/core/error.h"
+#include "scene_data.h"
+
+namespace molten::render {
+namespace {
+WarningSink warningSink(const SceneLoadOptions& options) {
+  if (options.warn) return options.warn;
+  return [](const std::string& message) { std::fprintf(stderr, "%s\n", message.c_str()); };
+}
+}  // namespace
+
+Scene::Scene(std::unique_ptr<SceneData> data) : data_(std::move(data)) {}
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+Scene::~Scene() = default;
+
+Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& options) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(FileLocation{file.string()}, "cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return Scene(parseScene(text.str(), file.string(), file.parent_path().empty() ? "." : file.parent_path(),
+                          options.lenient, warningSink(options)));
+}
+
+Scene Scene::fromString(const std::string& text, const std::string& name,
+                        const std::filesystem::path& dir, const SceneLoadOptions& options) {
+  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options)));
+}
+
+SceneSummary Scene::summary() const {
+  SceneSummary s;
+  s.xResolution = data_->film.xResolution;
+  s.yResolution = data_->film.yResolution;
+  s.filmFilename = data_->film.filename;
+  s.samplesPerPixel = data_->sampler.samplesPerPixel;
+  s.shapes = data_->shapes.size();
+  for (const Shape& shape : data_->shapes)
+    if (std::holds_alternative<TriangleMesh>(shape.geometry)) s.triangles += shape.primitiveCount();
+  s.lights = data_->lights.size();
+  s.parseSeconds = data_->parseSeconds;
+  s.buildSeconds = data_->buildSeconds;
+  return s;
+}
+
+const std::string& Scene::sourceName() const { return data_->sourceName; }
+
+}  // namespace molten::render

@@ -1,0 +1,80 @@
+#pragma once
+// Everything a parsed scene holds. Shapes live in a deque so that lights can point into them.
+
+#include <array>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "accel.h"
+#include "light_sampler.h"
+#include "lights.h"
+#include "materials.h"
+#include "sampler.h"
+#include "shapes.h"
+
+namespace molten::render {
+
+struct CameraSettings {
+  Transform worldFromCamera;
+  float fov = 90;
+  float lensRadius = 0, focalDistance = 1e6f;
+  std::optional<std::array<float, 4>> screenWindow;  // x0 x1 y0 y1
+  float frameAspectRatio = 0;                        // 0: from the resolution
+};
+
+struct FilmSettings {
+  int xResolution = 1280, yResolution = 720;
+  std::string filename = "pbrt.exr";
+  std::array<float, 4> cropWindow{0, 1, 0, 1};  // x0 x1 y0 y1 in NDC
+};
+
+enum class FilterKind { Box, Gaussian };
+struct FilterSettings {
+  FilterKind kind = FilterKind::Gaussian;  // pbrt-v4's default
+  float xRadius = 1.5f, yRadius = 1.5f, sigma = 0.5f;
+};
+
+struct SamplerSettings {
+  SamplerKind kind = SamplerKind::PaddedSobol;
+  std::string name = "paddedsobol";
+  int samplesPerPixel = 16;
+  std::uint64_t seed = 0;
+};
+
+struct IntegratorSettings {
+  int maxDepth = 5;
+  std::string lightSampler = "power";
+};
+
+struct SceneData {
+  std::string sourceName;
+  CameraSettings camera;
+  FilmSettings film;
+  FilterSettings filter;
+  SamplerSettings sampler;
+  IntegratorSettings integrator;
+
+  std::vector<std::unique_ptr<Material>> materials;
+  std::deque<Shape> shapes;
+  std::vector<std::unique_ptr<Light>> lights;
+  std::vector<const Light*> infiniteLights;
+  std::unique_ptr<LightSampler> lightSampler;
+  std::unique_ptr<Accel> accel;
+  double parseSeconds = 0, buildSeconds = 0;
+
+  // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.
+  const Light* areaLight(std::uint32_t shape, std::uint32_t prim) const {
+    const std::int64_t first = shapes[shape].firstLight;
+    return first < 0 ? nullptr : lights[std::size_t(first) + prim].get();
+  }
+};
+
+// Parses a scene (Include/Import resolved) and builds its acceleration structure.
+std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
+                                      const std::filesystem::path& dir, bool lenient,
+                                      const WarningSink& warn);
+
+}  // namespace molten::render

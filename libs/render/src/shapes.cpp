@@ -1,0 +1,196 @@
+#include "shapes.h"
+
+namespace molten::render {
+
+float TriangleMesh::area(std::uint32_t tri) const {
+  const Vec3f& p0 = p[indices[3 * tri]];
+  const Vec3f& p1 = p[indices[3 * tri + 1]];
+  const Vec3f& p2 = p[indices[3 * tri + 2]];
+  return 0.5f * length(cross(p1 - p0, p2 - p0));
+}
+
+Vec3f TriangleMesh::normal(std::uint32_t tri) const {
+  const Vec3f& p0 = p[indices[3 * tri]];
+  const Vec3f& p1 = p[indices[3 * tri + 1]];
+  const Vec3f& p2 = p[indices[3 * tri + 2]];
+  const Vec3f n = normalize(cross(p0 - p2, p1 - p2));
+  return flipNormals ? -n : n;
+}
+
+std::size_t Shape::primitiveCount() const {
+  if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) return mesh->triangleCount();
+  return 1;
+}
+
+Bounds3f Shape::bounds() const {
+  Bounds3f b;
+  if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {
+    for (const Vec3f& p : mesh->p) b.extend(p);
+  } else {
+    const auto& s = std::get<Sphere>(geometry);
+    b.extend(s.center - Vec3f(s.radius, s.radius, s.radius));
+    b.extend(s.center + Vec3f(s.radius, s.radius, s.radius));
+  }
+  return b;
+}
+
+SurfaceInteraction Shape::interaction(std::uint32_t prim, float u, float v, const Vec3f& rayOrigin,
+                                      const Vec3f& rayDir, float t) const {
+  SurfaceInteraction si;
+  if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {
+    const std::uint32_t i0 = mesh->indices[3 * prim], i1 = mesh->indices[3 * prim + 1],
+                        i2 = mesh->indices[3 * prim + 2];
+    const float b0 = 1 - u - v, b1 = u, b2 = v;
+    const Vec3f &p0 = mesh->p[i0], &p1 = mesh->p[i1], &p2 = mesh->p[i2];
+    si.p = p0 * b0 + p1 * b1 + p2 * b2;
+    // pbrt's bound is per axis; Embree's intersection rounds with the largest coordinate, so
+    // the bound is taken over all axes (a plane at y = 0 still gets an offset).
+    const float e = gamma(7) * maxComponent(abs(p0 * b0) + abs(p1 * b1) + abs(p2 * b2));
+    si.pError = Vec3f(e, e, e);
+    Vec3f n = normalize(cross(p0 - p2, p1 - p2));
+    if (!mesh->n.empty()) {
+      Vec3f ns = mesh->n[i0] * b0 + mesh->n[i1] * b1 + mesh->n[i2] * b2;
+      ns = lengthSquared(ns) > 0 ? normalize(ns) : n;
+      si.n = faceForward(n, ns);
+      si.ns = ns;
+    } else {
+      si.n = si.ns = mesh->flipNormals ? -n : n;
+    }
+    if (!mesh->uv.empty()) {
+      const Vec2f &a = mesh->uv[i0], &b = mesh->uv[i1], &c = mesh->uv[i2];
+      si.uv = {a.x * b0 + b.x * b1 + c.x * b2, a.y * b0 + b.y * b1 + c.y * b2};
+    } else {
+      si.uv = {b1 + b2, b2};  // pbrt-v4's default (0,0), (1,0), (1,1)
+    }
+  } else {
+    const auto& s = std::get<Sphere>(geometry);
+    // Re-project the hit onto the sphere: the error is then a few ulps of the coordinates.
+    const Vec3f d = normalize((rayOrigin + rayDir * t) - s.center);
+    si.p = s.center + d * s.radius;
+    si.pError = (abs(d * s.radius) + abs(s.center)) * gamma(6);
+    si.n = si.ns = s.reverseOrientation ? -d : d;
+    float phi = std::atan2(d.y, d.x);
+    if (phi < 0) phi += 2 * kPi;
+    si.uv = {phi / (2 * kPi), 1 - std::acos(std::clamp(d.z, -1.f, 1.f)) / kPi};
+  }
+  return si;
+}
+
+namespace {
+
+void validateMesh(const TriangleMesh& mesh, const ParamList& params, const FileLocation& where,
+                  const std::string& what) {
+  if (mesh.p.empty()) throw InputError(where, what + " needs vertex positions \"point3 P\"");
+  for (std::uint32_t i : mesh.indices)
+    if (i >= mesh.p.size()) {
+      const Param* p = params.find("indices");
+      throw InputError(p ? p->where : where,
+                       what + ": vertex index " + std::to_string(i) + " is out of range (" +
+                           std::to_string(mesh.p.size()) + " vertices)");
+    }
+  if (!mesh.n.empty() && mesh.n.size() != mesh.p.size())
+    throw InputError(where, what + ": \"normal N\" needs one normal per vertex");
+  if (!mesh.uv.empty() && mesh.uv.size() != mesh.p.size())
+    throw InputError(where, what + ": \"point2 uv\" needs one uv per vertex");
+}
+
+std::vector<std::uint32_t> readIndices(const ParamList& params, const FileLocation& where,
+                                       std::size_t perPrimitive, std::size_t vertexCount,
+                                       const std::string& what) {
+  std::vector<std::uint32_t> indices;
+  for (int i : params.getInts("indices")) {
+    if (i < 0) throw InputError(params.find("indices")->where, what + ": negative vertex index");
+    indices.push_back(std::uint32_t(i));
+  }
+  if (indices.empty()) {
+    if (vertexCount != perPrimitive)
+      throw InputError(where, what + " needs \"integer indices\" unless it has exactly " +
+                                  std::to_string(perPrimitive) + " vertices");
+    for (std::uint32_t i = 0; i < perPrimitive; ++i) indices.push_back(i);
+  }
+  if (indices.size() % perPrimitive != 0)
+    throw InputError(params.find("indices")->where,
+                     what + ": the number of indices must be a multiple of " +
+                         std::to_string(perPrimitive));
+  return indices;
+}
+
+void toWorld(TriangleMesh& mesh, const Transform& transform, bool reverseOrientation) {
+  for (Vec3f& p : mesh.p) p = transform.point(p);
+  for (Vec3f& n : mesh.n) n = normalize(transform.normal(n));
+  mesh.flipNormals = reverseOrientation != transform.swapsHandedness();
+}
+
+Sphere makeSphere(float radius, const Transform& transform, bool reverseOrientation,
+                  const FileLocation& where) {
+  const double s = transform.uniformScale();
+  if (s == 0)
+    throw InputError(where,
+                     "sphere: only rotations, translations and uniform scales are supported in "
+                     "its transformation");
+  return {transform.point({0, 0, 0}), float(radius * s), reverseOrientation};
+}
+
+}  // namespace
+
+Shape createShape(const std::string& type, const ParamList& params, const FileLocation& where,
+                  const Transform& transform, bool reverseOrientation,
+                  const std::filesystem::path& dir) {
+  Shape shape;
+  shape.where = where;
+  const std::string what = "Shape \"" + type + "\"";
+  if (type == "trianglemesh" || type == "bilinearmesh") {
+    TriangleMesh mesh;
+    mesh.p = params.getPoint3s("P");
+    mesh.n = params.getPoint3s("N");
+    mesh.uv = params.getPoint2s("uv");
+    if (type == "trianglemesh") {
+      mesh.indices = readIndices(params, where, 3, mesh.p.size(), what);
+    } else {
+      // Each bilinear patch (p00, p10, p01, p11) becomes two triangles with the patch's
+      // orientation (its normal is dp/du x dp/dv, as in pbrt-v4).
+      const std::vector<std::uint32_t> idx = readIndices(params, where, 4, mesh.p.size(), what);
+      for (std::size_t k = 0; k < idx.size(); k += 4) {
+        const std::uint32_t v00 = idx[k], v10 = idx[k + 1], v01 = idx[k + 2], v11 = idx[k + 3];
+        mesh.indices.insert(mesh.indices.end(), {v00, v10, v11, v00, v11, v01});
+      }
+    }
+    validateMesh(mesh, params, where, what);
+    toWorld(mesh, transform, reverseOrientation);
+    shape.geometry = std::move(mesh);
+  } else if (type == "plymesh") {
+    const std::string name = params.getString("filename", "");
+    if (name.empty()) throw InputError(where, what + " needs \"string filename\"");
+    const std::filesystem::path file = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    TriangleMesh mesh = readPly(file, params.find("filename")->where);
+    toWorld(mesh, transform, reverseOrientation);
+    shape.geometry = std::move(mesh);
+  } else if (type == "sphere") {
+    const float radius = params.getFloat("radius", 1);
+    if (!(radius > 0)) throw InputError(params.find("radius")->where, "sphere radius must be > 0");
+    shape.geometry = makeSphere(radius, transform, reverseOrientation, where);
+  } else {
+    throw InputError(where,
+                     "unsupported shape type; supported: trianglemesh, plymesh, bilinearmesh, sphere",
+                     type);
+  }
+  return shape;
+}
+
+Shape transformShape(const Shape& shape, const Transform& transform, const FileLocation& where) {
+  Shape out = shape;
+  out.where = where;
+  if (auto* mesh = std::get_if<TriangleMesh>(&out.geometry)) {
+    const bool reverse = mesh->flipNormals;
+    toWorld(*mesh, transform, false);
+    mesh->flipNormals = reverse != transform.swapsHandedness();
+  } else {
+    const auto& s = std::get<Sphere>(shape.geometry);
+    Sphere moved = makeSphere(s.radius, transform * Transform::translate(Vec3d(s.center)),
+                              s.reverseOrientation, where);
+    out.geometry = moved;
+  }
+  return out;
+}
+
+}  // namespace molten::render
