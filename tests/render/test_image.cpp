@@ -1,1 +1,77 @@
 #include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "molten/core/error.h"
+#include "molten/render/image.h"
+
+using namespace molten::render;
+
+namespace {
+std::filesystem::path tempDir() {
+  auto dir = std::filesystem::temp_directory_path() / ("molten_image_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+}  // namespace
+
+TEST(Image, ExrRoundTripKeepsPixelsWindowAndMetadata) {
+  Image image(5, 3, {"R", "G", "B", "A", "Z"});
+  image.fullWidth = 10;
+  image.fullHeight = 8;
+  image.x0 = 2;
+  image.y0 = 4;
+  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = float(i) * 0.25f - 3;
+  image.metadata[kSamplesKey] = "7";
+  const auto file = tempDir() / "roundtrip.exr";
+  writeExr(image, file);
+  const Image back = readExr(file);
+  EXPECT_EQ(back.width, 5);
+  EXPECT_EQ(back.height, 3);
+  EXPECT_EQ(back.x0, 2);
+  EXPECT_EQ(back.y0, 4);
+  EXPECT_EQ(back.fullWidth, 10);
+  EXPECT_EQ(back.channels, image.channels);
+  EXPECT_EQ(back.pixels, image.pixels);
+  EXPECT_EQ(back.metadata.at(kSamplesKey), "7");
+  std::filesystem::remove_all(file.parent_path());
+}
+
+TEST(Image, DiffMetrics) {
+  Image a(2, 1, {"R", "G", "B"}), b(2, 1, {"R", "G", "B"});
+  b.pixels = {1, 1, 1, 1, 1, 1};
+  a.pixels = {1, 1, 1, 1, 1, 4};  // one channel of one pixel off by 3
+  const ImageDifference d = diffImages(a, b);
+  EXPECT_DOUBLE_EQ(d.mse, 9.0 / 6);
+  EXPECT_DOUBLE_EQ(d.mae, 3.0 / 6);
+  EXPECT_DOUBLE_EQ(d.maxAbs, 3);
+  const std::array<int, 4> crop{0, 1, 0, 1};
+  EXPECT_DOUBLE_EQ(diffImages(a, b, &crop).mse, 0);
+}
+
+TEST(Image, MergeWeightsBySampleCount) {
+  Image a(1, 1, {"R"}), b(1, 1, {"R"});
+  a.pixels = {1};
+  b.pixels = {4};
+  a.metadata[kSamplesKey] = "1";
+  b.metadata[kSamplesKey] = "3";
+  const Image m = mergeImages({a, b});
+  EXPECT_FLOAT_EQ(m.pixels[0], 3.25f);
+  EXPECT_EQ(m.metadata.at(kSamplesKey), "4");
+  b.metadata.erase(kSamplesKey);
+  EXPECT_THROW(mergeImages({a, b}), molten::InputError);
+}
+
+TEST(Image, PngPreviewIsWrittenAtomically) {
+  Image image(4, 2, {"R", "G", "B", "A"});
+  std::fill(image.pixels.begin(), image.pixels.end(), 0.5f);
+  const auto dir = tempDir();
+  writePng(image, dir / "preview.png", 1);
+  EXPECT_GT(std::filesystem::file_size(dir / "preview.png"), 0u);
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1u) << "no temporary file left behind";
+  std::filesystem::remove_all(dir);
+}
