@@ -1,1 +1,218 @@
+// Scene parser: pbrt-v4 conventions and error locations.
+
 #include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "camera.h"
+#include "molten/core/error.h"
+#include "molten/render/scene.h"
+#include "scene_data.h"
+
+using namespace molten::render;
+using molten::Vec3f;
+
+namespace {
+
+const char* kHeader = "Camera \"perspective\"\nWorldBegin\n";
+
+std::string errorOf(const std::string& text, const SceneLoadOptions& options = {}) {
+  try {
+    Scene::fromString(text, "t.pbrt", ".", options);
+  } catch (const molten::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const TriangleMesh& meshOf(const Scene& scene, std::size_t i = 0) {
+  return std::get<TriangleMesh>(scene.data().shapes.at(i).geometry);
+}
+
+std::filesystem::path tempDir(const char* name) {
+  auto dir = std::filesystem::temp_directory_path() / (std::string("molten_parser_") + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "sub");
+  return dir;
+}
+
+void expectNear(const Vec3f& a, const Vec3f& b) {
+  EXPECT_NEAR(a.x, b.x, 1e-5f);
+  EXPECT_NEAR(a.y, b.y, 1e-5f);
+  EXPECT_NEAR(a.z, b.z, 1e-5f);
+}
+
+}  // namespace
+
+TEST(Parser, ErrorsReportFileLineAndColumn) {
+  EXPECT_EQ(errorOf("WorldBegin\n  Foo 1 2\n").rfind("t.pbrt:2:3: unsupported directive; supported: ", 0), 0u)
+      << errorOf("WorldBegin\n  Foo 1 2\n");
+  const std::string unused =
+      errorOf(std::string(kHeader) + "Shape \"sphere\" \"float radius\" 1 \"float zmin\" -0.5\n");
+  EXPECT_EQ(unused.rfind("t.pbrt:3:33: unsupported parameter \"float zmin\" for Shape \"sphere\"; supported: radius", 0), 0u)
+      << unused;
+  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"coateddiffuse\"\n").rfind("t.pbrt:3:1: unsupported material type", 0), 0u);
+  EXPECT_EQ(errorOf("Translate 1 x 2\n").rfind("t.pbrt:1:13: expected a number (got 'x')", 0), 0u)
+      << errorOf("Translate 1 x 2\n");
+  EXPECT_EQ(errorOf("WorldBegin\nShape \"sphere\n").rfind("t.pbrt:2:7: unterminated string", 0), 0u);
+  EXPECT_EQ(errorOf("WorldBegin\nAttributeEnd\n").rfind("t.pbrt:2:1: 'AttributeEnd' without", 0), 0u);
+  EXPECT_EQ(errorOf("Shape \"sphere\"\n").rfind("t.pbrt:1:1: 'Shape' is only allowed after WorldBegin", 0), 0u);
+  EXPECT_EQ(errorOf(std::string(kHeader) + "NamedMaterial \"glass\"\n").rfind("t.pbrt:3:15: undefined named material", 0), 0u);
+  EXPECT_NE(errorOf("Camera \"perspective\"\n").find("no WorldBegin"), std::string::npos);
+  EXPECT_EQ(errorOf(std::string(kHeader) + "Shape \"sphere\" \"colour c\" [1]\n").rfind("t.pbrt:3:16: unknown parameter type", 0), 0u);
+}
+
+TEST(Parser, LenientTurnsUnsupportedParametersIntoWarnings) {
+  std::vector<std::string> warnings;
+  SceneLoadOptions options;
+  options.lenient = true;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  Scene scene = Scene::fromString(std::string(kHeader) + "Shape \"sphere\" \"float zmin\" -0.5\n", "t.pbrt", ".", options);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].rfind("t.pbrt:3:16: warning: unsupported parameter \"float zmin\"", 0), 0u) << warnings[0];
+  // Unsupported types stay errors.
+  EXPECT_NE(errorOf(std::string(kHeader) + "Shape \"disk\"\n", options).find("unsupported shape type"), std::string::npos);
+}
+
+TEST(Parser, IncludeResolvesPathsAgainstTheIncludingFile) {
+  const auto dir = tempDir("include");
+  {
+    std::ofstream(dir / "main.pbrt") << "Camera \"perspective\"\nWorldBegin\nInclude \"sub/part.pbrt\"\n";
+    std::ofstream(dir / "sub" / "part.pbrt")
+        << "# a comment\nShape \"plymesh\" \"string filename\" \"quad.ply\"\n";
+    std::ofstream(dir / "sub" / "quad.ply")
+        << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+           "0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
+  }
+  Scene scene = Scene::load(dir / "main.pbrt");
+  ASSERT_EQ(scene.data().shapes.size(), 1u);
+  EXPECT_EQ(meshOf(scene).triangleCount(), 2u);
+  expectNear(meshOf(scene).normal(0), {0, 0, 1});
+
+  std::ofstream(dir / "sub" / "part.pbrt") << "\n  Shape \"cone\"\n";
+  try {
+    Scene::load(dir / "main.pbrt");
+    FAIL() << "expected an error";
+  } catch (const molten::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind((dir / "sub" / "part.pbrt").string() + ":2:3: unsupported shape type", 0), 0u)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Parser, BinaryPlyMatchesAscii) {
+  const auto dir = tempDir("ply");
+  {
+    std::ofstream out(dir / "tri.ply", std::ios::binary);
+    out << "ply\nformat binary_little_endian 1.0\ncomment test\nelement vertex 3\nproperty float x\n"
+           "property float y\nproperty float z\nproperty float u\nproperty float v\n"
+           "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    const float v[] = {0, 0, 0, 0, 0, 2, 0, 0, 1, 0, 0, 3, 0, 0, 1};
+    out.write(reinterpret_cast<const char*>(v), sizeof v);
+    const unsigned char n = 3;
+    const int idx[] = {0, 1, 2};
+    out.write(reinterpret_cast<const char*>(&n), 1);
+    out.write(reinterpret_cast<const char*>(idx), sizeof idx);
+  }
+  Scene scene = Scene::fromString(std::string(kHeader) + "Shape \"plymesh\" \"string filename\" \"tri.ply\"\n", "t.pbrt", dir);
+  const TriangleMesh& mesh = meshOf(scene);
+  ASSERT_EQ(mesh.p.size(), 3u);
+  expectNear(mesh.p[1], {2, 0, 0});
+  expectNear(mesh.p[2], {0, 3, 0});
+  ASSERT_EQ(mesh.uv.size(), 3u);
+  EXPECT_FLOAT_EQ(mesh.uv[2].y, 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Parser, TransformsComposeAsInPbrt) {
+  Scene scene = Scene::fromString(
+      std::string(kHeader) +
+      "AttributeBegin\nTranslate 1 0 0\nScale 2 2 2\n"
+      "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\nAttributeEnd\n"
+      "Transform [1 0 0 0  0 1 0 0  0 0 1 0  5 6 7 1]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n"
+      "Identity\nRotate 90 0 0 1\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n",
+      "t.pbrt");
+  expectNear(meshOf(scene, 0).p[1], {3, 0, 0});
+  expectNear(meshOf(scene, 0).p[2], {1, 2, 0});
+  expectNear(meshOf(scene, 1).p[0], {5, 6, 7});
+  expectNear(meshOf(scene, 2).p[1], {0, 1, 0});
+}
+
+TEST(Parser, OrientationFollowsReverseOrientationAndHandedness) {
+  const std::string tri = "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n";
+  Scene scene = Scene::fromString(std::string(kHeader) + tri +
+                                      "AttributeBegin\nReverseOrientation\n" + tri + "AttributeEnd\n" +
+                                      "AttributeBegin\nScale 1 1 -1\n" + tri + "AttributeEnd\n" +
+                                      "AttributeBegin\nReverseOrientation\nScale 1 1 -1\n" + tri + "AttributeEnd\n",
+                                  "t.pbrt");
+  expectNear(meshOf(scene, 0).normal(0), {0, 0, 1});
+  expectNear(meshOf(scene, 1).normal(0), {0, 0, -1});
+  // A mirror maps the object-space normal +z to -z (pbrt flips the world-space cross product).
+  expectNear(meshOf(scene, 2).normal(0), {0, 0, -1});
+  expectNear(meshOf(scene, 3).normal(0), {0, 0, 1});
+}
+
+TEST(Parser, SpheresNeedUniformScale) {
+  EXPECT_NE(errorOf(std::string(kHeader) + "Scale 1 2 1\nShape \"sphere\"\n").find("t.pbrt:4:1: sphere: only rotations"),
+            std::string::npos);
+  Scene scene = Scene::fromString(std::string(kHeader) + "Translate 0 1 0\nScale 3 3 3\nAttribute \"shape\" \"float radius\" 2\nShape \"sphere\"\n", "t.pbrt");
+  const auto& s = std::get<Sphere>(scene.data().shapes[0].geometry);
+  EXPECT_FLOAT_EQ(s.radius, 6);
+  expectNear(s.center, {0, 1, 0});
+}
+
+TEST(Parser, ObjectInstancesAreFlattenedWithTheirTransforms) {
+  Scene scene = Scene::fromString(std::string(kHeader) +
+                                      "ObjectBegin \"tri\"\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\nObjectEnd\n"
+                                      "ObjectInstance \"tri\"\nTranslate 0 0 5\nObjectInstance \"tri\"\n",
+                                  "t.pbrt");
+  ASSERT_EQ(scene.data().shapes.size(), 2u);
+  expectNear(meshOf(scene, 1).p[0], {0, 0, 5});
+}
+
+TEST(Parser, CameraFollowsPbrtConventions) {
+  // Looking down +x with +y up, pbrt's left-handed camera has +x_camera = up x dir = -z_world:
+  // the right edge of the image sees -z. Raster y grows downward. fov spans the shorter axis.
+  Scene scene = Scene::fromString("LookAt 0 0 0  1 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 90\nWorldBegin\n", "t.pbrt");
+  const PerspectiveCamera camera(scene.data().camera, 200, 100);
+  Vec3f o, d;
+  camera.generateRay({200, 50}, {0.5f, 0.5f}, &o, &d);
+  EXPECT_NEAR(d.z / d.x, -2, 1e-5);  // right edge: screen x = aspect 2, tan(45 deg) = 1
+  camera.generateRay({100, 0}, {0.5f, 0.5f}, &o, &d);
+  EXPECT_NEAR(d.y / d.x, 1, 1e-5);  // top edge of the shorter (vertical) axis
+  camera.generateRay({0, 100}, {0.5f, 0.5f}, &o, &d);
+  EXPECT_GT(d.z, 0);  // bottom-left sees +z and down
+  EXPECT_LT(d.y, 0);
+}
+
+TEST(Parser, MaterialsTexturesAndNamedMaterials) {
+  Scene scene = Scene::fromString(
+      std::string(kHeader) +
+          "Texture \"checks\" \"spectrum\" \"checkerboard\" \"float uscale\" 2 \"float vscale\" 2\n"
+          "  \"rgb tex1\" [1 0 0] \"rgb tex2\" [0 0 1]\n"
+          "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"texture reflectance\" \"checks\"\n"
+          "NamedMaterial \"red\"\nShape \"sphere\"\n"
+          "Material \"interface\"\nShape \"sphere\"\n",
+      "t.pbrt");
+  const Material* m = scene.data().shapes[0].material;
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.1f, 0.1f})).R, molten::Rgb(1, 0, 0));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.6f, 0.1f})).R, molten::Rgb(0, 0, 1));
+  EXPECT_EQ(scene.data().shapes[1].material, nullptr);
+  const std::string undefined =
+      errorOf(std::string(kHeader) + "Material \"diffuse\" \"texture reflectance\" \"nope\"\n");
+  EXPECT_EQ(undefined.rfind("t.pbrt:3:20: undefined spectrum texture", 0), 0u) << undefined;
+}
+
+TEST(Parser, AreaLightsAreOnePerPrimitive) {
+  Scene scene = Scene::fromString(std::string(kHeader) +
+                                      "AreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n"
+                                      "Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n"
+                                      "LightSource \"point\" \"rgb I\" [1 1 1]\n",
+                                  "t.pbrt");
+  EXPECT_EQ(scene.summary().lights, 3u);
+  EXPECT_NE(scene.data().areaLight(0, 1), nullptr);
+  EXPECT_NE(errorOf(std::string(kHeader) + "AreaLightSource \"volume\"\n").find("supported: diffuse"), std::string::npos);
+}

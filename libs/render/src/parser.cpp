@@ -320,7 +320,7 @@ class Parser {
       check(params, "LightSource \"" + type + "\"");
     } else if (d == "Shape") {
       requireWorld(t);
-      shape(t);
+      shape(t, dir);
     } else if (d == "ObjectBegin") {
       requireWorld(t);
       const std::string name = expectString(t, "an object name");
@@ -361,10 +361,10 @@ class Parser {
     scene_.lights.push_back(std::move(light));
   }
 
-  void shape(const Token& t) {
+  void shape(const Token& t, const std::filesystem::path& dir) {
     const std::string type = expectString(t, "a shape type");
     ParamList params = withAttributes(parameters(), "shape");
-    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, sources_.back().dir);
+    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir);
     check(params, "Shape \"" + type + "\"");
     s.material = state_.material;
     if (currentObject_) {
