@@ -1,1 +1,2 @@
 # Benchmarks (see docs/BENCHMARKS.md)
+add_subdirectory(render)

@@ -41,47 +41,39 @@ FilterSampler::FilterSampler(const FilterSettings& s)
     : x_(makeAxis(s, s.xRadius)), y_(makeAxis(s, s.yRadius)) {}
 
 FilterSampler::Axis FilterSampler::makeAxis(const FilterSettings& s, float radius) {
-  Axis axis{radius, s.sigma, {}, {}};
+  Axis axis{radius, s.sigma, {}};
   if (s.kind == FilterKind::Box) return axis;
   // pbrt-v4's Gaussian, shifted to reach 0 at the radius; tabulated as exact-enough bin averages.
   auto gauss = [&](double x) { return double(axis.gaussian(float(x))); };
   const int bins = 64, sub = 32;
-  axis.cdf.push_back(0);
+  std::vector<double> cdf{0};
   for (int i = 0; i < bins; ++i) {
     double sum = 0;
     for (int k = 0; k < sub; ++k) {
       const double x = -radius + (i + (k + 0.5) / sub) * (2.0 * radius / bins);
       sum += std::max(0.0, gauss(x) - gauss(radius));
     }
-    axis.value.push_back(float(sum / sub));
-    axis.cdf.push_back(axis.cdf.back() + axis.value.back());
+    cdf.push_back(cdf.back() + sum / sub);
   }
-  for (float& c : axis.cdf) c /= axis.cdf.back();
+  const int entries = 1025;
+  for (int k = 0, i = 0; k < entries; ++k) {
+    const double u = double(k) / (entries - 1) * cdf.back();
+    while (i < bins - 1 && cdf[std::size_t(i) + 1] < u) ++i;
+    const double width = cdf[std::size_t(i) + 1] - cdf[std::size_t(i)];
+    const double t = width > 0 ? std::clamp((u - cdf[std::size_t(i)]) / width, 0.0, 1.0) : 0.5;
+    axis.inverseCdf.push_back(float(-radius + (i + t) * (2.0 * radius / bins)));
+  }
   return axis;
 }
 
-float FilterSampler::Axis::sample(float u, float* weight) const {
-  if (value.empty()) {
-    *weight = 1;
-    return (2 * u - 1) * radius;
-  }
-  const std::size_t bins = value.size();
-  const std::size_t i = std::min<std::size_t>(
-      std::size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()) - 1, bins - 1);
-  const float width = cdf[i + 1] - cdf[i];
-  const float t = width > 0 ? (u - cdf[i]) / width : 0.5f;
-  const float x = -radius + (float(i) + t) * (2 * radius / float(bins));
-  // weight = filter / pdf, normalised by the filter's integral (the bins' sum).
-  const float f = std::max(0.f, gaussian(x) - gaussian(radius));
-  *weight = value[i] > 0 ? f / value[i] : 0;
-  return x;
+float FilterSampler::Axis::sample(float u) const {
+  if (inverseCdf.empty()) return (2 * u - 1) * radius;
+  const float scaled = u * float(inverseCdf.size() - 1);
+  const std::size_t i = std::min(std::size_t(scaled), inverseCdf.size() - 2);
+  const float t = scaled - float(i);
+  return (1 - t) * inverseCdf[i] + t * inverseCdf[i + 1];
 }
 
-Vec2f FilterSampler::sample(Vec2f u, float* weight) const {
-  float wx, wy;
-  const Vec2f p{x_.sample(u.x, &wx), y_.sample(u.y, &wy)};
-  *weight = wx * wy;
-  return p;
-}
+Vec2f FilterSampler::sample(Vec2f u) const { return {x_.sample(u.x), y_.sample(u.y)}; }
 
 }  // namespace molten::render

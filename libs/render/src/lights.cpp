@@ -113,12 +113,13 @@ class UniformInfiniteLight final : public Light {
 class TriangleAreaLight final : public Light {
  public:
   TriangleAreaLight(const TriangleMesh& mesh, std::uint32_t tri, Rgb L, bool twoSided)
-      : Light(LightType::Area), mesh_(&mesh), tri_(tri), L_(L), twoSided_(twoSided) {}
+      : Light(LightType::Area), mesh_(&mesh), tri_(tri), L_(L), n_(mesh.normal(tri)),
+        area_(mesh.area(tri)), twoSided_(twoSided) {}
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const override {
     const auto b = sampleUniformTriangle(u);
     const std::uint32_t* idx = &mesh_->indices[3 * tri_];
     const Vec3f p = mesh_->p[idx[0]] * b[0] + mesh_->p[idx[1]] * b[1] + mesh_->p[idx[2]] * b[2];
-    const Vec3f n = mesh_->normal(tri_);
+    const Vec3f n = n_;
     const Vec3f d = p - ctx.p;
     const float d2 = lengthSquared(d);
     if (d2 == 0) return std::nullopt;
@@ -127,23 +128,25 @@ class TriangleAreaLight final : public Light {
     if (cosLight == 0) return std::nullopt;
     const Rgb Le = L(p, n, {}, -wi);
     if (Le.isBlack()) return std::nullopt;
-    return LightLiSample{Le, wi, d2 / (cosLight * mesh_->area(tri_)), p};
+    return LightLiSample{Le, wi, d2 / (cosLight * area_), p};
   }
   float pdfLi(const LightSampleContext& ctx, const Vec3f& wi, const Vec3f& pLight,
               const Vec3f& nLight) const override {
     const float cosLight = absDot(nLight, wi);
     if (cosLight == 0) return 0;
-    return lengthSquared(pLight - ctx.p) / (cosLight * mesh_->area(tri_));
+    return lengthSquared(pLight - ctx.p) / (cosLight * area_);
   }
   Rgb L(const Vec3f&, const Vec3f& n, Vec2f, const Vec3f& w) const override {
     return twoSided_ || dot(n, w) > 0 ? L_ : Rgb();
   }
-  float phi() const override { return kPi * (twoSided_ ? 2 : 1) * mesh_->area(tri_) * L_.luminance(); }
+  float phi() const override { return kPi * (twoSided_ ? 2 : 1) * area_ * L_.luminance(); }
 
  private:
   const TriangleMesh* mesh_;
   std::uint32_t tri_;
   Rgb L_;
+  Vec3f n_;  // cached: sampling needs them on every call
+  float area_;
   bool twoSided_;
 };
 

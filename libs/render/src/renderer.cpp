@@ -96,11 +96,10 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
               const int pxX = px0 + x, pxY = py0 + y;
               for (int s = sampleBegin; s < sampleEnd; ++s) {
                 sampler.startPixelSample(pxX, pxY, std::uint32_t(s));
-                float weight;
-                const Vec2f offset = filter.sample(sampler.get2D(), &weight);
+                const Vec2f offset = filter.sample(sampler.get2D());
                 const Vec2f pFilm{float(pxX) + 0.5f + offset.x, float(pxY) + 0.5f + offset.y};
                 Vec3f o, d;
-                camera.generateRay(pFilm, sampler.get2D(), &o, &d);
+                camera.generateRay(pFilm, camera.hasLens() ? sampler.get2D() : (sampler.skip2D(), Vec2f{}), &o, &d);
                 ++rays.camera;
                 FirstHit first;
                 Rgb L = integrator.Li(o, d, sampler, rays, options.aovs ? &first : nullptr);
@@ -108,17 +107,19 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
                   ++bad;
                   L = Rgb();
                 }
-                a.rgb[0] += double(weight) * L.r;
-                a.rgb[1] += double(weight) * L.g;
-                a.rgb[2] += double(weight) * L.b;
+                a.rgb[0] += L.r;
+                a.rgb[1] += L.g;
+                a.rgb[2] += L.b;
                 if (first.valid) {
                   a.albedo[0] += first.albedo.r, a.albedo[1] += first.albedo.g, a.albedo[2] += first.albedo.b;
                   a.normal[0] += first.normal.x, a.normal[1] += first.normal.y, a.normal[2] += first.normal.z;
                   a.depth += first.depth;
                 }
               }
-              progress.add(std::uint64_t(sampleEnd - sampleBegin));
             }
+          const int tileWidth = std::min(width, (tx + 1) * kTileSize) - tx * kTileSize;
+          const int tileHeight = std::min(height, (ty + 1) * kTileSize) - ty * kTileSize;
+          progress.add(std::uint64_t(sampleEnd - sampleBegin) * std::uint64_t(tileWidth * tileHeight));
         }
         cameraRays += rays.camera;
         bounceRays += rays.bounce;

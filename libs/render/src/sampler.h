@@ -53,12 +53,11 @@ inline std::uint32_t permutationElement(std::uint32_t i, std::uint32_t n, std::u
     i &= w;
     i ^= i >> 5;
   } while (i >= n);
-  return (i + seed) % n;
+  return (n & (n - 1)) == 0 ? (i + seed) & (n - 1) : (i + seed) % n;
 }
 
 inline std::uint32_t reverseBits32(std::uint32_t v) {
-  v = (v << 16) | (v >> 16);
-  v = ((v & 0x00ff00ff) << 8) | ((v & 0xff00ff00) >> 8);
+  v = __builtin_bswap32(v);
   v = ((v & 0x0f0f0f0f) << 4) | ((v & 0xf0f0f0f0) >> 4);
   v = ((v & 0x33333333) << 2) | ((v & 0xcccccccc) >> 2);
   v = ((v & 0x55555555) << 1) | ((v & 0xaaaaaaaa) >> 1);
@@ -76,15 +75,36 @@ inline std::uint32_t fastOwenScramble(std::uint32_t v, std::uint32_t seed) {
   return reverseBits32(v);
 }
 
-// The first two Sobol' dimensions: van der Corput, and the one from the polynomial x + 1.
-inline std::uint32_t sobol2D(std::uint32_t index, int dim) {
-  std::uint32_t v = 0;
-  std::uint32_t direction = 1u << 31;
-  for (; index; index >>= 1) {
-    if (index & 1) v ^= direction;
-    direction = dim == 0 ? direction >> 1 : direction ^ (direction >> 1);
+// Owen-scrambled first two Sobol' dimensions. Dimension 0 is the van der Corput sequence (the
+// bit-reversed index), so its scramble skips the two bit reversals of fastOwenScramble.
+inline std::uint32_t scrambledSobol0(std::uint32_t index, std::uint32_t seed) {
+  std::uint32_t v = index;
+  v ^= v * 0x3d20adea;
+  v += seed;
+  v *= (seed >> 16) | 1;
+  v ^= v * 0x05526c56;
+  v ^= v * 0x53a22864;
+  return reverseBits32(v);
+}
+
+// Direction numbers of dimension 1 (primitive polynomial x + 1).
+struct Sobol1Directions {
+  std::uint32_t v[32];
+  constexpr Sobol1Directions() : v() {
+    std::uint32_t d = 1u << 31;
+    for (int k = 0; k < 32; ++k) {
+      v[k] = d;
+      d ^= d >> 1;
+    }
   }
-  return v;
+};
+inline constexpr Sobol1Directions kSobol1;
+
+inline std::uint32_t scrambledSobol1(std::uint32_t index, std::uint32_t seed) {
+  std::uint32_t v = 0;
+  for (int k = 0; index; index >>= 1, ++k)
+    if (index & 1) v ^= kSobol1.v[k];
+  return fastOwenScramble(v, seed);
 }
 
 enum class SamplerKind { Independent, PaddedSobol };
@@ -97,37 +117,45 @@ class PixelSampler {
       : kind_(kind), spp_(samplesPerPixel), seed_(seed) {}
 
   void startPixelSample(int x, int y, std::uint32_t sampleIndex) {
-    px_ = std::uint32_t(x);
-    py_ = std::uint32_t(y);
+    pixelHash_ = hashValues(std::uint32_t(x), std::uint32_t(y), seed_, 0);
+    indexHash_ = mixBits(sampleIndex + 0x632be59bd9b4e019ull);
     index_ = sampleIndex;
     dimension_ = 0;
   }
 
   float get1D() {
-    const std::uint64_t h = hashValues(px_, py_, dimension_++, seed_);
-    if (kind_ == SamplerKind::Independent) return bitsToFloat(std::uint32_t(mixBits(h ^ mixBits(index_ + 0x632be59bd9b4e019ull))));
+    const std::uint64_t h = dimensionHash(dimension_++);
+    if (kind_ == SamplerKind::Independent) return bitsToFloat(std::uint32_t(mixBits(h ^ indexHash_)));
     const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
-    return bitsToFloat(fastOwenScramble(sobol2D(i, 0), std::uint32_t(h >> 32)));
+    return bitsToFloat(scrambledSobol0(i, std::uint32_t(h >> 32)));
   }
 
+  // Advances past a 2D sample that is not needed (a pinhole camera's lens sample), so that the
+  // dimensions after it stay the same.
+  void skip2D() { dimension_ += 2; }
+
   Vec2f get2D() {
-    const std::uint64_t h = hashValues(px_, py_, dimension_, seed_);
+    const std::uint64_t h = dimensionHash(dimension_);
     dimension_ += 2;
     if (kind_ == SamplerKind::Independent) {
-      const std::uint64_t bits = mixBits(h ^ mixBits(index_ + 0x632be59bd9b4e019ull));
+      const std::uint64_t bits = mixBits(h ^ indexHash_);
       return {bitsToFloat(std::uint32_t(bits)), bitsToFloat(std::uint32_t(bits >> 32))};
     }
     const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
     const std::uint64_t h2 = mixBits(h);
-    return {bitsToFloat(fastOwenScramble(sobol2D(i, 0), std::uint32_t(h2))),
-            bitsToFloat(fastOwenScramble(sobol2D(i, 1), std::uint32_t(h2 >> 32)))};
+    return {bitsToFloat(scrambledSobol0(i, std::uint32_t(h2))),
+            bitsToFloat(scrambledSobol1(i, std::uint32_t(h2 >> 32)))};
   }
 
  private:
   SamplerKind kind_;
   std::uint32_t spp_;
   std::uint64_t seed_;
-  std::uint32_t px_ = 0, py_ = 0, index_ = 0;
+  std::uint64_t dimensionHash(std::uint64_t dimension) const {
+    return mixBits(pixelHash_ ^ (dimension * 0x9e3779b97f4a7c15ull));
+  }
+  std::uint64_t pixelHash_ = 0, indexHash_ = 0;
+  std::uint32_t index_ = 0;
   std::uint64_t dimension_ = 0;
 };
 
