@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Renderer benchmark (docs/BENCHMARKS.md, section "Renderer"): for each scene, one process that
+# first traces bare incoherent rays with rtcIntersect1 on the scene's own Embree BVH and then
+# renders the scene (molten-bench-render), plus a whole-process molten-render run with --stats.
+# Usage: bench/render/run.sh [build-dir] [threads]
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+build=${1:-$here/build/release}
+threads=${2:-1}
+data=${MOLTEN_SHARED_DATA_DIR:-$here/../shared/data}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+
+scenes=("$here/bench/render/glass-sphere.pbrt")
+for f in "$data/pbrt/cornell-box/cornell-box.pbrt" "$data/pbrt/cornell-box/cornell-box-specular.pbrt"; do
+  [ -f "$f" ] && scenes=("$f" "${scenes[@]}")
+done
+
+for scene in "${scenes[@]}"; do
+  echo "== $(basename "$scene") (threads $threads)"
+  "$build/bench/render/molten-bench-render" "$scene" --resolution 256 256 --spp 16 --nthreads "$threads"
+  start=$(date +%s.%N)
+  "$build/apps/render/molten-render" "$scene" --outfile "$out/image.exr" --spp 16 --nthreads "$threads" \
+    --quiet --stats "$out/stats.json"
+  end=$(date +%s.%N)
+  echo "whole process: $(echo "$end - $start" | bc) s; $(grep -o '"mrays_per_second": [0-9.]*' "$out/stats.json"), $(grep -o '"mpaths_per_second": [0-9.]*' "$out/stats.json")"
+done
