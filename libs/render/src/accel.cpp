@@ -46,20 +46,22 @@ double sphereHit(const Sphere& s, double ox, double oy, double oz, double dx, do
   return -1;
 }
 
+// The nearest hit of ray i of an Embree ray packet with the sphere, or a negative value.
+double sphereHitN(const Sphere& s, RTCRayN* ray, unsigned N, unsigned i) {
+  return sphereHit(s, RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i),
+                   RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i),
+                   RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+}
+
 void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
-  RTCRayHitN* rayhit = args->rayhit;
-  RTCRayN* ray = RTCRayHitN_RayN(rayhit, args->N);
-  RTCHitN* hit = RTCRayHitN_HitN(rayhit, args->N);
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
     if (!args->valid[i]) continue;
-    float& tfar = RTCRayN_tfar(ray, args->N, i);
-    const double t = sphereHit(*data->sphere, RTCRayN_org_x(ray, args->N, i),
-                               RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i),
-                               RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i),
-                               RTCRayN_dir_z(ray, args->N, i), RTCRayN_tnear(ray, args->N, i), tfar);
+    const double t = sphereHitN(*data->sphere, ray, args->N, i);
     if (t < 0) continue;
-    tfar = float(t);
+    RTCRayN_tfar(ray, args->N, i) = float(t);
     RTCHitN_u(hit, args->N, i) = 0;
     RTCHitN_v(hit, args->N, i) = 0;
     RTCHitN_primID(hit, args->N, i) = args->primID;
@@ -71,16 +73,9 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
 void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
   if (!data->occludes) return;
-  RTCRayN* ray = args->ray;
-  for (unsigned i = 0; i < args->N; ++i) {
-    if (!args->valid[i]) continue;
-    float& tfar = RTCRayN_tfar(ray, args->N, i);
-    const double t = sphereHit(*data->sphere, RTCRayN_org_x(ray, args->N, i),
-                               RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i),
-                               RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i),
-                               RTCRayN_dir_z(ray, args->N, i), RTCRayN_tnear(ray, args->N, i), tfar);
-    if (t >= 0) tfar = -std::numeric_limits<float>::infinity();
-  }
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i] && sphereHitN(*data->sphere, args->ray, args->N, i) >= 0)
+      RTCRayN_tfar(args->ray, args->N, i) = -std::numeric_limits<float>::infinity();
 }
 
 // Shadow rays pass through "interface" triangle meshes.

@@ -64,27 +64,26 @@ inline std::uint32_t reverseBits32(std::uint32_t v) {
   return v;
 }
 
-// pbrt-v4's FastOwenScrambler: a nested uniform scramble of the bits, keyed by seed.
-inline std::uint32_t fastOwenScramble(std::uint32_t v, std::uint32_t seed) {
-  v = reverseBits32(v);
+// The Laine-Karras hash: a permutation of the bits in which each bit depends only on the lower
+// ones, keyed by seed (on bit-reversed input it is a nested uniform scramble).
+inline std::uint32_t laineKarrasPermutation(std::uint32_t v, std::uint32_t seed) {
   v ^= v * 0x3d20adea;
   v += seed;
   v *= (seed >> 16) | 1;
   v ^= v * 0x05526c56;
   v ^= v * 0x53a22864;
-  return reverseBits32(v);
+  return v;
+}
+
+// pbrt-v4's FastOwenScrambler.
+inline std::uint32_t fastOwenScramble(std::uint32_t v, std::uint32_t seed) {
+  return reverseBits32(laineKarrasPermutation(reverseBits32(v), seed));
 }
 
 // Owen-scrambled first two Sobol' dimensions. Dimension 0 is the van der Corput sequence (the
 // bit-reversed index), so its scramble skips the two bit reversals of fastOwenScramble.
 inline std::uint32_t scrambledSobol0(std::uint32_t index, std::uint32_t seed) {
-  std::uint32_t v = index;
-  v ^= v * 0x3d20adea;
-  v += seed;
-  v *= (seed >> 16) | 1;
-  v ^= v * 0x05526c56;
-  v ^= v * 0x53a22864;
-  return reverseBits32(v);
+  return reverseBits32(laineKarrasPermutation(index, seed));
 }
 
 // Direction numbers of dimension 1 (primitive polynomial x + 1).
