@@ -201,6 +201,10 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
   EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.1f, 0.1f})).R, molten::Rgb(1, 0, 0));
   EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.6f, 0.1f})).R, molten::Rgb(0, 0, 1));
   EXPECT_EQ(scene.data().shapes[1].material, nullptr);
+  Scene glass = Scene::fromString(std::string(kHeader) + "Material \"dielectric\" \"spectrum eta\" \"glass-BK7\"\nShape \"sphere\"\n", "t.pbrt");
+  EXPECT_FLOAT_EQ(std::get<DielectricBxdf>(glass.data().shapes[0].material->bxdf({})).eta, 1.5168f);
+  EXPECT_NE(errorOf(std::string(kHeader) + "Material \"dielectric\" \"spectrum eta\" \"glass-X\"\n").find("supported: glass-"),
+            std::string::npos);
   const std::string undefined =
       errorOf(std::string(kHeader) + "Material \"diffuse\" \"texture reflectance\" \"nope\"\n");
   EXPECT_EQ(undefined.rfind("t.pbrt:3:20: undefined spectrum texture", 0), 0u) << undefined;

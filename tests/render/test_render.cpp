@@ -252,3 +252,30 @@ TEST(Render, SharedCornellBoxesRender) {
   EXPECT_LT(full, direct + (direct - emitted) * 0.73 / (1 - 0.73));
   RecordProperty("cornell_mean_luminance", std::to_string(full));
 }
+
+TEST(Render, AovsRecordTheFirstHit) {
+  RenderOptions options;
+  options.aovs = true;
+  const Image image =
+      renderString(furnaceScene("Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]", 5, "box"), options);
+  const int albedo = image.channelIndex("albedo.G"), nz = image.channelIndex("normal.Z"), z = image.channelIndex("Z");
+  ASSERT_GE(albedo, 0);
+  ASSERT_GE(z, 0);
+  EXPECT_FLOAT_EQ(image.at(8, 8, albedo), 0.5f);
+  EXPECT_NEAR(image.at(8, 8, z), 4, 0.02);  // camera 5 from the centre of a unit sphere
+  EXPECT_NEAR(image.at(8, 8, nz), -1, 0.01);
+  EXPECT_EQ(image.at(0, 0, z), 0);  // background
+}
+
+TEST(Render, TimeLimitStopsAfterAPass) {
+  RenderOptions options;
+  options.samplesPerPixel = 4096;
+  options.timeLimitSeconds = 1e-9;
+  RenderStats stats;
+  Scene scene = Scene::fromString(kMixedScene, "t.pbrt");
+  options.quiet = true;
+  const Image image = render(scene, options, &stats);
+  EXPECT_TRUE(stats.stoppedByTimeLimit);
+  EXPECT_LT(stats.samplesPerPixel, 4096);
+  EXPECT_EQ(image.metadata.at(kSamplesKey), std::to_string(stats.samplesPerPixel));
+}

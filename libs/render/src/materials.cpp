@@ -9,6 +9,7 @@ class ConstantTexture final : public RgbTexture {
  public:
   explicit ConstantTexture(Rgb value) : value_(value) {}
   Rgb evaluate(Vec2f) const override { return value_; }
+  bool isConstant() const override { return true; }
 
  private:
   Rgb value_;
@@ -52,6 +53,7 @@ class DiffuseMaterial final : public Material {
     r = {std::clamp(r.r, 0.f, 1.f), std::clamp(r.g, 0.f, 1.f), std::clamp(r.b, 0.f, 1.f)};
     return DiffuseBxdf{r};
   }
+  bool usesUv() const override { return !reflectance_->isConstant(); }
 
  private:
   std::shared_ptr<const RgbTexture> reflectance_;
@@ -74,6 +76,20 @@ class ConductorMaterial final : public Material {
  private:
   ConductorBxdf bxdf_;
 };
+
+constexpr const char* kMetalNames = "metal-{Ag,Al,Au,Cu,CuZn}-{eta,k}";
+constexpr const char* kGlassNames = "glass-{BK7,BAF10,FK51A,LASF9,F5}";
+
+// pbrt's named glass dispersion curves, reduced to their index at the d line (587.6 nm): this
+// renderer works in RGB and does not disperse.
+std::optional<Rgb> namedGlassIor(const std::string& name) {
+  static const std::map<std::string, float> table = {
+      {"glass-BK7", 1.5168f}, {"glass-BAF10", 1.6700f}, {"glass-FK51A", 1.4866f},
+      {"glass-LASF9", 1.8503f}, {"glass-F5", 1.6034f}};
+  auto it = table.find(name);
+  if (it == table.end()) return std::nullopt;
+  return Rgb(it->second);
+}
 
 TrowbridgeReitz readRoughness(const ParamList& params) {
   const float roughness = params.getFloat("roughness", 0);
@@ -132,7 +148,15 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
     return std::make_unique<DiffuseMaterial>(rgbOrTexture(params, "reflectance", Rgb(0.5f), textures));
   if (type == "dielectric") {
     DielectricBxdf bxdf;
-    bxdf.eta = params.getFloat("eta", 1.5f);
+    const Param* etaParam = params.find("eta");
+    if (etaParam && etaParam->type != "float") {
+      const auto eta = params.getRgb("eta", namedGlassIor, kGlassNames);
+      if (!eta || eta->r != eta->g || eta->g != eta->b)
+        throw InputError(etaParam->where, "dielectric eta must be a float or a named glass spectrum");
+      bxdf.eta = eta->g;
+    } else {
+      bxdf.eta = params.getFloat("eta", 1.5f);
+    }
     if (!(bxdf.eta > 0)) throw InputError(params.find("eta")->where, "dielectric eta must be > 0");
     bxdf.distribution = readRoughness(params);
     return std::make_unique<DielectricMaterial>(bxdf);
@@ -148,8 +172,9 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
       bxdf.eta = Rgb(1);
       bxdf.k = {kOf(r->r), kOf(r->g), kOf(r->b)};
     } else {
-      bxdf.eta = params.getRgb("eta", namedMetalSpectrum).value_or(*namedMetalSpectrum("metal-Cu-eta"));
-      bxdf.k = params.getRgb("k", namedMetalSpectrum).value_or(*namedMetalSpectrum("metal-Cu-k"));
+      bxdf.eta = params.getRgb("eta", namedMetalSpectrum, kMetalNames)
+                     .value_or(*namedMetalSpectrum("metal-Cu-eta"));
+      bxdf.k = params.getRgb("k", namedMetalSpectrum, kMetalNames).value_or(*namedMetalSpectrum("metal-Cu-k"));
     }
     bxdf.distribution = readRoughness(params);
     return std::make_unique<ConductorMaterial>(bxdf);

@@ -15,6 +15,7 @@ class RgbTexture {
  public:
   virtual ~RgbTexture() = default;
   virtual Rgb evaluate(Vec2f uv) const = 0;
+  virtual bool isConstant() const { return false; }
 };
 
 using TextureMap = std::map<std::string, std::shared_ptr<const RgbTexture>>;
@@ -27,6 +28,8 @@ class Material {
  public:
   virtual ~Material() = default;
   virtual Bxdf bxdf(Vec2f uv) const = 0;
+  // Whether bxdf() depends on uv (so that hits can skip computing it).
+  virtual bool usesUv() const { return false; }
 };
 
 // Creates a material; returns nullptr for "interface" (a boundary without scattering).

@@ -132,7 +132,8 @@ std::vector<Vec2f> ParamList::getPoint2s(const std::string& name) const {
 
 std::optional<Rgb> ParamList::getRgb(
     const std::string& name,
-    const std::function<std::optional<Rgb>(const std::string&)>& namedSpectrum) const {
+    const std::function<std::optional<Rgb>(const std::string&)>& namedSpectrum,
+    const char* knownNames) const {
   const Param* p = lookup(name, {"rgb", "spectrum", "texture"});
   if (!p) return std::nullopt;
   if (p->type == "texture") {
@@ -149,12 +150,11 @@ std::optional<Rgb> ParamList::getRgb(
   }
   if (p->strings.size() == 1 && namedSpectrum) {
     if (auto c = namedSpectrum(p->strings[0])) return c;
-    throw InputError(p->where, "unknown named spectrum for '" + name +
-                                   "'; supported: metal-{Ag,Al,Au,Cu,CuZn}-{eta,k}",
+    throw InputError(p->where, "unknown named spectrum for '" + name + "'; supported: " + knownNames,
                      p->strings[0]);
   }
   throw InputError(p->where, "parameter '" + name +
-                                 "': only \"rgb\" values (or named metal spectra for conductors) "
+                                 "': only \"rgb\" values (or named spectra of metals and glasses) "
                                  "are supported, not sampled spectra",
                    "spectrum " + name);
 }

@@ -64,7 +64,8 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       break;
     }
     const Shape& shape = scene_.shapes[hit.shape];
-    const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, origin, dir, hit.t);
+    const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, origin, dir, hit.t,
+                                                    shape.material && shape.material->usesUv());
     const Vec3f wo = -dir;
     distance += hit.t;
     if (const Light* area = scene_.areaLight(hit.shape, hit.prim)) {

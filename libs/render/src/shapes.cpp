@@ -35,7 +35,7 @@ Bounds3f Shape::bounds() const {
 }
 
 SurfaceInteraction Shape::interaction(std::uint32_t prim, float u, float v, const Vec3f& rayOrigin,
-                                      const Vec3f& rayDir, float t) const {
+                                      const Vec3f& rayDir, float t, bool withUv) const {
   SurfaceInteraction si;
   if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {
     const std::uint32_t i0 = mesh->indices[3 * prim], i1 = mesh->indices[3 * prim + 1],
@@ -69,6 +69,7 @@ SurfaceInteraction Shape::interaction(std::uint32_t prim, float u, float v, cons
     si.p = s.center + d * s.radius;
     si.pError = (abs(d * s.radius) + abs(s.center)) * gamma(6);
     si.n = si.ns = s.reverseOrientation ? -d : d;
+    if (!withUv) return si;
     float phi = std::atan2(d.y, d.x);
     if (phi < 0) phi += 2 * kPi;
     si.uv = {phi / (2 * kPi), 1 - std::acos(std::clamp(d.z, -1.f, 1.f)) / kPi};

@@ -50,8 +50,9 @@ struct Shape {
 
   std::size_t primitiveCount() const;
   Bounds3f bounds() const;
+  // The hit point; texture coordinates only when `withUv` (a sphere's cost two arc functions).
   SurfaceInteraction interaction(std::uint32_t prim, float u, float v, const Vec3f& rayOrigin,
-                                 const Vec3f& rayDir, float t) const;
+                                 const Vec3f& rayDir, float t, bool withUv = true) const;
 };
 
 // Builds a shape from a Shape directive; `transform` maps object to world space and
