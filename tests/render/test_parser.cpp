@@ -6,6 +6,7 @@
 
 #include "camera.h"
 #include "molten/core/error.h"
+#include "molten/render/image.h"
 #include "molten/render/scene.h"
 #include "scene_data.h"
 
@@ -219,4 +220,30 @@ TEST(Parser, AreaLightsAreOnePerPrimitive) {
   EXPECT_EQ(scene.summary().lights, 3u);
   EXPECT_NE(scene.data().areaLight(0, 1), nullptr);
   EXPECT_NE(errorOf(std::string(kHeader) + "AreaLightSource \"volume\"\n").find("supported: diffuse"), std::string::npos);
+}
+
+TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
+  const auto dir = tempDir("imagemap");
+  Image image(2, 2, {"R", "G", "B"});
+  // Top row (y = 0) red, bottom row blue.
+  for (int x = 0; x < 2; ++x) {
+    image.at(x, 0, 0) = 1;
+    image.at(x, 1, 2) = 1;
+  }
+  writeExr(image, dir / "sub" / "tex.exr");
+  Scene scene = Scene::fromString(std::string(kHeader) +
+                                      "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"sub/tex.exr\" \"string wrap\" \"clamp\"\n"
+                                      "Material \"diffuse\" \"texture reflectance\" \"t\"\nShape \"sphere\"\n",
+                                  "t.pbrt", dir);
+  const Material* m = scene.data().shapes[0].material;
+  EXPECT_TRUE(m->usesUv());
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.9f})).R, molten::Rgb(1, 0, 0));  // v high: top
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.1f})).R, molten::Rgb(0, 0, 1));
+  const molten::Rgb mid = std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.5f})).R;
+  EXPECT_NEAR(mid.r, 0.5f, 1e-6f);
+  EXPECT_NEAR(mid.b, 0.5f, 1e-6f);
+  EXPECT_NE(errorOf(std::string(kHeader) + "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"missing.exr\"\n")
+                .find("t.pbrt:3:35: "),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
 }

@@ -65,6 +65,20 @@ Image readExr(const std::filesystem::path& file) {
   }
 }
 
+Image readPng(const std::filesystem::path& file) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&png, file.c_str()))
+    throw InputError(file.string() + ": cannot read the PNG image: " + png.message);
+  png.format = PNG_FORMAT_RGBA;
+  std::vector<png_byte> bytes(PNG_IMAGE_SIZE(png));
+  if (!png_image_finish_read(&png, nullptr, bytes.data(), 0, nullptr))
+    throw InputError(file.string() + ": cannot read the PNG image: " + png.message);
+  Image image(int(png.width), int(png.height), {"R", "G", "B", "A"});
+  for (std::size_t i = 0; i < bytes.size(); ++i) image.pixels[i] = float(bytes[i]) / 255.f;
+  return image;
+}
+
 void writeExr(const Image& image, const std::filesystem::path& file) {
   AtomicFile out(file);
   try {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "molten/render/image.h"
+
 namespace molten::render {
 namespace {
 
@@ -31,6 +33,94 @@ class CheckerboardTexture final : public RgbTexture {
   std::shared_ptr<const RgbTexture> tex1_, tex2_;
   float su_, sv_, du_, dv_;
 };
+
+// pbrt-v4's "imagemap": bilinear lookup with the uv mapping, t flipped so v = 0 is the image's
+// bottom row. PNGs are sRGB-decoded unless "encoding" is "linear"; EXRs are linear.
+class ImageTexture final : public RgbTexture {
+ public:
+  enum class Wrap { Repeat, Clamp, Black };
+  ImageTexture(Image image, Wrap wrap, float scale, bool invert, float su, float sv, float du, float dv)
+      : image_(std::move(image)), wrap_(wrap), scale_(scale), invert_(invert), su_(su), sv_(sv),
+        du_(du), dv_(dv) {}
+  Rgb evaluate(Vec2f uv) const override {
+    const float s = su_ * uv.x + du_, t = 1 - (sv_ * uv.y + dv_);
+    const float x = s * float(image_.width) - 0.5f, y = t * float(image_.height) - 0.5f;
+    const int xi = int(std::floor(x)), yi = int(std::floor(y));
+    const float dx = x - float(xi), dy = y - float(yi);
+    Rgb c = texel(xi, yi) * ((1 - dx) * (1 - dy)) + texel(xi + 1, yi) * (dx * (1 - dy)) +
+            texel(xi, yi + 1) * ((1 - dx) * dy) + texel(xi + 1, yi + 1) * (dx * dy);
+    c *= scale_;
+    if (invert_) c = Rgb(std::max(0.f, 1 - c.r), std::max(0.f, 1 - c.g), std::max(0.f, 1 - c.b));
+    return c;
+  }
+
+ private:
+  Rgb texel(int x, int y) const {
+    const int w = image_.width, h = image_.height;
+    if (wrap_ == Wrap::Repeat) {
+      x = ((x % w) + w) % w;
+      y = ((y % h) + h) % h;
+    } else if (wrap_ == Wrap::Clamp) {
+      x = std::clamp(x, 0, w - 1);
+      y = std::clamp(y, 0, h - 1);
+    } else if (x < 0 || y < 0 || x >= w || y >= h) {
+      return {};
+    }
+    return {image_.at(x, y, 0), image_.at(x, y, 1), image_.at(x, y, 2)};
+  }
+  Image image_;  // linear R, G, B
+  Wrap wrap_;
+  float scale_;
+  bool invert_;
+  float su_, sv_, du_, dv_;
+};
+
+float srgbToLinear(float v) {
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params, const FileLocation& where,
+                                                     const std::filesystem::path& dir) {
+  const std::string name = params.getString("filename", "");
+  if (name.empty()) throw InputError(where, "imagemap needs \"string filename\"");
+  const std::filesystem::path file = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+  const FileLocation at = params.find("filename")->where;
+  const std::string ext = file.extension().string();
+  Image image;
+  try {
+    if (ext == ".exr") image = readExr(file);
+    else if (ext == ".png") image = readPng(file);
+    else throw InputError(at, "imagemap: supported image formats: .exr, .png", name);
+  } catch (const InputError& e) {
+    if (!e.where().file.empty()) throw;
+    throw InputError(at, e.what());
+  }
+  const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
+  const int y = image.channelIndex("Y");
+  if ((r < 0 || g < 0 || b < 0) && y < 0) throw InputError(at, "imagemap: the image has no R, G, B or Y channels", name);
+  const std::string encoding = params.getString("encoding", ext == ".png" ? "sRGB" : "linear");
+  if (encoding != "sRGB" && encoding != "linear")
+    throw InputError(params.find("encoding")->where, "imagemap: supported encodings: sRGB, linear", encoding);
+  Image rgb(image.width, image.height, {"R", "G", "B"});
+  for (int j = 0; j < image.height; ++j)
+    for (int i = 0; i < image.width; ++i)
+      for (int c = 0; c < 3; ++c) {
+        float v = image.at(i, j, r >= 0 ? (c == 0 ? r : c == 1 ? g : b) : y);
+        rgb.at(i, j, c) = encoding == "sRGB" ? srgbToLinear(v) : v;
+      }
+  const std::string filter = params.getString("filter", "bilinear");
+  if (filter != "bilinear") throw InputError(params.find("filter")->where, "imagemap: supported filter: bilinear", filter);
+  const std::string wrap = params.getString("wrap", "repeat");
+  ImageTexture::Wrap w;
+  if (wrap == "repeat") w = ImageTexture::Wrap::Repeat;
+  else if (wrap == "clamp") w = ImageTexture::Wrap::Clamp;
+  else if (wrap == "black") w = ImageTexture::Wrap::Black;
+  else throw InputError(params.find("wrap")->where, "imagemap: supported wrap modes: repeat, clamp, black", wrap);
+  return std::make_shared<ImageTexture>(std::move(rgb), w, params.getFloat("scale", 1),
+                                        params.getBool("invert", false), params.getFloat("uscale", 1),
+                                        params.getFloat("vscale", 1), params.getFloat("udelta", 0),
+                                        params.getFloat("vdelta", 0));
+}
 
 // A spectrum parameter that may be an rgb value or the name of a texture.
 std::shared_ptr<const RgbTexture> rgbOrTexture(const ParamList& params, const std::string& name,
@@ -124,7 +214,9 @@ std::optional<Rgb> namedMetalSpectrum(const std::string& name) {
 
 std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
                                                 const ParamList& params, const FileLocation& where,
-                                                const TextureMap& textures) {
+                                                const TextureMap& textures,
+                                                const std::filesystem::path& dir) {
+  if (className == "imagemap") return createImageTexture(params, where, dir);
   if (className == "constant") return rgbOrTexture(params, "value", Rgb(1), textures);
   if (className == "checkerboard") {
     if (params.getInt("dimension", 2) != 2)
@@ -139,7 +231,8 @@ std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
                                                  params.getFloat("udelta", 0),
                                                  params.getFloat("vdelta", 0));
   }
-  throw InputError(where, "unsupported texture class; supported: constant, checkerboard", className);
+  throw InputError(where, "unsupported texture class; supported: constant, checkerboard, imagemap",
+                   className);
 }
 
 std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,

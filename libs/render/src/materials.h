@@ -1,6 +1,7 @@
 #pragma once
 // Materials and textures: what a Material directive makes, and the BxDF it gives at a point.
 
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -20,9 +21,11 @@ class RgbTexture {
 
 using TextureMap = std::map<std::string, std::shared_ptr<const RgbTexture>>;
 
+// Relative image file names resolve against `dir`.
 std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
                                                 const ParamList& params, const FileLocation& where,
-                                                const TextureMap& textures);
+                                                const TextureMap& textures,
+                                                const std::filesystem::path& dir);
 
 class Material {
  public:

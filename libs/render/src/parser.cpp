@@ -303,7 +303,7 @@ class Parser {
         throw InputError(kind.where, "unsupported texture type; supported: spectrum", kind.text);
       const std::string className = expectString(t, "a texture class");
       ParamList params = withAttributes(parameters(), "texture");
-      textures_[name] = createTexture(className, params, t.where, textures_);
+      textures_[name] = createTexture(className, params, t.where, textures_, dir);
       check(params, "Texture \"" + className + "\"");
     } else if (d == "AreaLightSource") {
       requireWorld(t);

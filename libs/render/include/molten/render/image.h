@@ -30,6 +30,8 @@ struct Image {
 inline constexpr const char* kSamplesKey = "molten:samples";  // samples per pixel in this image
 
 Image readExr(const std::filesystem::path& file);
+// An 8- or 16-bit PNG as R, G, B, A floats in [0, 1], still in its sRGB encoding.
+Image readPng(const std::filesystem::path& file);
 void writeExr(const Image& image, const std::filesystem::path& file);
 // sRGB 8-bit preview of the R, G, B channels scaled by 2^exposure.
 void writePng(const Image& image, const std::filesystem::path& file, float exposure = 0);
