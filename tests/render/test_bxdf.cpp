@@ -4,7 +4,11 @@
 
 #include <map>
 
+#include <filesystem>
+
 #include "bxdf.h"
+#include "environment_light.h"
+#include "molten/render/image.h"
 #include "light_sampler.h"
 #include "lights.h"
 #include "sampler.h"
@@ -156,4 +160,47 @@ TEST(LightSamplers, ReturnedProbabilityEqualsPmf) {
     }
   }
   EXPECT_FLOAT_EQ(createLightSampler("power", lights, {})->pmf({}, *lights[0]), 0);  // I = 0
+}
+
+TEST(Lights, EqualAreaMappingRoundTrips) {
+  Rng rng{17};
+  for (int i = 0; i < 1000; ++i) {
+    const Vec2f p = rng.next2();
+    const Vec3f d = equalAreaSquareToSphere(p);
+    EXPECT_NEAR(length(d), 1, 1e-5f);
+    const Vec2f q = equalAreaSphereToSquare(d);
+    EXPECT_NEAR(q.x, p.x, 1e-4f);
+    EXPECT_NEAR(q.y, p.y, 1e-4f);
+  }
+}
+
+TEST(Lights, EnvironmentMapSamplingMatchesItsDensityAndIntegral) {
+  const auto file = std::filesystem::temp_directory_path() / "molten_env_test.exr";
+  Image image(8, 8, {"R", "G", "B"});
+  double sumLuminance = 0;
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const float v = (x == 2 && y == 5) ? 50.f : (y < 4 ? 1.f : 0.f);  // a sun and a bright half
+      image.at(x, y, 0) = v;
+      image.at(x, y, 1) = 0.5f * v;
+      image.at(x, y, 2) = 0.25f * v;
+      sumLuminance += Rgb(v, 0.5f * v, 0.25f * v).luminance();
+    }
+  writeExr(image, file);
+  auto light = createEnvironmentLight(file, 2, Transform::rotate(30, {1, 1, 0}), {});
+  std::filesystem::remove(file);
+  light->preprocess({});
+  Rng rng{23};
+  double estimate = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const auto s = light->sampleLi({}, rng.next2());
+    ASSERT_TRUE(s);
+    EXPECT_NEAR(light->pdfLi({}, s->wi, {}, {}), s->pdf, 1e-3f * s->pdf);
+    EXPECT_EQ(light->Le(s->wi), s->L);
+    estimate += s->L.luminance() / s->pdf;
+  }
+  // The integral of Le over the sphere: every texel covers 4 pi / 64 steradians.
+  const double exact = 2 * sumLuminance * 4 * M_PI / 64;
+  EXPECT_NEAR(estimate / n, exact, 1e-3 * exact);  // luminance-proportional: zero variance
 }

@@ -279,3 +279,36 @@ TEST(Render, TimeLimitStopsAfterAPass) {
   EXPECT_LT(stats.samplesPerPixel, 4096);
   EXPECT_EQ(image.metadata.at(kSamplesKey), std::to_string(stats.samplesPerPixel));
 }
+
+TEST(Render, EnvironmentMapLightSamplingAndBsdfSamplingAgree) {
+  const auto dir = std::filesystem::temp_directory_path() / "molten_env_render";
+  std::filesystem::create_directories(dir);
+  Image env(16, 16, {"R", "G", "B"});
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x)
+      for (int c = 0; c < 3; ++c) env.at(x, y, c) = (x / 4 + y / 4) % 2 ? 2.f : 0.1f * float(c + 1);
+  writeExr(env, dir / "env.exr");
+  const std::string scene = std::string("LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 25\n") +
+                            "Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
+                            "Sampler \"independent\" \"integer pixelsamples\" 32\nPixelFilter \"box\"\n"
+                            "WorldBegin\nRotate 40 0 1 1\nLightSource \"infinite\" \"string filename\" \"env.exr\"\nIdentity\n"
+                            "Material \"diffuse\" \"rgb reflectance\" [0.8 0.8 0.8]\nShape \"sphere\"\n";
+  std::vector<Moments> results;
+  for (LightStrategy strategy : {LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly, LightStrategy::Mis}) {
+    std::vector<double> means;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      RenderOptions options;
+      options.strategy = strategy;
+      options.seed = seed;
+      options.quiet = true;
+      means.push_back(moments(luminances(render(Scene::fromString(scene, "t.pbrt", dir), options))).mean);
+    }
+    results.push_back(moments(means));
+  }
+  std::filesystem::remove_all(dir);
+  for (std::size_t i = 0; i < results.size(); ++i)
+    for (std::size_t j = i + 1; j < results.size(); ++j)
+      EXPECT_NEAR(results[i].mean, results[j].mean,
+                  5 * std::hypot(results[i].standardError(), results[j].standardError()))
+          << i << " vs " << j;
+}

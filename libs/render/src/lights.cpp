@@ -1,5 +1,7 @@
 #include "lights.h"
 
+#include "environment_light.h"
+
 namespace molten::render {
 
 Rgb Light::L(const Vec3f&, const Vec3f&, Vec2f, const Vec3f&) const { return {}; }
@@ -223,7 +225,8 @@ class SphereAreaLight final : public Light {
 }  // namespace
 
 std::unique_ptr<Light> createLight(const std::string& type, const ParamList& params,
-                                   const FileLocation& where, const Transform& transform) {
+                                   const FileLocation& where, const Transform& transform,
+                                   const std::filesystem::path& dir) {
   if (type == "point") {
     const Vec3f from = params.getPoint3("from").value_or(Vec3f(0, 0, 0));
     return std::make_unique<PointLight>(transform.point(from), readEmission(params, "I"));
@@ -247,10 +250,12 @@ std::unique_ptr<Light> createLight(const std::string& type, const ParamList& par
                                           readEmission(params, "L"));
   }
   if (type == "infinite") {
-    if (params.find("filename"))
-      throw InputError(params.find("filename")->where,
-                       "infinite light: environment maps are not supported; use \"rgb L\"");
-    return std::make_unique<UniformInfiniteLight>(readEmission(params, "L"));
+    const std::string name = params.getString("filename", "");
+    if (name.empty()) return std::make_unique<UniformInfiniteLight>(readEmission(params, "L"));
+    const Param* file = params.find("filename");
+    if (params.find("L")) throw InputError(file->where, "infinite light: give either \"L\" or \"filename\", not both");
+    const std::filesystem::path path = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    return createEnvironmentLight(path, params.getFloat("scale", 1), transform, file->where);
   }
   throw InputError(where, "unsupported light type; supported: point, spot, distant, infinite", type);
 }

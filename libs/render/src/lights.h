@@ -5,6 +5,7 @@
 // more area light of this kind whose L depends on the point and direction.
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -55,9 +56,11 @@ class Light {
   LightType type_;
 };
 
-// LightSource directive: point, spot, distant, infinite.
+// LightSource directive: point, spot, distant, infinite (constant, or an environment map whose
+// relative file name resolves against `dir`).
 std::unique_ptr<Light> createLight(const std::string& type, const ParamList& params,
-                                   const FileLocation& where, const Transform& transform);
+                                   const FileLocation& where, const Transform& transform,
+                                   const std::filesystem::path& dir = ".");
 
 struct AreaLightSpec {
   std::string type;

@@ -316,7 +316,7 @@ class Parser {
       const std::string type = expectString(t, "a light type");
       ParamList params = withAttributes(parameters(), "light");
       if (currentObject_) throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
-      addLight(createLight(type, params, t.where, state_.ctm));
+      addLight(createLight(type, params, t.where, state_.ctm, dir));
       check(params, "LightSource \"" + type + "\"");
     } else if (d == "Shape") {
       requireWorld(t);
