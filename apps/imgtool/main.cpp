@@ -12,18 +12,21 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string statsFile;
-  auto* stats = app.add_subcommand("stats", "per-channel min/max/mean, NaN/Inf counts and metadata");
+  auto* stats =
+      app.add_subcommand("stats", "per-channel min/max/mean, NaN/Inf counts and metadata");
   stats->add_option("image", statsFile, "EXR image")->required()->check(CLI::ExistingFile);
 
   std::string diffA, diffB, metric = "rmse";
   std::vector<int> crop;
   double failAbove = -1;
   auto* diff = app.add_subcommand(
-      "diff", "compare two images: MSE, RMSE, relMSE (relative to the second image), MAE, max abs "
-              "error over R, G, B. Exits 0 even when they differ, unless --fail-above is given");
+      "diff",
+      "compare two images: MSE, RMSE, relMSE (relative to the second image), MAE, max abs "
+      "error over R, G, B. Exits 0 even when they differ, unless --fail-above is given");
   diff->add_option("image", diffA, "EXR image")->required()->check(CLI::ExistingFile);
   diff->add_option("reference", diffB, "EXR reference image")->required()->check(CLI::ExistingFile);
-  diff->add_option("--crop", crop, "compare only pixels x0 x1 y0 y1 (data-window pixels, half-open)")
+  diff->add_option("--crop", crop,
+                   "compare only pixels x0 x1 y0 y1 (data-window pixels, half-open)")
       ->expected(4);
   diff->add_option("--fail-above", failAbove, "exit 3 if the --metric exceeds this value");
   diff->add_option("--metric", metric, "metric for --fail-above: mse, rmse, relmse, mae, max")
@@ -35,7 +38,8 @@ int main(int argc, char** argv) {
       "merge", "sample-count-weighted average of partial renders (molten-render --spp-range)");
   merge->add_option("--outfile,-o", mergeOut, "merged EXR")->required();
   merge->add_option("images", mergeInputs, "partial EXR renders of one frame")
-      ->required()->check(CLI::ExistingFile);
+      ->required()
+      ->check(CLI::ExistingFile);
 
   std::string pngIn, pngOut;
   float exposure = 0;
@@ -54,7 +58,8 @@ int main(int argc, char** argv) {
       for (const ChannelStats& s : imageStats(image))
         std::printf("%-10s %14.6g %14.6g %14.6g %8llu %8llu\n", s.name.c_str(), s.min, s.max,
                     s.mean, (unsigned long long)s.nanCount, (unsigned long long)s.infCount);
-      for (const auto& [key, value] : image.metadata) std::printf("%s: %s\n", key.c_str(), value.c_str());
+      for (const auto& [key, value] : image.metadata)
+        std::printf("%s: %s\n", key.c_str(), value.c_str());
     } else if (diff->parsed()) {
       const Image a = readExr(diffA), b = readExr(diffB);
       std::array<int, 4> window{};
@@ -62,10 +67,14 @@ int main(int argc, char** argv) {
       const ImageDifference d = diffImages(a, b, crop.empty() ? nullptr : &window);
       std::printf("pixels %llu\nMSE %.9g\nRMSE %.9g\nrelMSE %.9g\nMAE %.9g\nmax_abs %.9g\n",
                   (unsigned long long)d.pixels, d.mse, d.rmse, d.relMse, d.mae, d.maxAbs);
-      const double value = metric == "mse" ? d.mse : metric == "rmse" ? d.rmse
-                         : metric == "relmse" ? d.relMse : metric == "mae" ? d.mae : d.maxAbs;
+      const double value = metric == "mse"      ? d.mse
+                           : metric == "rmse"   ? d.rmse
+                           : metric == "relmse" ? d.relMse
+                           : metric == "mae"    ? d.mae
+                                                : d.maxAbs;
       if (failAbove >= 0 && value > failAbove) {
-        std::fprintf(stderr, "molten-imgtool diff: %s %.9g exceeds %g\n", metric.c_str(), value, failAbove);
+        std::fprintf(stderr, "molten-imgtool diff: %s %.9g exceeds %g\n", metric.c_str(), value,
+                     failAbove);
         exitCode = 3;
       }
     } else if (merge->parsed()) {

@@ -18,10 +18,14 @@ namespace {
 std::string jsonString(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (c == '\n') out += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) out += ' ';
-    else out += c;
+    if (c == '"' || c == '\\')
+      out += '\\', out += c;
+    else if (c == '\n')
+      out += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20)
+      out += ' ';
+    else
+      out += c;
   }
   return out + "\"";
 }
@@ -47,7 +51,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
         "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
         "  \"mrays_per_second\": %.4f, \"mpaths_per_second\": %.4f,\n"
-        "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"stopped_by_time_limit\": %s\n}\n",
+        "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"stopped_by_time_limit\": "
+        "%s\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
         s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
         s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
@@ -81,15 +86,20 @@ int main(int argc, char** argv) {
   float exposure = 0;
   bool quiet = false, lenient = false, aovs = false;
   app.add_option("scene", sceneFile, "pbrt-v4 scene file")->required()->check(CLI::ExistingFile);
-  app.add_option("--outfile", outfile, "output image (.exr, or .png for an 8-bit sRGB image only); "
-                                       "default: the Film's filename");
-  app.add_option("--spp", spp, "samples per pixel (overrides the Sampler's pixelsamples)")->check(CLI::PositiveNumber);
-  app.add_option("--seed", seed, "random seed (overrides the scene's)")->check(CLI::NonNegativeNumber);
-  app.add_option("--nthreads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--outfile", outfile,
+                 "output image (.exr, or .png for an 8-bit sRGB image only); "
+                 "default: the Film's filename");
+  app.add_option("--spp", spp, "samples per pixel (overrides the Sampler's pixelsamples)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--seed", seed, "random seed (overrides the scene's)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--nthreads", threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--cropwindow", crop, "render only the NDC window x0 x1 y0 y1")->expected(4);
   app.add_option("--spp-range", sppRange,
                  "render only samples A..B-1 of the spp, as A:B, for splitting a render");
-  app.add_option("--time-limit", timeLimit, "stop after the sample pass that exceeds this many seconds");
+  app.add_option("--time-limit", timeLimit,
+                 "stop after the sample pass that exceeds this many seconds");
   app.add_option("--png", pngFile, "also write an sRGB PNG preview to this file");
   app.add_option("--exposure", exposure, "exposure in stops for PNG output (default 0)");
   app.add_option("--stats", statsFile, "write statistics (phases, rays, Mrays/s, memory) as JSON");
@@ -103,7 +113,8 @@ int main(int argc, char** argv) {
     if (seed >= 0) options.seed = std::uint64_t(seed);
     options.threads = threads;
     if (!crop.empty()) {
-      if (!(crop[0] >= 0 && crop[0] < crop[1] && crop[1] <= 1 && crop[2] >= 0 && crop[2] < crop[3] && crop[3] <= 1))
+      if (!(crop[0] >= 0 && crop[0] < crop[1] && crop[1] <= 1 && crop[2] >= 0 &&
+            crop[2] < crop[3] && crop[3] <= 1))
         throw molten::UsageError("--cropwindow needs 0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1");
       options.cropWindow = std::array<float, 4>{crop[0], crop[1], crop[2], crop[3]};
     }
@@ -129,8 +140,10 @@ int main(int argc, char** argv) {
 
     RenderStats stats;
     Image image = render(scene, options, &stats);
-    if (ext == ".exr") writeExr(image, out);
-    else writePng(image, out, exposure);
+    if (ext == ".exr")
+      writeExr(image, out);
+    else
+      writePng(image, out, exposure);
     if (!pngFile.empty()) writePng(image, pngFile, exposure);
     const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
     if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
@@ -138,6 +151,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "molten-render: %s: %d spp, %.2f s, %.2f Mrays/s%s\n", out.c_str(),
                    stats.samplesPerPixel, stats.renderSeconds,
                    stats.renderSeconds > 0 ? double(stats.rays()) / stats.renderSeconds / 1e6 : 0.0,
-                   stats.nonFiniteSamples ? (", " + std::to_string(stats.nonFiniteSamples) + " non-finite samples zeroed").c_str() : "");
+                   stats.nonFiniteSamples ? (", " + std::to_string(stats.nonFiniteSamples) +
+                                             " non-finite samples zeroed")
+                                                .c_str()
+                                          : "");
   });
 }

@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
         hits += localHits;
       });
     });
-    const double bareSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double bareSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double bareRate = double(bareRays) / bareSeconds;
 
     RenderOptions options;
@@ -79,14 +80,14 @@ int main(int argc, char** argv) {
     RenderStats stats;
     render(scene, options, &stats);
     const double renderRate = double(stats.rays()) / stats.renderSeconds;
-    std::printf("{\"scene\": \"%s\", \"threads\": %d, \"triangles\": %zu,\n"
-                " \"bare_rays\": %lld, \"bare_hit_fraction\": %.3f, \"bare_mrays_per_s\": %.3f,\n"
-                " \"render_paths\": %llu, \"render_rays\": %llu, \"render_seconds\": %.3f,\n"
-                " \"render_mpaths_per_s\": %.3f, \"render_mrays_per_s\": %.3f, \"ratio\": %.3f}\n",
-                sceneFile.c_str(), usedThreads, scene.summary().triangles, bareRays,
-                double(hits) / double(bareRays), bareRate / 1e6, (unsigned long long)stats.paths,
-                (unsigned long long)stats.rays(), stats.renderSeconds,
-                double(stats.paths) / stats.renderSeconds / 1e6, renderRate / 1e6,
-                renderRate / bareRate);
+    std::printf(
+        "{\"scene\": \"%s\", \"threads\": %d, \"triangles\": %zu,\n"
+        " \"bare_rays\": %lld, \"bare_hit_fraction\": %.3f, \"bare_mrays_per_s\": %.3f,\n"
+        " \"render_paths\": %llu, \"render_rays\": %llu, \"render_seconds\": %.3f,\n"
+        " \"render_mpaths_per_s\": %.3f, \"render_mrays_per_s\": %.3f, \"ratio\": %.3f}\n",
+        sceneFile.c_str(), usedThreads, scene.summary().triangles, bareRays,
+        double(hits) / double(bareRays), bareRate / 1e6, (unsigned long long)stats.paths,
+        (unsigned long long)stats.rays(), stats.renderSeconds,
+        double(stats.paths) / stats.renderSeconds / 1e6, renderRate / 1e6, renderRate / bareRate);
   });
 }

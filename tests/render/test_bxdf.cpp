@@ -2,15 +2,14 @@
 
 #include <gtest/gtest.h>
 
-#include <map>
-
 #include <filesystem>
+#include <map>
 
 #include "bxdf.h"
 #include "environment_light.h"
-#include "molten/render/image.h"
 #include "light_sampler.h"
 #include "lights.h"
+#include "molten/render/image.h"
 #include "sampler.h"
 
 using namespace molten::render;
@@ -70,7 +69,8 @@ TEST(Bxdf, RoughConductorConservesEnergy) {
   double sum = 0;
   const int n = 20000;
   for (int i = 0; i < n; ++i)
-    if (auto s = bsdf.sample(wo, rng.next(), rng.next2())) sum += s->f.g * std::fabs(s->wi.z) / s->pdf;
+    if (auto s = bsdf.sample(wo, rng.next(), rng.next2()))
+      sum += s->f.g * std::fabs(s->wi.z) / s->pdf;
   EXPECT_LE(sum / n, 1.0 + 1e-3);
   EXPECT_GE(sum / n, 0.97);
 }
@@ -107,8 +107,9 @@ TEST(Lights, TriangleLightPdfMatchesSamplingAndSolidAngle) {
   // E[1/pdf] is the triangle's solid angle (Van Oosterom and Strackee's closed form).
   const Vec3f a = m.p[0] - ctx.p, b = m.p[1] - ctx.p, c = m.p[2] - ctx.p;
   const double la = length(a), lb = length(b), lc = length(c);
-  const double omega = 2 * std::atan2(std::fabs(dot(a, cross(b, c))),
-                                      la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la);
+  const double omega =
+      2 * std::atan2(std::fabs(dot(a, cross(b, c))),
+                     la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la);
   EXPECT_NEAR(inversePdfSum / n, omega, 0.01 * omega);
   // Seen from behind, a one-sided light gives nothing.
   EXPECT_FALSE(lights[0]->sampleLi({{0, 2, 0}, {0, -1, 0}}, {0.3f, 0.3f}));

@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <filesystem>
@@ -11,7 +10,8 @@ using namespace molten::render;
 
 namespace {
 std::filesystem::path tempDir() {
-  auto dir = std::filesystem::temp_directory_path() / ("molten_image_test_" + std::to_string(::getpid()));
+  auto dir =
+      std::filesystem::temp_directory_path() / ("molten_image_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;
 }

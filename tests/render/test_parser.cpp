@@ -46,21 +46,36 @@ void expectNear(const Vec3f& a, const Vec3f& b) {
 }  // namespace
 
 TEST(Parser, ErrorsReportFileLineAndColumn) {
-  EXPECT_EQ(errorOf("WorldBegin\n  Foo 1 2\n").rfind("t.pbrt:2:3: unsupported directive; supported: ", 0), 0u)
+  EXPECT_EQ(
+      errorOf("WorldBegin\n  Foo 1 2\n").rfind("t.pbrt:2:3: unsupported directive; supported: ", 0),
+      0u)
       << errorOf("WorldBegin\n  Foo 1 2\n");
   const std::string unused =
       errorOf(std::string(kHeader) + "Shape \"sphere\" \"float radius\" 1 \"float zmin\" -0.5\n");
-  EXPECT_EQ(unused.rfind("t.pbrt:3:33: unsupported parameter \"float zmin\" for Shape \"sphere\"; supported: radius", 0), 0u)
+  EXPECT_EQ(unused.rfind("t.pbrt:3:33: unsupported parameter \"float zmin\" for Shape \"sphere\"; "
+                         "supported: radius",
+                         0),
+            0u)
       << unused;
-  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"coateddiffuse\"\n").rfind("t.pbrt:3:1: unsupported material type", 0), 0u);
+  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"coateddiffuse\"\n")
+                .rfind("t.pbrt:3:1: unsupported material type", 0),
+            0u);
   EXPECT_EQ(errorOf("Translate 1 x 2\n").rfind("t.pbrt:1:13: expected a number (got 'x')", 0), 0u)
       << errorOf("Translate 1 x 2\n");
-  EXPECT_EQ(errorOf("WorldBegin\nShape \"sphere\n").rfind("t.pbrt:2:7: unterminated string", 0), 0u);
-  EXPECT_EQ(errorOf("WorldBegin\nAttributeEnd\n").rfind("t.pbrt:2:1: 'AttributeEnd' without", 0), 0u);
-  EXPECT_EQ(errorOf("Shape \"sphere\"\n").rfind("t.pbrt:1:1: 'Shape' is only allowed after WorldBegin", 0), 0u);
-  EXPECT_EQ(errorOf(std::string(kHeader) + "NamedMaterial \"glass\"\n").rfind("t.pbrt:3:15: undefined named material", 0), 0u);
+  EXPECT_EQ(errorOf("WorldBegin\nShape \"sphere\n").rfind("t.pbrt:2:7: unterminated string", 0),
+            0u);
+  EXPECT_EQ(errorOf("WorldBegin\nAttributeEnd\n").rfind("t.pbrt:2:1: 'AttributeEnd' without", 0),
+            0u);
+  EXPECT_EQ(errorOf("Shape \"sphere\"\n")
+                .rfind("t.pbrt:1:1: 'Shape' is only allowed after WorldBegin", 0),
+            0u);
+  EXPECT_EQ(errorOf(std::string(kHeader) + "NamedMaterial \"glass\"\n")
+                .rfind("t.pbrt:3:15: undefined named material", 0),
+            0u);
   EXPECT_NE(errorOf("Camera \"perspective\"\n").find("no WorldBegin"), std::string::npos);
-  EXPECT_EQ(errorOf(std::string(kHeader) + "Shape \"sphere\" \"colour c\" [1]\n").rfind("t.pbrt:3:16: unknown parameter type", 0), 0u);
+  EXPECT_EQ(errorOf(std::string(kHeader) + "Shape \"sphere\" \"colour c\" [1]\n")
+                .rfind("t.pbrt:3:16: unknown parameter type", 0),
+            0u);
 }
 
 TEST(Parser, LenientTurnsUnsupportedParametersIntoWarnings) {
@@ -68,17 +83,22 @@ TEST(Parser, LenientTurnsUnsupportedParametersIntoWarnings) {
   SceneLoadOptions options;
   options.lenient = true;
   options.warn = [&](const std::string& w) { warnings.push_back(w); };
-  Scene scene = Scene::fromString(std::string(kHeader) + "Shape \"sphere\" \"float zmin\" -0.5\n", "t.pbrt", ".", options);
+  Scene scene = Scene::fromString(std::string(kHeader) + "Shape \"sphere\" \"float zmin\" -0.5\n",
+                                  "t.pbrt", ".", options);
   ASSERT_EQ(warnings.size(), 1u);
-  EXPECT_EQ(warnings[0].rfind("t.pbrt:3:16: warning: unsupported parameter \"float zmin\"", 0), 0u) << warnings[0];
+  EXPECT_EQ(warnings[0].rfind("t.pbrt:3:16: warning: unsupported parameter \"float zmin\"", 0), 0u)
+      << warnings[0];
   // Unsupported types stay errors.
-  EXPECT_NE(errorOf(std::string(kHeader) + "Shape \"disk\"\n", options).find("unsupported shape type"), std::string::npos);
+  EXPECT_NE(
+      errorOf(std::string(kHeader) + "Shape \"disk\"\n", options).find("unsupported shape type"),
+      std::string::npos);
 }
 
 TEST(Parser, IncludeResolvesPathsAgainstTheIncludingFile) {
   const auto dir = tempDir("include");
   {
-    std::ofstream(dir / "main.pbrt") << "Camera \"perspective\"\nWorldBegin\nInclude \"sub/part.pbrt\"\n";
+    std::ofstream(dir / "main.pbrt")
+        << "Camera \"perspective\"\nWorldBegin\nInclude \"sub/part.pbrt\"\n";
     std::ofstream(dir / "sub" / "part.pbrt")
         << "# a comment\nShape \"plymesh\" \"string filename\" \"quad.ply\"\n";
     std::ofstream(dir / "sub" / "quad.ply")
@@ -96,7 +116,9 @@ TEST(Parser, IncludeResolvesPathsAgainstTheIncludingFile) {
     Scene::load(dir / "main.pbrt");
     FAIL() << "expected an error";
   } catch (const molten::InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind((dir / "sub" / "part.pbrt").string() + ":2:3: unsupported shape type", 0), 0u)
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  (dir / "sub" / "part.pbrt").string() + ":2:3: unsupported shape type", 0),
+              0u)
         << e.what();
   }
   std::filesystem::remove_all(dir);
@@ -106,7 +128,8 @@ TEST(Parser, BinaryPlyMatchesAscii) {
   const auto dir = tempDir("ply");
   {
     std::ofstream out(dir / "tri.ply", std::ios::binary);
-    out << "ply\nformat binary_little_endian 1.0\ncomment test\nelement vertex 3\nproperty float x\n"
+    out << "ply\nformat binary_little_endian 1.0\ncomment test\nelement vertex 3\nproperty float "
+           "x\n"
            "property float y\nproperty float z\nproperty float u\nproperty float v\n"
            "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
     const float v[] = {0, 0, 0, 0, 0, 2, 0, 0, 1, 0, 0, 3, 0, 0, 1};
@@ -116,7 +139,8 @@ TEST(Parser, BinaryPlyMatchesAscii) {
     out.write(reinterpret_cast<const char*>(&n), 1);
     out.write(reinterpret_cast<const char*>(idx), sizeof idx);
   }
-  Scene scene = Scene::fromString(std::string(kHeader) + "Shape \"plymesh\" \"string filename\" \"tri.ply\"\n", "t.pbrt", dir);
+  Scene scene = Scene::fromString(
+      std::string(kHeader) + "Shape \"plymesh\" \"string filename\" \"tri.ply\"\n", "t.pbrt", dir);
   const TriangleMesh& mesh = meshOf(scene);
   ASSERT_EQ(mesh.p.size(), 3u);
   expectNear(mesh.p[1], {2, 0, 0});
@@ -129,11 +153,11 @@ TEST(Parser, BinaryPlyMatchesAscii) {
 TEST(Parser, TransformsComposeAsInPbrt) {
   Scene scene = Scene::fromString(
       std::string(kHeader) +
-      "AttributeBegin\nTranslate 1 0 0\nScale 2 2 2\n"
-      "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\nAttributeEnd\n"
-      "Transform [1 0 0 0  0 1 0 0  0 0 1 0  5 6 7 1]\n"
-      "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n"
-      "Identity\nRotate 90 0 0 1\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n",
+          "AttributeBegin\nTranslate 1 0 0\nScale 2 2 2\n"
+          "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\nAttributeEnd\n"
+          "Transform [1 0 0 0  0 1 0 0  0 0 1 0  5 6 7 1]\n"
+          "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n"
+          "Identity\nRotate 90 0 0 1\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n",
       "t.pbrt");
   expectNear(meshOf(scene, 0).p[1], {3, 0, 0});
   expectNear(meshOf(scene, 0).p[2], {1, 2, 0});
@@ -143,11 +167,11 @@ TEST(Parser, TransformsComposeAsInPbrt) {
 
 TEST(Parser, OrientationFollowsReverseOrientationAndHandedness) {
   const std::string tri = "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\n";
-  Scene scene = Scene::fromString(std::string(kHeader) + tri +
-                                      "AttributeBegin\nReverseOrientation\n" + tri + "AttributeEnd\n" +
-                                      "AttributeBegin\nScale 1 1 -1\n" + tri + "AttributeEnd\n" +
-                                      "AttributeBegin\nReverseOrientation\nScale 1 1 -1\n" + tri + "AttributeEnd\n",
-                                  "t.pbrt");
+  Scene scene = Scene::fromString(
+      std::string(kHeader) + tri + "AttributeBegin\nReverseOrientation\n" + tri + "AttributeEnd\n" +
+          "AttributeBegin\nScale 1 1 -1\n" + tri + "AttributeEnd\n" +
+          "AttributeBegin\nReverseOrientation\nScale 1 1 -1\n" + tri + "AttributeEnd\n",
+      "t.pbrt");
   expectNear(meshOf(scene, 0).normal(0), {0, 0, 1});
   expectNear(meshOf(scene, 1).normal(0), {0, 0, -1});
   // A mirror maps the object-space normal +z to -z (pbrt flips the world-space cross product).
@@ -156,19 +180,25 @@ TEST(Parser, OrientationFollowsReverseOrientationAndHandedness) {
 }
 
 TEST(Parser, SpheresNeedUniformScale) {
-  EXPECT_NE(errorOf(std::string(kHeader) + "Scale 1 2 1\nShape \"sphere\"\n").find("t.pbrt:4:1: sphere: only rotations"),
+  EXPECT_NE(errorOf(std::string(kHeader) + "Scale 1 2 1\nShape \"sphere\"\n")
+                .find("t.pbrt:4:1: sphere: only rotations"),
             std::string::npos);
-  Scene scene = Scene::fromString(std::string(kHeader) + "Translate 0 1 0\nScale 3 3 3\nAttribute \"shape\" \"float radius\" 2\nShape \"sphere\"\n", "t.pbrt");
+  Scene scene = Scene::fromString(std::string(kHeader) +
+                                      "Translate 0 1 0\nScale 3 3 3\nAttribute \"shape\" \"float "
+                                      "radius\" 2\nShape \"sphere\"\n",
+                                  "t.pbrt");
   const auto& s = std::get<Sphere>(scene.data().shapes[0].geometry);
   EXPECT_FLOAT_EQ(s.radius, 6);
   expectNear(s.center, {0, 1, 0});
 }
 
 TEST(Parser, ObjectInstancesAreFlattenedWithTheirTransforms) {
-  Scene scene = Scene::fromString(std::string(kHeader) +
-                                      "ObjectBegin \"tri\"\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0]\nObjectEnd\n"
-                                      "ObjectInstance \"tri\"\nTranslate 0 0 5\nObjectInstance \"tri\"\n",
-                                  "t.pbrt");
+  Scene scene =
+      Scene::fromString(std::string(kHeader) +
+                            "ObjectBegin \"tri\"\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 "
+                            "0  0 1 0]\nObjectEnd\n"
+                            "ObjectInstance \"tri\"\nTranslate 0 0 5\nObjectInstance \"tri\"\n",
+                        "t.pbrt");
   ASSERT_EQ(scene.data().shapes.size(), 2u);
   expectNear(meshOf(scene, 1).p[0], {0, 0, 5});
 }
@@ -176,7 +206,9 @@ TEST(Parser, ObjectInstancesAreFlattenedWithTheirTransforms) {
 TEST(Parser, CameraFollowsPbrtConventions) {
   // Looking down +x with +y up, pbrt's left-handed camera has +x_camera = up x dir = -z_world:
   // the right edge of the image sees -z. Raster y grows downward. fov spans the shorter axis.
-  Scene scene = Scene::fromString("LookAt 0 0 0  1 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 90\nWorldBegin\n", "t.pbrt");
+  Scene scene = Scene::fromString(
+      "LookAt 0 0 0  1 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 90\nWorldBegin\n",
+      "t.pbrt");
   const PerspectiveCamera camera(scene.data().camera, 200, 100);
   Vec3f o, d;
   camera.generateRay({200, 50}, {0.5f, 0.5f}, &o, &d);
@@ -193,7 +225,8 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
       std::string(kHeader) +
           "Texture \"checks\" \"spectrum\" \"checkerboard\" \"float uscale\" 2 \"float vscale\" 2\n"
           "  \"rgb tex1\" [1 0 0] \"rgb tex2\" [0 0 1]\n"
-          "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"texture reflectance\" \"checks\"\n"
+          "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"texture reflectance\" "
+          "\"checks\"\n"
           "NamedMaterial \"red\"\nShape \"sphere\"\n"
           "Material \"interface\"\nShape \"sphere\"\n",
       "t.pbrt");
@@ -202,9 +235,13 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
   EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.1f, 0.1f})).R, molten::Rgb(1, 0, 0));
   EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.6f, 0.1f})).R, molten::Rgb(0, 0, 1));
   EXPECT_EQ(scene.data().shapes[1].material, nullptr);
-  Scene glass = Scene::fromString(std::string(kHeader) + "Material \"dielectric\" \"spectrum eta\" \"glass-BK7\"\nShape \"sphere\"\n", "t.pbrt");
+  Scene glass = Scene::fromString(
+      std::string(kHeader) +
+          "Material \"dielectric\" \"spectrum eta\" \"glass-BK7\"\nShape \"sphere\"\n",
+      "t.pbrt");
   EXPECT_FLOAT_EQ(std::get<DielectricBxdf>(glass.data().shapes[0].material->bxdf({})).eta, 1.5168f);
-  EXPECT_NE(errorOf(std::string(kHeader) + "Material \"dielectric\" \"spectrum eta\" \"glass-X\"\n").find("supported: glass-"),
+  EXPECT_NE(errorOf(std::string(kHeader) + "Material \"dielectric\" \"spectrum eta\" \"glass-X\"\n")
+                .find("supported: glass-"),
             std::string::npos);
   const std::string undefined =
       errorOf(std::string(kHeader) + "Material \"diffuse\" \"texture reflectance\" \"nope\"\n");
@@ -214,12 +251,15 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
 TEST(Parser, AreaLightsAreOnePerPrimitive) {
   Scene scene = Scene::fromString(std::string(kHeader) +
                                       "AreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n"
-                                      "Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n"
+                                      "Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3] "
+                                      "\"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n"
                                       "LightSource \"point\" \"rgb I\" [1 1 1]\n",
                                   "t.pbrt");
   EXPECT_EQ(scene.summary().lights, 3u);
   EXPECT_NE(scene.data().areaLight(0, 1), nullptr);
-  EXPECT_NE(errorOf(std::string(kHeader) + "AreaLightSource \"volume\"\n").find("supported: diffuse"), std::string::npos);
+  EXPECT_NE(
+      errorOf(std::string(kHeader) + "AreaLightSource \"volume\"\n").find("supported: diffuse"),
+      std::string::npos);
 }
 
 TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
@@ -231,10 +271,12 @@ TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
     image.at(x, 1, 2) = 1;
   }
   writeExr(image, dir / "sub" / "tex.exr");
-  Scene scene = Scene::fromString(std::string(kHeader) +
-                                      "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"sub/tex.exr\" \"string wrap\" \"clamp\"\n"
-                                      "Material \"diffuse\" \"texture reflectance\" \"t\"\nShape \"sphere\"\n",
-                                  "t.pbrt", dir);
+  Scene scene = Scene::fromString(
+      std::string(kHeader) +
+          "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"sub/tex.exr\" \"string "
+          "wrap\" \"clamp\"\n"
+          "Material \"diffuse\" \"texture reflectance\" \"t\"\nShape \"sphere\"\n",
+      "t.pbrt", dir);
   const Material* m = scene.data().shapes[0].material;
   EXPECT_TRUE(m->usesUv());
   EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.9f})).R, molten::Rgb(1, 0, 0));  // v high: top
@@ -242,7 +284,8 @@ TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
   const molten::Rgb mid = std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.5f})).R;
   EXPECT_NEAR(mid.r, 0.5f, 1e-6f);
   EXPECT_NEAR(mid.b, 0.5f, 1e-6f);
-  EXPECT_NE(errorOf(std::string(kHeader) + "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"missing.exr\"\n")
+  EXPECT_NE(errorOf(std::string(kHeader) +
+                    "Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"missing.exr\"\n")
                 .find("t.pbrt:3:35: "),
             std::string::npos);
   std::filesystem::remove_all(dir);

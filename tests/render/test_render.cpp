@@ -33,7 +33,8 @@ std::vector<double> luminances(const Image& image) {
   std::vector<double> v;
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x)
-      v.push_back(0.2126 * image.at(x, y, 0) + 0.7152 * image.at(x, y, 1) + 0.0722 * image.at(x, y, 2));
+      v.push_back(0.2126 * image.at(x, y, 0) + 0.7152 * image.at(x, y, 1) +
+                  0.0722 * image.at(x, y, 2));
   return v;
 }
 
@@ -48,21 +49,31 @@ std::string furnaceScene(const std::string& material, int maxDepth, const std::s
          "Camera \"perspective\" \"float fov\" 30\n"
          "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
          "Sampler \"independent\" \"integer pixelsamples\" 16\n"
-         "PixelFilter \"" + filter + "\"\n"
-         "Integrator \"path\" \"integer maxdepth\" " + std::to_string(maxDepth) + "\n"
+         "PixelFilter \"" +
+         filter +
+         "\"\n"
+         "Integrator \"path\" \"integer maxdepth\" " +
+         std::to_string(maxDepth) +
+         "\n"
          "WorldBegin\n"
-         "LightSource \"infinite\" \"rgb L\" [1 1 1]\n" + material + "\n"
+         "LightSource \"infinite\" \"rgb L\" [1 1 1]\n" +
+         material +
+         "\n"
          "Shape \"sphere\" \"float radius\" 1\n";
 }
 
 // A square light (side 1, L = 3, facing down) at height 1 over a large diffuse plane.
 std::string squareLightScene(const std::string& camera, int maxDepth, int resolution, int spp) {
-  return camera +
-         "Film \"rgb\" \"integer xresolution\" " + std::to_string(resolution) +
-         " \"integer yresolution\" " + std::to_string(resolution) + "\n"
-         "Sampler \"independent\" \"integer pixelsamples\" " + std::to_string(spp) + "\n"
+  return camera + "Film \"rgb\" \"integer xresolution\" " + std::to_string(resolution) +
+         " \"integer yresolution\" " + std::to_string(resolution) +
+         "\n"
+         "Sampler \"independent\" \"integer pixelsamples\" " +
+         std::to_string(spp) +
+         "\n"
          "PixelFilter \"box\"\n"
-         "Integrator \"path\" \"integer maxdepth\" " + std::to_string(maxDepth) + "\n"
+         "Integrator \"path\" \"integer maxdepth\" " +
+         std::to_string(maxDepth) +
+         "\n"
          "WorldBegin\n"
          "AttributeBegin\n"
          "  AreaLightSource \"diffuse\" \"rgb L\" [1 1 1] \"float scale\" 3\n"
@@ -76,13 +87,15 @@ std::string squareLightScene(const std::string& camera, int maxDepth, int resolu
 
 // Irradiance at point x (normal n) from a uniformly emitting polygon of radiance L: Lambert's
 // formula E = L/2 * sum_i angle(v_i, v_i+1) * (n . normalize(v_i x v_i+1)).
-double polygonIrradiance(const std::vector<molten::Vec3d>& polygon, molten::Vec3d x, molten::Vec3d n, double L) {
+double polygonIrradiance(const std::vector<molten::Vec3d>& polygon, molten::Vec3d x,
+                         molten::Vec3d n, double L) {
   double sum = 0;
   for (std::size_t i = 0; i < polygon.size(); ++i) {
     const molten::Vec3d a = molten::normalize(polygon[i] - x);
     const molten::Vec3d b = molten::normalize(polygon[(i + 1) % polygon.size()] - x);
     const molten::Vec3d c = molten::cross(a, b);
-    sum += std::acos(std::clamp(molten::dot(a, b), -1.0, 1.0)) * molten::dot(n, molten::normalize(c));
+    sum +=
+        std::acos(std::clamp(molten::dot(a, b), -1.0, 1.0)) * molten::dot(n, molten::normalize(c));
   }
   return std::fabs(L / 2 * sum);
 }
@@ -108,8 +121,8 @@ TEST(Render, WhiteFurnaceDiffuseRendersItsAlbedo) {
 TEST(Render, GlassSphereInWhiteFurnaceRendersOne) {
   // Without absorption a dielectric conserves energy: with the radiance-mode 1/eta^2 on entry
   // and eta^2 on exit, every path carries exactly 1 back to the camera.
-  const Image image = renderString(
-      furnaceScene("Material \"dielectric\" \"float eta\" 1.5", 100, "box"));
+  const Image image =
+      renderString(furnaceScene("Material \"dielectric\" \"float eta\" 1.5", 100, "box"));
   int off = 0;
   double sum = 0;
   for (int y = 0; y < image.height; ++y)
@@ -124,22 +137,24 @@ TEST(Render, GlassSphereInWhiteFurnaceRendersOne) {
 
 TEST(Render, IrradianceUnderSquareLightMatchesClosedForm) {
   // A narrow camera looks at the plane's point (0,0,0); direct lighting only (maxdepth 1).
-  const std::string camera = "LookAt 3 2 0  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 0.5\n";
+  const std::string camera =
+      "LookAt 3 2 0  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 0.5\n";
   const Image image = renderString(squareLightScene(camera, 1, 8, 64));
   const Moments m = moments(luminances(image));
-  const double E = polygonIrradiance({{-0.5, 1, -0.5}, {0.5, 1, -0.5}, {0.5, 1, 0.5}, {-0.5, 1, 0.5}},
-                                     {0, 0, 0}, {0, 1, 0}, 3.0);
+  const double E = polygonIrradiance(
+      {{-0.5, 1, -0.5}, {0.5, 1, -0.5}, {0.5, 1, 0.5}, {-0.5, 1, 0.5}}, {0, 0, 0}, {0, 1, 0}, 3.0);
   const double expected = 0.5 / M_PI * E;
   // Tolerance: 4 standard errors, plus 0.2% for the pixels' footprint around the point.
   EXPECT_NEAR(m.mean, expected, 4 * m.standardError() + 2e-3 * expected);
 }
 
 TEST(Render, LightSamplingBsdfSamplingAndMisAgree) {
-  const std::string camera = "LookAt 0 3 -3  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 60\n";
+  const std::string camera =
+      "LookAt 0 3 -3  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 60\n";
   const std::string scene = squareLightScene(camera, 3, 8, 64);
   std::vector<Moments> results;
-  for (LightStrategy strategy : {LightStrategy::Mis, LightStrategy::LightSamplingOnly,
-                                 LightStrategy::BsdfSamplingOnly}) {
+  for (LightStrategy strategy :
+       {LightStrategy::Mis, LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly}) {
     std::vector<double> means;
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
       RenderOptions options;
@@ -202,10 +217,12 @@ TEST(Render, SampleRangesMergeToTheWholeRender) {
   first.sampleRange = std::array<int, 2>{0, 3};
   second.sampleRange = std::array<int, 2>{3, 8};
   const Image all = renderString(kMixedScene, whole);
-  const Image merged = mergeImages({renderString(kMixedScene, first), renderString(kMixedScene, second)});
+  const Image merged =
+      mergeImages({renderString(kMixedScene, first), renderString(kMixedScene, second)});
   ASSERT_EQ(all.pixels.size(), merged.pixels.size());
   for (std::size_t i = 0; i < all.pixels.size(); ++i)
-    ASSERT_NEAR(all.pixels[i], merged.pixels[i], 1e-5f * std::max(1.f, std::fabs(all.pixels[i]))) << i;
+    ASSERT_NEAR(all.pixels[i], merged.pixels[i], 1e-5f * std::max(1.f, std::fabs(all.pixels[i])))
+        << i;
   EXPECT_EQ(merged.metadata.at(kSamplesKey), "8");
 }
 
@@ -221,8 +238,10 @@ TEST(Render, CropWindowRendersTheSamePixels) {
 }
 
 TEST(Render, SharedCornellBoxesRender) {
-  const std::filesystem::path dir = std::filesystem::path(MOLTEN_SHARED_DATA_DIR) / "pbrt" / "cornell-box";
-  if (!std::filesystem::exists(dir / "cornell-box.pbrt")) GTEST_SKIP() << "no shared data in " << dir;
+  const std::filesystem::path dir =
+      std::filesystem::path(MOLTEN_SHARED_DATA_DIR) / "pbrt" / "cornell-box";
+  if (!std::filesystem::exists(dir / "cornell-box.pbrt"))
+    GTEST_SKIP() << "no shared data in " << dir;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".pbrt") continue;
     Scene scene = Scene::load(entry.path());
@@ -256,9 +275,10 @@ TEST(Render, SharedCornellBoxesRender) {
 TEST(Render, AovsRecordTheFirstHit) {
   RenderOptions options;
   options.aovs = true;
-  const Image image =
-      renderString(furnaceScene("Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]", 5, "box"), options);
-  const int albedo = image.channelIndex("albedo.G"), nz = image.channelIndex("normal.Z"), z = image.channelIndex("Z");
+  const Image image = renderString(
+      furnaceScene("Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]", 5, "box"), options);
+  const int albedo = image.channelIndex("albedo.G"), nz = image.channelIndex("normal.Z"),
+            z = image.channelIndex("Z");
   ASSERT_GE(albedo, 0);
   ASSERT_GE(z, 0);
   EXPECT_FLOAT_EQ(image.at(8, 8, albedo), 0.5f);
@@ -288,20 +308,24 @@ TEST(Render, EnvironmentMapLightSamplingAndBsdfSamplingAgree) {
     for (int x = 0; x < 16; ++x)
       for (int c = 0; c < 3; ++c) env.at(x, y, c) = (x / 4 + y / 4) % 2 ? 2.f : 0.1f * float(c + 1);
   writeExr(env, dir / "env.exr");
-  const std::string scene = std::string("LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 25\n") +
-                            "Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
-                            "Sampler \"independent\" \"integer pixelsamples\" 32\nPixelFilter \"box\"\n"
-                            "WorldBegin\nRotate 40 0 1 1\nLightSource \"infinite\" \"string filename\" \"env.exr\"\nIdentity\n"
-                            "Material \"diffuse\" \"rgb reflectance\" [0.8 0.8 0.8]\nShape \"sphere\"\n";
+  const std::string scene =
+      std::string("LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 25\n") +
+      "Film \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 32\nPixelFilter \"box\"\n"
+      "WorldBegin\nRotate 40 0 1 1\nLightSource \"infinite\" \"string filename\" "
+      "\"env.exr\"\nIdentity\n"
+      "Material \"diffuse\" \"rgb reflectance\" [0.8 0.8 0.8]\nShape \"sphere\"\n";
   std::vector<Moments> results;
-  for (LightStrategy strategy : {LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly, LightStrategy::Mis}) {
+  for (LightStrategy strategy :
+       {LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly, LightStrategy::Mis}) {
     std::vector<double> means;
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
       RenderOptions options;
       options.strategy = strategy;
       options.seed = seed;
       options.quiet = true;
-      means.push_back(moments(luminances(render(Scene::fromString(scene, "t.pbrt", dir), options))).mean);
+      means.push_back(
+          moments(luminances(render(Scene::fromString(scene, "t.pbrt", dir), options))).mean);
     }
     results.push_back(moments(means));
   }

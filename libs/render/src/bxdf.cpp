@@ -164,14 +164,13 @@ std::optional<BsdfSample> DielectricBxdf::sample(const Vec3f& wo, float uc, Vec2
     const Vec3f wi = reflect(wo, wm);
     if (!sameHemisphere(wo, wi)) return std::nullopt;
     const float pdf = distribution.pdf(wo, wm) / (4 * absDot(wo, wm)) * R / (R + T);
-    const float f = distribution.D(wm) * distribution.G(wo, wi) * R /
-                    (4 * cosTheta(wi) * cosTheta(wo));
+    const float f =
+        distribution.D(wm) * distribution.G(wo, wi) * R / (4 * cosTheta(wi) * cosTheta(wo));
     return BsdfSample{Rgb(f), wi, pdf};
   }
   float etap;
   Vec3f wi;
-  if (!refract(wo, wm, eta, &etap, &wi) || sameHemisphere(wo, wi) || wi.z == 0)
-    return std::nullopt;
+  if (!refract(wo, wm, eta, &etap, &wi) || sameHemisphere(wo, wi) || wi.z == 0) return std::nullopt;
   const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
   const float dwmDwi = absDot(wi, wm) / denom;
   const float pdf = distribution.pdf(wo, wm) * dwmDwi * T / (R + T);

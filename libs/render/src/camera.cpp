@@ -21,7 +21,8 @@ PerspectiveCamera::PerspectiveCamera(const CameraSettings& s, int xResolution, i
   }
 }
 
-void PerspectiveCamera::generateRay(Vec2f pFilm, Vec2f uLens, Vec3f* origin, Vec3f* direction) const {
+void PerspectiveCamera::generateRay(Vec2f pFilm, Vec2f uLens, Vec3f* origin,
+                                    Vec3f* direction) const {
   // Raster -> screen: x grows to the right, raster y grows downward (screen y upward).
   const float sx = screen_[0] + pFilm.x / xRes_ * (screen_[1] - screen_[0]);
   const float sy = screen_[3] - pFilm.y / yRes_ * (screen_[3] - screen_[2]);

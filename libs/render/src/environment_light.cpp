@@ -42,12 +42,15 @@ namespace {
 class EnvironmentLight final : public Light {
  public:
   EnvironmentLight(Image rgb, float scale, const Transform& worldFromLight)
-      : Light(LightType::Infinite), image_(std::move(rgb)), scale_(scale),
+      : Light(LightType::Infinite),
+        image_(std::move(rgb)),
+        scale_(scale),
         worldFromLight_(worldFromLight) {
     const int n = image_.width;
     std::vector<double> weight(std::size_t(n) * n);
     for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) weight[std::size_t(y) * n + x] = std::max(0.f, texel(x, y).luminance());
+      for (int x = 0; x < n; ++x)
+        weight[std::size_t(y) * n + x] = std::max(0.f, texel(x, y).luminance());
     // Marginal over rows, conditional within each row.
     rowCdf_.assign(std::size_t(n) + 1, 0);
     columnCdf_.assign(std::size_t(n) * (n + 1), 0);
@@ -72,17 +75,21 @@ class EnvironmentLight final : public Light {
     const double* cdf = &columnCdf_[std::size_t(y) * (n + 1)];
     const int x = pick(cdf, n, u.x * cdf[n]);
     // Uniform within the texel: reuse the fractional positions of u inside the chosen bins.
-    const double fy = (u.y * total_ - rowCdf_[std::size_t(y)]) / (rowCdf_[std::size_t(y) + 1] - rowCdf_[std::size_t(y)]);
+    const double fy = (u.y * total_ - rowCdf_[std::size_t(y)]) /
+                      (rowCdf_[std::size_t(y) + 1] - rowCdf_[std::size_t(y)]);
     const double fx = (u.x * cdf[n] - cdf[x]) / (cdf[x + 1] - cdf[x]);
-    const Vec2f uv{float((x + std::clamp(fx, 0.0, 1.0)) / n), float((y + std::clamp(fy, 0.0, 1.0)) / n)};
+    const Vec2f uv{float((x + std::clamp(fx, 0.0, 1.0)) / n),
+                   float((y + std::clamp(fy, 0.0, 1.0)) / n)};
     const Vec3f wLight = equalAreaSquareToSphere(uv);
     const Vec3f wi = normalize(worldFromLight_.vector(wLight));
     const float pdf = texelPdf(x, y);
     if (pdf == 0) return std::nullopt;
-    return LightLiSample{texel(x, y) * scale_, wi, pdf, ctx.p + wi * (2 * radius_ + length(ctx.p - center_))};
+    return LightLiSample{texel(x, y) * scale_, wi, pdf,
+                         ctx.p + wi * (2 * radius_ + length(ctx.p - center_))};
   }
 
-  float pdfLi(const LightSampleContext&, const Vec3f& wi, const Vec3f&, const Vec3f&) const override {
+  float pdfLi(const LightSampleContext&, const Vec3f& wi, const Vec3f&,
+              const Vec3f&) const override {
     const auto [x, y] = texelOf(wi);
     return texelPdf(x, y);
   }
@@ -113,7 +120,9 @@ class EnvironmentLight final : public Light {
     const double w = std::max(0.f, texel(x, y).luminance());
     return float(w / total_ * double(image_.width) * double(image_.width) / (4 * kPi));
   }
-  Rgb texel(int x, int y) const { return {image_.at(x, y, 0), image_.at(x, y, 1), image_.at(x, y, 2)}; }
+  Rgb texel(int x, int y) const {
+    return {image_.at(x, y, 0), image_.at(x, y, 1), image_.at(x, y, 2)};
+  }
 
   Image image_;
   float scale_;
@@ -127,25 +136,34 @@ class EnvironmentLight final : public Light {
 }  // namespace
 
 std::unique_ptr<Light> createEnvironmentLight(const std::filesystem::path& file, float scale,
-                                              const Transform& worldFromLight, const FileLocation& where) {
+                                              const Transform& worldFromLight,
+                                              const FileLocation& where) {
   Image image;
   const std::string ext = file.extension().string();
   try {
-    if (ext == ".exr") image = readExr(file);
-    else if (ext == ".png") image = readPng(file);
-    else throw InputError(where, "infinite light: supported image formats: .exr, .png", file.string());
+    if (ext == ".exr")
+      image = readExr(file);
+    else if (ext == ".png")
+      image = readPng(file);
+    else
+      throw InputError(where, "infinite light: supported image formats: .exr, .png", file.string());
   } catch (const InputError& e) {
     if (!e.where().file.empty()) throw;
     throw InputError(where, e.what());
   }
   if (image.width != image.height)
-    throw InputError(where, "infinite light: the environment map must be square (pbrt-v4's equal-area "
-                            "octahedral layout), got " + std::to_string(image.width) + "x" +
-                            std::to_string(image.height), file.string());
+    throw InputError(where,
+                     "infinite light: the environment map must be square (pbrt-v4's equal-area "
+                     "octahedral layout), got " +
+                         std::to_string(image.width) + "x" + std::to_string(image.height),
+                     file.string());
   const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
-  if (r < 0 || g < 0 || b < 0) throw InputError(where, "infinite light: the image has no R, G, B channels", file.string());
+  if (r < 0 || g < 0 || b < 0)
+    throw InputError(where, "infinite light: the image has no R, G, B channels", file.string());
   const bool srgb = ext == ".png";
-  auto decode = [&](float v) { return srgb ? (v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f)) : v; };
+  auto decode = [&](float v) {
+    return srgb ? (v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f)) : v;
+  };
   Image rgb(image.width, image.height, {"R", "G", "B"});
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {

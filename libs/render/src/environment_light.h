@@ -14,6 +14,7 @@ Vec2f equalAreaSphereToSquare(const Vec3f& d);
 
 // Reads a square EXR (linear) or PNG (sRGB) equal-area octahedral map.
 std::unique_ptr<Light> createEnvironmentLight(const std::filesystem::path& file, float scale,
-                                              const Transform& worldFromLight, const FileLocation& where);
+                                              const Transform& worldFromLight,
+                                              const FileLocation& where);
 
 }  // namespace molten::render

@@ -37,8 +37,12 @@ constexpr float gamma(int n) {
   return (n * e) / (1 - n * e);
 }
 
-inline float nextFloatUp(float v) { return std::nextafter(v, std::numeric_limits<float>::infinity()); }
-inline float nextFloatDown(float v) { return std::nextafter(v, -std::numeric_limits<float>::infinity()); }
+inline float nextFloatUp(float v) {
+  return std::nextafter(v, std::numeric_limits<float>::infinity());
+}
+inline float nextFloatDown(float v) {
+  return std::nextafter(v, -std::numeric_limits<float>::infinity());
+}
 
 // Moves a surface point off its surface along the geometric normal, past the point's rounding
 // error, to the side that `w` points to, so a ray spawned there cannot re-hit the same surface.
@@ -48,8 +52,10 @@ inline Vec3f offsetRayOrigin(const Vec3f& p, const Vec3f& pError, const Vec3f& n
   Vec3f po = p + side * d;
   // One more ulp along the normal, so that a point exactly on an axis-aligned plane moves off it.
   for (int i = 0; i < 3; ++i) {
-    if (side[i] > 0) po[i] = nextFloatUp(po[i]);
-    else if (side[i] < 0) po[i] = nextFloatDown(po[i]);
+    if (side[i] > 0)
+      po[i] = nextFloatUp(po[i]);
+    else if (side[i] < 0)
+      po[i] = nextFloatDown(po[i]);
   }
   return po;
 }
@@ -59,8 +65,14 @@ struct Bounds3f {
            std::numeric_limits<float>::infinity()};
   Vec3f hi{-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
            -std::numeric_limits<float>::infinity()};
-  void extend(const Vec3f& p) { lo = molten::min(lo, p); hi = molten::max(hi, p); }
-  void extend(const Bounds3f& b) { lo = molten::min(lo, b.lo); hi = molten::max(hi, b.hi); }
+  void extend(const Vec3f& p) {
+    lo = molten::min(lo, p);
+    hi = molten::max(hi, p);
+  }
+  void extend(const Bounds3f& b) {
+    lo = molten::min(lo, b.lo);
+    hi = molten::max(hi, b.hi);
+  }
   bool empty() const { return lo.x > hi.x; }
 };
 

@@ -18,7 +18,11 @@
 namespace molten::render {
 
 Image::Image(int w, int h, std::vector<std::string> channelNames)
-    : fullWidth(w), fullHeight(h), width(w), height(h), channels(std::move(channelNames)),
+    : fullWidth(w),
+      fullHeight(h),
+      width(w),
+      height(h),
+      channels(std::move(channelNames)),
       pixels(std::size_t(w) * std::size_t(h) * channels.size(), 0.f) {}
 
 int Image::channelIndex(const std::string& name) const {
@@ -95,8 +99,8 @@ void writeExr(const Image& image, const std::filesystem::path& file) {
     for (std::size_t c = 0; c < nc; ++c) {
       header.channels().insert(image.channels[c], Imf::Channel(Imf::FLOAT));
       fb.insert(image.channels[c],
-                Imf::Slice(Imf::FLOAT, const_cast<char*>(base) + c * sizeof(float), nc * sizeof(float),
-                           nc * sizeof(float) * std::size_t(image.width)));
+                Imf::Slice(Imf::FLOAT, const_cast<char*>(base) + c * sizeof(float),
+                           nc * sizeof(float), nc * sizeof(float) * std::size_t(image.width)));
     }
     Imf::OutputFile exr(out.tempPath().c_str(), header);
     exr.setFrameBuffer(fb);
@@ -109,7 +113,8 @@ void writeExr(const Image& image, const std::filesystem::path& file) {
 
 void writePng(const Image& image, const std::filesystem::path& file, float exposure) {
   const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
-  if (r < 0 || g < 0 || b < 0) throw InputError(file.string() + ": the image has no R, G, B channels");
+  if (r < 0 || g < 0 || b < 0)
+    throw InputError(file.string() + ": the image has no R, G, B channels");
   const float scale = std::exp2(exposure);
   auto encode = [&](float v) {
     v = std::isfinite(v) ? std::clamp(v * scale, 0.f, 1.f) : 0.f;

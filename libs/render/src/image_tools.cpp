@@ -18,8 +18,10 @@ std::vector<ChannelStats> imageStats(const Image& image) {
     s.max = -std::numeric_limits<double>::infinity();
     for (std::size_t i = c; i < image.pixels.size(); i += nc) {
       const double v = image.pixels[i];
-      if (std::isnan(v)) ++s.nanCount;
-      else if (std::isinf(v)) ++s.infCount;
+      if (std::isnan(v))
+        ++s.nanCount;
+      else if (std::isinf(v))
+        ++s.infCount;
       else {
         sum += v;
         ++finite;
@@ -41,10 +43,12 @@ ImageDifference diffImages(const Image& a, const Image& b, const std::array<int,
                      std::to_string(b.height));
   std::vector<std::pair<int, int>> pairs;
   for (const char* c : {"R", "G", "B"})
-    if (a.channelIndex(c) >= 0 && b.channelIndex(c) >= 0) pairs.push_back({a.channelIndex(c), b.channelIndex(c)});
+    if (a.channelIndex(c) >= 0 && b.channelIndex(c) >= 0)
+      pairs.push_back({a.channelIndex(c), b.channelIndex(c)});
   if (pairs.empty())
     for (std::size_t c = 0; c < a.channels.size(); ++c)
-      if (b.channelIndex(a.channels[c]) >= 0) pairs.push_back({int(c), b.channelIndex(a.channels[c])});
+      if (b.channelIndex(a.channels[c]) >= 0)
+        pairs.push_back({int(c), b.channelIndex(a.channels[c])});
   if (pairs.empty()) throw InputError("the images share no channel");
   int x0 = 0, x1 = a.width, y0 = 0, y1 = a.height;
   if (crop) {

@@ -36,7 +36,11 @@ class PointLight final : public Light {
 class SpotLight final : public Light {
  public:
   SpotLight(Vec3f p, Vec3f axis, Rgb I, float cosFalloffEnd, float cosFalloffStart)
-      : Light(LightType::DeltaPosition), p_(p), axis_(axis), I_(I), cosEnd_(cosFalloffEnd),
+      : Light(LightType::DeltaPosition),
+        p_(p),
+        axis_(axis),
+        I_(I),
+        cosEnd_(cosFalloffEnd),
         cosStart_(cosFalloffStart) {}
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f) const override {
     const Vec3f d = p_ - ctx.p;
@@ -68,7 +72,8 @@ class SpotLight final : public Light {
 
 class DistantLight final : public Light {
  public:
-  DistantLight(Vec3f towardLight, Rgb L) : Light(LightType::DeltaDirection), w_(towardLight), L_(L) {}
+  DistantLight(Vec3f towardLight, Rgb L)
+      : Light(LightType::DeltaDirection), w_(towardLight), L_(L) {}
   void preprocess(const Bounds3f& b) override {
     center_ = (b.lo + b.hi) * 0.5f;
     radius_ = b.empty() ? 0 : length(b.hi - center_);
@@ -97,7 +102,8 @@ class UniformInfiniteLight final : public Light {
   }
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const override {
     const Vec3f wi = sampleUniformSphere(u);
-    return LightLiSample{L_, wi, kUniformSpherePdf, ctx.p + wi * (2 * radius_ + length(ctx.p - center_))};
+    return LightLiSample{L_, wi, kUniformSpherePdf,
+                         ctx.p + wi * (2 * radius_ + length(ctx.p - center_))};
   }
   float pdfLi(const LightSampleContext&, const Vec3f&, const Vec3f&, const Vec3f&) const override {
     return kUniformSpherePdf;
@@ -115,8 +121,13 @@ class UniformInfiniteLight final : public Light {
 class TriangleAreaLight final : public Light {
  public:
   TriangleAreaLight(const TriangleMesh& mesh, std::uint32_t tri, Rgb L, bool twoSided)
-      : Light(LightType::Area), mesh_(&mesh), tri_(tri), L_(L), n_(mesh.normal(tri)),
-        area_(mesh.area(tri)), twoSided_(twoSided) {}
+      : Light(LightType::Area),
+        mesh_(&mesh),
+        tri_(tri),
+        L_(L),
+        n_(mesh.normal(tri)),
+        area_(mesh.area(tri)),
+        twoSided_(twoSided) {}
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const override {
     const auto b = sampleUniformTriangle(u);
     const std::uint32_t* idx = &mesh_->indices[3 * tri_];
@@ -186,7 +197,8 @@ class SphereAreaLight final : public Light {
       cosTheta = std::sqrt(1 - sin2Theta);
       oneMinusCosThetaMax = sin2ThetaMax / 2;
     }
-    const float cosAlpha = sin2Theta / sinThetaMax + cosTheta * safeSqrt(1 - sin2Theta / sin2ThetaMax);
+    const float cosAlpha =
+        sin2Theta / sinThetaMax + cosTheta * safeSqrt(1 - sin2Theta / sin2ThetaMax);
     const float sinAlpha = safeSqrt(1 - cosAlpha * cosAlpha);
     const Vec3f w = sphericalDirection(sinAlpha, cosAlpha, 2 * kPi * u.y);
     const Frame frame = Frame::fromZ((c - ctx.p) / dc);
@@ -208,13 +220,16 @@ class SphereAreaLight final : public Light {
     }
     const float sin2ThetaMax = r * r / dc2;
     const float cosThetaMax = safeSqrt(1 - sin2ThetaMax);
-    const float oneMinusCosThetaMax = sin2ThetaMax < 0.00068523f ? sin2ThetaMax / 2 : 1 - cosThetaMax;
+    const float oneMinusCosThetaMax =
+        sin2ThetaMax < 0.00068523f ? sin2ThetaMax / 2 : 1 - cosThetaMax;
     return 1 / (2 * kPi * oneMinusCosThetaMax);
   }
   Rgb L(const Vec3f&, const Vec3f& n, Vec2f, const Vec3f& w) const override {
     return twoSided_ || dot(n, w) > 0 ? L_ : Rgb();
   }
-  float phi() const override { return kPi * (twoSided_ ? 2 : 1) * sphere_->area() * L_.luminance(); }
+  float phi() const override {
+    return kPi * (twoSided_ ? 2 : 1) * sphere_->area() * L_.luminance();
+  }
 
  private:
   const Sphere* sphere_;
@@ -238,9 +253,9 @@ std::unique_ptr<Light> createLight(const std::string& type, const ParamList& par
     const float cone = params.getFloat("coneangle", 30);
     const float delta = params.getFloat("conedelta", 5);
     const float toRad = kPi / 180;
-    return std::make_unique<SpotLight>(transform.point(from), normalize(transform.vector(to - from)),
-                                       readEmission(params, "I"), std::cos(cone * toRad),
-                                       std::cos((cone - delta) * toRad));
+    return std::make_unique<SpotLight>(
+        transform.point(from), normalize(transform.vector(to - from)), readEmission(params, "I"),
+        std::cos(cone * toRad), std::cos((cone - delta) * toRad));
   }
   if (type == "distant") {
     const Vec3f from = params.getPoint3("from").value_or(Vec3f(0, 0, 0));
@@ -253,14 +268,18 @@ std::unique_ptr<Light> createLight(const std::string& type, const ParamList& par
     const std::string name = params.getString("filename", "");
     if (name.empty()) return std::make_unique<UniformInfiniteLight>(readEmission(params, "L"));
     const Param* file = params.find("filename");
-    if (params.find("L")) throw InputError(file->where, "infinite light: give either \"L\" or \"filename\", not both");
-    const std::filesystem::path path = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    if (params.find("L"))
+      throw InputError(file->where, "infinite light: give either \"L\" or \"filename\", not both");
+    const std::filesystem::path path =
+        std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
     return createEnvironmentLight(path, params.getFloat("scale", 1), transform, file->where);
   }
-  throw InputError(where, "unsupported light type; supported: point, spot, distant, infinite", type);
+  throw InputError(where, "unsupported light type; supported: point, spot, distant, infinite",
+                   type);
 }
 
-std::vector<std::unique_ptr<Light>> createAreaLights(const AreaLightSpec& spec, const Shape& shape) {
+std::vector<std::unique_ptr<Light>> createAreaLights(const AreaLightSpec& spec,
+                                                     const Shape& shape) {
   if (spec.type != "diffuse")
     throw InputError(spec.where, "unsupported area light type; supported: diffuse", spec.type);
   const Rgb L = readEmission(spec.params, "L");
@@ -270,7 +289,8 @@ std::vector<std::unique_ptr<Light>> createAreaLights(const AreaLightSpec& spec, 
     for (std::uint32_t t = 0; t < mesh->triangleCount(); ++t)
       lights.push_back(std::make_unique<TriangleAreaLight>(*mesh, t, L, twoSided));
   } else {
-    lights.push_back(std::make_unique<SphereAreaLight>(std::get<Sphere>(shape.geometry), L, twoSided));
+    lights.push_back(
+        std::make_unique<SphereAreaLight>(std::get<Sphere>(shape.geometry), L, twoSided));
   }
   return lights;
 }

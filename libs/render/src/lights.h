@@ -35,7 +35,9 @@ class Light {
   explicit Light(LightType type) : type_(type) {}
   virtual ~Light() = default;
   LightType type() const { return type_; }
-  bool isDelta() const { return type_ == LightType::DeltaPosition || type_ == LightType::DeltaDirection; }
+  bool isDelta() const {
+    return type_ == LightType::DeltaPosition || type_ == LightType::DeltaDirection;
+  }
 
   virtual std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const = 0;
   // Density of sampleLi choosing direction wi, which reaches the light at pLight (normal nLight).

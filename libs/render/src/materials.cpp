@@ -20,8 +20,9 @@ class ConstantTexture final : public RgbTexture {
 // pbrt-v4's 2D checkerboard with the uv mapping: tex1 where floor(s) + floor(t) is even.
 class CheckerboardTexture final : public RgbTexture {
  public:
-  CheckerboardTexture(std::shared_ptr<const RgbTexture> tex1, std::shared_ptr<const RgbTexture> tex2,
-                      float su, float sv, float du, float dv)
+  CheckerboardTexture(std::shared_ptr<const RgbTexture> tex1,
+                      std::shared_ptr<const RgbTexture> tex2, float su, float sv, float du,
+                      float dv)
       : tex1_(std::move(tex1)), tex2_(std::move(tex2)), su_(su), sv_(sv), du_(du), dv_(dv) {}
   Rgb evaluate(Vec2f uv) const override {
     const float s = su_ * uv.x + du_, t = sv_ * uv.y + dv_;
@@ -39,9 +40,16 @@ class CheckerboardTexture final : public RgbTexture {
 class ImageTexture final : public RgbTexture {
  public:
   enum class Wrap { Repeat, Clamp, Black };
-  ImageTexture(Image image, Wrap wrap, float scale, bool invert, float su, float sv, float du, float dv)
-      : image_(std::move(image)), wrap_(wrap), scale_(scale), invert_(invert), su_(su), sv_(sv),
-        du_(du), dv_(dv) {}
+  ImageTexture(Image image, Wrap wrap, float scale, bool invert, float su, float sv, float du,
+               float dv)
+      : image_(std::move(image)),
+        wrap_(wrap),
+        scale_(scale),
+        invert_(invert),
+        su_(su),
+        sv_(sv),
+        du_(du),
+        dv_(dv) {}
   Rgb evaluate(Vec2f uv) const override {
     const float s = su_ * uv.x + du_, t = 1 - (sv_ * uv.y + dv_);
     const float x = s * float(image_.width) - 0.5f, y = t * float(image_.height) - 0.5f;
@@ -79,28 +87,35 @@ float srgbToLinear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
 
-std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params, const FileLocation& where,
+std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params,
+                                                     const FileLocation& where,
                                                      const std::filesystem::path& dir) {
   const std::string name = params.getString("filename", "");
   if (name.empty()) throw InputError(where, "imagemap needs \"string filename\"");
-  const std::filesystem::path file = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+  const std::filesystem::path file =
+      std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
   const FileLocation at = params.find("filename")->where;
   const std::string ext = file.extension().string();
   Image image;
   try {
-    if (ext == ".exr") image = readExr(file);
-    else if (ext == ".png") image = readPng(file);
-    else throw InputError(at, "imagemap: supported image formats: .exr, .png", name);
+    if (ext == ".exr")
+      image = readExr(file);
+    else if (ext == ".png")
+      image = readPng(file);
+    else
+      throw InputError(at, "imagemap: supported image formats: .exr, .png", name);
   } catch (const InputError& e) {
     if (!e.where().file.empty()) throw;
     throw InputError(at, e.what());
   }
   const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
   const int y = image.channelIndex("Y");
-  if ((r < 0 || g < 0 || b < 0) && y < 0) throw InputError(at, "imagemap: the image has no R, G, B or Y channels", name);
+  if ((r < 0 || g < 0 || b < 0) && y < 0)
+    throw InputError(at, "imagemap: the image has no R, G, B or Y channels", name);
   const std::string encoding = params.getString("encoding", ext == ".png" ? "sRGB" : "linear");
   if (encoding != "sRGB" && encoding != "linear")
-    throw InputError(params.find("encoding")->where, "imagemap: supported encodings: sRGB, linear", encoding);
+    throw InputError(params.find("encoding")->where, "imagemap: supported encodings: sRGB, linear",
+                     encoding);
   Image rgb(image.width, image.height, {"R", "G", "B"});
   for (int j = 0; j < image.height; ++j)
     for (int i = 0; i < image.width; ++i)
@@ -109,17 +124,23 @@ std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params, co
         rgb.at(i, j, c) = encoding == "sRGB" ? srgbToLinear(v) : v;
       }
   const std::string filter = params.getString("filter", "bilinear");
-  if (filter != "bilinear") throw InputError(params.find("filter")->where, "imagemap: supported filter: bilinear", filter);
+  if (filter != "bilinear")
+    throw InputError(params.find("filter")->where, "imagemap: supported filter: bilinear", filter);
   const std::string wrap = params.getString("wrap", "repeat");
   ImageTexture::Wrap w;
-  if (wrap == "repeat") w = ImageTexture::Wrap::Repeat;
-  else if (wrap == "clamp") w = ImageTexture::Wrap::Clamp;
-  else if (wrap == "black") w = ImageTexture::Wrap::Black;
-  else throw InputError(params.find("wrap")->where, "imagemap: supported wrap modes: repeat, clamp, black", wrap);
+  if (wrap == "repeat")
+    w = ImageTexture::Wrap::Repeat;
+  else if (wrap == "clamp")
+    w = ImageTexture::Wrap::Clamp;
+  else if (wrap == "black")
+    w = ImageTexture::Wrap::Black;
+  else
+    throw InputError(params.find("wrap")->where,
+                     "imagemap: supported wrap modes: repeat, clamp, black", wrap);
   return std::make_shared<ImageTexture>(std::move(rgb), w, params.getFloat("scale", 1),
-                                        params.getBool("invert", false), params.getFloat("uscale", 1),
-                                        params.getFloat("vscale", 1), params.getFloat("udelta", 0),
-                                        params.getFloat("vdelta", 0));
+                                        params.getBool("invert", false),
+                                        params.getFloat("uscale", 1), params.getFloat("vscale", 1),
+                                        params.getFloat("udelta", 0), params.getFloat("vdelta", 0));
 }
 
 // A spectrum parameter that may be an rgb value or the name of a texture.
@@ -173,9 +194,11 @@ constexpr const char* kGlassNames = "glass-{BK7,BAF10,FK51A,LASF9,F5}";
 // pbrt's named glass dispersion curves, reduced to their index at the d line (587.6 nm): this
 // renderer works in RGB and does not disperse.
 std::optional<Rgb> namedGlassIor(const std::string& name) {
-  static const std::map<std::string, float> table = {
-      {"glass-BK7", 1.5168f}, {"glass-BAF10", 1.6700f}, {"glass-FK51A", 1.4866f},
-      {"glass-LASF9", 1.8503f}, {"glass-F5", 1.6034f}};
+  static const std::map<std::string, float> table = {{"glass-BK7", 1.5168f},
+                                                     {"glass-BAF10", 1.6700f},
+                                                     {"glass-FK51A", 1.4866f},
+                                                     {"glass-LASF9", 1.8503f},
+                                                     {"glass-F5", 1.6034f}};
   auto it = table.find(name);
   if (it == table.end()) return std::nullopt;
   return Rgb(it->second);
@@ -185,9 +208,9 @@ TrowbridgeReitz readRoughness(const ParamList& params) {
   const float roughness = params.getFloat("roughness", 0);
   float u = params.getFloat("uroughness", roughness);
   float v = params.getFloat("vroughness", roughness);
-  if (u < 0 || v < 0) throw InputError(params.find("roughness") ? params.find("roughness")->where
-                                                                : FileLocation{},
-                                       "roughness must not be negative");
+  if (u < 0 || v < 0)
+    throw InputError(params.find("roughness") ? params.find("roughness")->where : FileLocation{},
+                     "roughness must not be negative");
   if (params.getBool("remaproughness", true)) {
     u = TrowbridgeReitz::roughnessToAlpha(u);
     v = TrowbridgeReitz::roughnessToAlpha(v);
@@ -201,11 +224,16 @@ std::optional<Rgb> namedMetalSpectrum(const std::string& name) {
   // Complex IOR averaged over the R, G and B bands of linear sRGB (the values used by RGB
   // renderers for pbrt's measured metal-*-eta / metal-*-k data).
   static const std::map<std::string, Rgb> table = {
-      {"metal-Ag-eta", {0.15943f, 0.14512f, 0.13547f}}, {"metal-Ag-k", {3.9291f, 3.1900f, 2.3808f}},
-      {"metal-Al-eta", {1.65746f, 0.88037f, 0.52122f}}, {"metal-Al-k", {9.22387f, 6.26952f, 4.83702f}},
-      {"metal-Au-eta", {0.18299f, 0.42108f, 1.37340f}}, {"metal-Au-k", {3.42420f, 2.34590f, 1.77040f}},
-      {"metal-Cu-eta", {0.27105f, 0.67693f, 1.31640f}}, {"metal-Cu-k", {3.60920f, 2.62480f, 2.29210f}},
-      {"metal-CuZn-eta", {0.44400f, 0.52700f, 1.09400f}}, {"metal-CuZn-k", {3.69500f, 2.76500f, 1.82900f}},
+      {"metal-Ag-eta", {0.15943f, 0.14512f, 0.13547f}},
+      {"metal-Ag-k", {3.9291f, 3.1900f, 2.3808f}},
+      {"metal-Al-eta", {1.65746f, 0.88037f, 0.52122f}},
+      {"metal-Al-k", {9.22387f, 6.26952f, 4.83702f}},
+      {"metal-Au-eta", {0.18299f, 0.42108f, 1.37340f}},
+      {"metal-Au-k", {3.42420f, 2.34590f, 1.77040f}},
+      {"metal-Cu-eta", {0.27105f, 0.67693f, 1.31640f}},
+      {"metal-Cu-k", {3.60920f, 2.62480f, 2.29210f}},
+      {"metal-CuZn-eta", {0.44400f, 0.52700f, 1.09400f}},
+      {"metal-CuZn-k", {3.69500f, 2.76500f, 1.82900f}},
   };
   auto it = table.find(name);
   if (it == table.end()) return std::nullopt;
@@ -220,16 +248,17 @@ std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
   if (className == "constant") return rgbOrTexture(params, "value", Rgb(1), textures);
   if (className == "checkerboard") {
     if (params.getInt("dimension", 2) != 2)
-      throw InputError(params.find("dimension")->where, "checkerboard: only dimension 2 is supported");
+      throw InputError(params.find("dimension")->where,
+                       "checkerboard: only dimension 2 is supported");
     const std::string mapping = params.getString("mapping", "uv");
     if (mapping != "uv")
-      throw InputError(params.find("mapping")->where, "checkerboard: only the \"uv\" mapping is supported", mapping);
+      throw InputError(params.find("mapping")->where,
+                       "checkerboard: only the \"uv\" mapping is supported", mapping);
     auto tex1 = rgbOrTexture(params, "tex1", Rgb(1), textures);
     auto tex2 = rgbOrTexture(params, "tex2", Rgb(0), textures);
-    return std::make_shared<CheckerboardTexture>(tex1, tex2, params.getFloat("uscale", 1),
-                                                 params.getFloat("vscale", 1),
-                                                 params.getFloat("udelta", 0),
-                                                 params.getFloat("vdelta", 0));
+    return std::make_shared<CheckerboardTexture>(
+        tex1, tex2, params.getFloat("uscale", 1), params.getFloat("vscale", 1),
+        params.getFloat("udelta", 0), params.getFloat("vdelta", 0));
   }
   throw InputError(where, "unsupported texture class; supported: constant, checkerboard, imagemap",
                    className);
@@ -238,14 +267,16 @@ std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
 std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
                                          const FileLocation& where, const TextureMap& textures) {
   if (type == "diffuse")
-    return std::make_unique<DiffuseMaterial>(rgbOrTexture(params, "reflectance", Rgb(0.5f), textures));
+    return std::make_unique<DiffuseMaterial>(
+        rgbOrTexture(params, "reflectance", Rgb(0.5f), textures));
   if (type == "dielectric") {
     DielectricBxdf bxdf;
     const Param* etaParam = params.find("eta");
     if (etaParam && etaParam->type != "float") {
       const auto eta = params.getRgb("eta", namedGlassIor, kGlassNames);
       if (!eta || eta->r != eta->g || eta->g != eta->b)
-        throw InputError(etaParam->where, "dielectric eta must be a float or a named glass spectrum");
+        throw InputError(etaParam->where,
+                         "dielectric eta must be a float or a named glass spectrum");
       bxdf.eta = eta->g;
     } else {
       bxdf.eta = params.getFloat("eta", 1.5f);
@@ -267,14 +298,16 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
     } else {
       bxdf.eta = params.getRgb("eta", namedMetalSpectrum, kMetalNames)
                      .value_or(*namedMetalSpectrum("metal-Cu-eta"));
-      bxdf.k = params.getRgb("k", namedMetalSpectrum, kMetalNames).value_or(*namedMetalSpectrum("metal-Cu-k"));
+      bxdf.k = params.getRgb("k", namedMetalSpectrum, kMetalNames)
+                   .value_or(*namedMetalSpectrum("metal-Cu-k"));
     }
     bxdf.distribution = readRoughness(params);
     return std::make_unique<ConductorMaterial>(bxdf);
   }
   if (type == "interface") return nullptr;
-  throw InputError(where, "unsupported material type; supported: diffuse, dielectric, conductor, interface",
-                   type);
+  throw InputError(
+      where, "unsupported material type; supported: diffuse, dielectric, conductor, interface",
+      type);
 }
 
 }  // namespace molten::render

@@ -6,7 +6,8 @@ namespace molten::render {
 
 void ParamList::addDefaults(const ParamList& defaults) {
   for (const Param& d : defaults.params_)
-    if (!std::any_of(params_.begin(), params_.end(), [&](const Param& p) { return p.name == d.name; }))
+    if (!std::any_of(params_.begin(), params_.end(),
+                     [&](const Param& p) { return p.name == d.name; }))
       params_.push_back(d);
 }
 
@@ -24,7 +25,8 @@ const Param* ParamList::lookup(const std::string& name,
   p->used = true;
   if (std::find(types.begin(), types.end(), p->type) == types.end()) {
     std::string expected;
-    for (const char* t : types) expected += std::string(expected.empty() ? "" : " or ") + "'" + t + "'";
+    for (const char* t : types)
+      expected += std::string(expected.empty() ? "" : " or ") + "'" + t + "'";
     throw InputError(p->where, "parameter '" + name + "' must have type " + expected,
                      p->type + " " + name);
   }
@@ -37,13 +39,15 @@ void requireCount(const Param& p, std::size_t count, std::size_t multiple = 1) {
   if ((count && n != count) || n == 0 || n % multiple != 0) {
     const std::string want = count ? std::to_string(count) + " value(s)"
                                    : "a multiple of " + std::to_string(multiple) + " values";
-    throw InputError(p.where, "parameter '" + p.name + "' needs " + want + ", got " + std::to_string(n),
+    throw InputError(p.where,
+                     "parameter '" + p.name + "' needs " + want + ", got " + std::to_string(n),
                      p.type + " " + p.name);
   }
 }
 void requireNumbers(const Param& p) {
   if (!p.strings.empty() || !p.bools.empty())
-    throw InputError(p.where, "parameter '" + p.name + "' needs numeric values", p.type + " " + p.name);
+    throw InputError(p.where, "parameter '" + p.name + "' needs numeric values",
+                     p.type + " " + p.name);
 }
 }  // namespace
 
@@ -71,7 +75,8 @@ bool ParamList::getBool(const std::string& name, bool fallback) const {
   if (!p) return fallback;
   requireCount(*p, 1);
   if (p->bools.empty())
-    throw InputError(p->where, "parameter '" + name + "' must be true or false", p->type + " " + name);
+    throw InputError(p->where, "parameter '" + name + "' must be true or false",
+                     p->type + " " + name);
   return p->bools[0];
 }
 
@@ -80,7 +85,8 @@ std::string ParamList::getString(const std::string& name, const std::string& fal
   if (!p) return fallback;
   requireCount(*p, 1);
   if (p->strings.empty())
-    throw InputError(p->where, "parameter '" + name + "' must be a quoted string", p->type + " " + name);
+    throw InputError(p->where, "parameter '" + name + "' must be a quoted string",
+                     p->type + " " + name);
   return p->strings[0];
 }
 
@@ -150,12 +156,14 @@ std::optional<Rgb> ParamList::getRgb(
   }
   if (p->strings.size() == 1 && namedSpectrum) {
     if (auto c = namedSpectrum(p->strings[0])) return c;
-    throw InputError(p->where, "unknown named spectrum for '" + name + "'; supported: " + knownNames,
+    throw InputError(p->where,
+                     "unknown named spectrum for '" + name + "'; supported: " + knownNames,
                      p->strings[0]);
   }
-  throw InputError(p->where, "parameter '" + name +
-                                 "': only \"rgb\" values (or named spectra of metals and glasses) "
-                                 "are supported, not sampled spectra",
+  throw InputError(p->where,
+                   "parameter '" + name +
+                       "': only \"rgb\" values (or named spectra of metals and glasses) "
+                       "are supported, not sampled spectra",
                    "spectrum " + name);
 }
 
@@ -164,7 +172,8 @@ std::optional<std::string> ParamList::getTextureName(const std::string& name) co
   if (!p || p->type != "texture") return std::nullopt;
   p->used = true;
   requireCount(*p, 1);
-  if (p->strings.empty()) throw InputError(p->where, "texture parameter '" + name + "' needs a name");
+  if (p->strings.empty())
+    throw InputError(p->where, "texture parameter '" + name + "' needs a name");
   return p->strings[0];
 }
 

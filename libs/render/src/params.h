@@ -45,10 +45,10 @@ class ParamList {
   std::optional<Vec3f> getPoint3(const std::string& name) const;
   // "rgb" values, or a named "spectrum" resolved by `namedSpectrum` (returns nullopt if unknown;
   // `knownNames` lists the names for the error message).
-  std::optional<Rgb> getRgb(const std::string& name,
-                            const std::function<std::optional<Rgb>(const std::string&)>&
-                                namedSpectrum = {},
-                            const char* knownNames = "") const;
+  std::optional<Rgb> getRgb(
+      const std::string& name,
+      const std::function<std::optional<Rgb>(const std::string&)>& namedSpectrum = {},
+      const char* knownNames = "") const;
   // The name of a texture given as "texture name" "texname", if that form was used.
   std::optional<std::string> getTextureName(const std::string& name) const;
   const Param* find(const std::string& name) const;

@@ -76,12 +76,15 @@ class Parser {
   }
   Token expect(const Token& after, const char* what) {
     auto t = next();
-    if (!t) throw InputError(after.where, std::string("expected ") + what + " after '" + after.text + "'");
+    if (!t)
+      throw InputError(after.where,
+                       std::string("expected ") + what + " after '" + after.text + "'");
     return *t;
   }
   std::string expectString(const Token& after, const char* what) {
     Token t = expect(after, what);
-    if (!t.quoted) throw InputError(t.where, std::string("expected ") + what + " in quotes", t.text);
+    if (!t.quoted)
+      throw InputError(t.where, std::string("expected ") + what + " in quotes", t.text);
     return t.text;
   }
   static double toNumber(const Token& t) {
@@ -90,7 +93,8 @@ class Parser {
     const char* e = b + t.text.size();
     if (!t.text.empty() && *b == '+') ++b;
     auto [ptr, ec] = std::from_chars(b, e, v);
-    if (t.quoted || ec != std::errc() || ptr != e) throw InputError(t.where, "expected a number", t.text);
+    if (t.quoted || ec != std::errc() || ptr != e)
+      throw InputError(t.where, "expected a number", t.text);
     return v;
   }
   double expectNumber(const Token& after) { return toNumber(expect(after, "a number")); }
@@ -103,7 +107,9 @@ class Parser {
     for (std::size_t i = 0; i < n; ++i) v.push_back(expectNumber(after));
     if (bracket) {
       Token close = expect(after, "']'");
-      if (!close.is("]")) throw InputError(close.where, "expected ']' after " + std::to_string(n) + " numbers", close.text);
+      if (!close.is("]"))
+        throw InputError(close.where, "expected ']' after " + std::to_string(n) + " numbers",
+                         close.text);
     }
     return v;
   }
@@ -119,10 +125,9 @@ class Parser {
       words >> param.type >> param.name >> extra;
       if (param.name.empty() || !extra.empty())
         throw InputError(decl.where, "expected a parameter declaration \"type name\"", decl.text);
-      static const char* const types[] = {"integer", "float", "point2", "vector2", "point3",
-                                          "vector3", "normal3", "normal", "point", "vector",
-                                          "bool", "string", "texture", "rgb", "spectrum",
-                                          "blackbody"};
+      static const char* const types[] = {
+          "integer", "float",  "point2", "vector2", "point3",  "vector3", "normal3",  "normal",
+          "point",   "vector", "bool",   "string",  "texture", "rgb",     "spectrum", "blackbody"};
       if (std::find_if(std::begin(types), std::end(types),
                        [&](const char* t) { return param.type == t; }) == std::end(types))
         throw InputError(decl.where,
@@ -133,8 +138,10 @@ class Parser {
       param.where = decl.where;
       auto addValue = [&](const Token& v) {
         if (v.quoted) {
-          if (param.type == "bool" && (v.text == "true" || v.text == "false")) param.bools.push_back(v.text == "true");
-          else param.strings.push_back(v.text);
+          if (param.type == "bool" && (v.text == "true" || v.text == "false"))
+            param.bools.push_back(v.text == "true");
+          else
+            param.strings.push_back(v.text);
         } else if (v.text == "true" || v.text == "false") {
           param.bools.push_back(v.text == "true");
         } else {
@@ -153,7 +160,8 @@ class Parser {
       }
       const bool stringType = param.type == "string" || param.type == "texture";
       if (stringType && (!param.numbers.empty() || !param.bools.empty()))
-        throw InputError(decl.where, "parameter '" + param.name + "' needs quoted strings", decl.text);
+        throw InputError(decl.where, "parameter '" + param.name + "' needs quoted strings",
+                         decl.text);
       if (!stringType && param.type != "spectrum" && param.type != "bool" && !param.strings.empty())
         throw InputError(decl.where, "parameter '" + param.name + "' needs numbers", decl.text);
       list.add(std::move(param));
@@ -184,12 +192,12 @@ class Parser {
     const std::filesystem::path dir = sources_.empty() ? "." : sources_.back().dir;
     if (d == "Include" || d == "Import") {
       const std::string name = expectString(t, "a file name");
-      const std::filesystem::path file = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+      const std::filesystem::path file =
+          std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
       std::ifstream in(file, std::ios::binary);
       if (!in) throw InputError(t.where, "cannot open the included file", file.string());
       std::stringstream ss;
       ss << in.rdbuf();
-      if (peeked_) throw InputError(t.where, "internal: lookahead across Include");
       sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path()});
     } else if (d == "Translate") {
       auto v = expectNumbers(t, 3);
@@ -200,13 +208,16 @@ class Parser {
       concat(Transform::scale({v[0], v[1], v[2]}));
     } else if (d == "Rotate") {
       auto v = expectNumbers(t, 4);
-      if (v[1] == 0 && v[2] == 0 && v[3] == 0) throw InputError(t.where, "Rotate about a zero axis");
+      if (v[1] == 0 && v[2] == 0 && v[3] == 0)
+        throw InputError(t.where, "Rotate about a zero axis");
       concat(Transform::rotate(v[0], {v[1], v[2], v[3]}));
     } else if (d == "LookAt") {
       auto v = expectNumbers(t, 9);
       Transform look;
       if (!Transform::lookAt({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]}, &look))
-        throw InputError(t.where, "LookAt: the eye equals the target, or 'up' is parallel to the view direction");
+        throw InputError(
+            t.where,
+            "LookAt: the eye equals the target, or 'up' is parallel to the view direction");
       concat(look);
     } else if (d == "Transform" || d == "ConcatTransform") {
       auto v = expectNumbers(t, 16);
@@ -215,8 +226,10 @@ class Parser {
         for (int j = 0; j < 4; ++j) m[i][j] = v[std::size_t(j * 4 + i)];  // pbrt's transposed order
       Transform tr;
       if (!Transform::fromMatrix(m, &tr)) throw InputError(t.where, d + ": the matrix is singular");
-      if (d == "Transform") state_.ctm = tr;
-      else concat(tr);
+      if (d == "Transform")
+        state_.ctm = tr;
+      else
+        concat(tr);
     } else if (d == "Identity") {
       state_.ctm = Transform();
     } else if (d == "CoordinateSystem") {
@@ -224,7 +237,8 @@ class Parser {
     } else if (d == "CoordSysTransform") {
       Token name = expect(t, "a name");
       auto it = coordinateSystems_.find(name.text);
-      if (it == coordinateSystems_.end()) throw InputError(name.where, "unknown coordinate system", name.text);
+      if (it == coordinateSystems_.end())
+        throw InputError(name.where, "unknown coordinate system", name.text);
       state_.ctm = it->second;
     } else if (d == "ReverseOrientation") {
       state_.reverseOrientation = !state_.reverseOrientation;
@@ -232,20 +246,24 @@ class Parser {
       stack_.push_back({state_, t.where, d == "TransformBegin"});
     } else if (d == "AttributeEnd" || d == "TransformEnd") {
       if (stack_.empty() || stack_.back().transformOnly != (d == "TransformEnd"))
-        throw InputError(t.where, "'" + d + "' without a matching '" +
-                                      (d == "AttributeEnd" ? "AttributeBegin'" : "TransformBegin'"));
-      if (stack_.back().transformOnly) state_.ctm = stack_.back().state.ctm;
-      else state_ = stack_.back().state;
+        throw InputError(t.where,
+                         "'" + d + "' without a matching '" +
+                             (d == "AttributeEnd" ? "AttributeBegin'" : "TransformBegin'"));
+      if (stack_.back().transformOnly)
+        state_.ctm = stack_.back().state.ctm;
+      else
+        state_ = stack_.back().state;
       stack_.pop_back();
     } else if (d == "Option") {
       ParamList params = parameters();
       if (params.find("seed")) scene_.sampler.seed = std::uint64_t(params.getInt("seed", 0));
-      for (const char* ignored : {"disablepixeljitter", "disabletexturefiltering",
-                                  "disablewavelengthjitter", "forcediffuse", "pixelstats",
-                                  "wavefront", "rendercoordsys", "displacementedgescale"})
+      for (const char* ignored :
+           {"disablepixeljitter", "disabletexturefiltering", "disablewavelengthjitter",
+            "forcediffuse", "pixelstats", "wavefront", "rendercoordsys", "displacementedgescale"})
         if (const Param* p = params.find(ignored)) {
           p->used = true;
-          if (warn_) warn_(p->where.str() + ": warning: Option \"" + ignored + "\" has no effect here");
+          if (warn_)
+            warn_(p->where.str() + ": warning: Option \"" + ignored + "\" has no effect here");
         }
       check(params, "Option");
     } else if (d == "Camera") {
@@ -273,7 +291,9 @@ class Parser {
       Token target = expect(t, "an attribute target");
       if (!target.quoted || (target.text != "shape" && target.text != "light" &&
                              target.text != "material" && target.text != "texture"))
-        throw InputError(target.where, "unsupported Attribute target; supported: shape, light, material, texture", target.text);
+        throw InputError(target.where,
+                         "unsupported Attribute target; supported: shape, light, material, texture",
+                         target.text);
       ParamList params = parameters();
       ParamList& attributes = state_.attributes[target.text];
       params.addDefaults(attributes);
@@ -293,7 +313,8 @@ class Parser {
       requireWorld(t);
       Token name = expect(t, "a material name");
       auto it = namedMaterials_.find(name.text);
-      if (it == namedMaterials_.end()) throw InputError(name.where, "undefined named material", name.text);
+      if (it == namedMaterials_.end())
+        throw InputError(name.where, "undefined named material", name.text);
       state_.material = it->second;
     } else if (d == "Texture") {
       requireWorld(t);
@@ -315,7 +336,8 @@ class Parser {
       requireWorld(t);
       const std::string type = expectString(t, "a light type");
       ParamList params = withAttributes(parameters(), "light");
-      if (currentObject_) throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
+      if (currentObject_)
+        throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
       addLight(createLight(type, params, t.where, state_.ctm, dir));
       check(params, "LightSource \"" + type + "\"");
     } else if (d == "Shape") {
@@ -341,13 +363,15 @@ class Parser {
       auto it = objects_.find(name);
       if (it == objects_.end()) throw InputError(t.where, "undefined object", name);
       if (currentObject_) throw InputError(t.where, "ObjectInstance inside ObjectBegin", name);
-      for (const Shape& prototype : it->second) scene_.shapes.push_back(transformShape(prototype, state_.ctm, t.where));
+      for (const Shape& prototype : it->second)
+        scene_.shapes.push_back(transformShape(prototype, state_.ctm, t.where));
     } else {
       throw InputError(t.where, std::string("unsupported directive; supported: ") + kDirectives, d);
     }
   }
 
-  const Material* material(const std::string& type, const ParamList& params, const FileLocation& where) {
+  const Material* material(const std::string& type, const ParamList& params,
+                           const FileLocation& where) {
     std::unique_ptr<Material> m = createMaterial(type, params, where, textures_);
     check(params, "Material \"" + type + "\"");
     if (!m) return nullptr;  // interface
@@ -368,7 +392,8 @@ class Parser {
     check(params, "Shape \"" + type + "\"");
     s.material = state_.material;
     if (currentObject_) {
-      if (state_.areaLight) throw InputError(t.where, "area lights are not supported on object instances");
+      if (state_.areaLight)
+        throw InputError(t.where, "area lights are not supported on object instances");
       currentObject_->push_back(std::move(s));
       return;
     }
@@ -385,18 +410,21 @@ class Parser {
   void camera(const Token& t) {
     const std::string type = expectString(t, "a camera type");
     ParamList params = parameters();
-    if (type != "perspective") throw InputError(t.where, "unsupported camera type; supported: perspective", type);
+    if (type != "perspective")
+      throw InputError(t.where, "unsupported camera type; supported: perspective", type);
     CameraSettings& c = scene_.camera;
     c.worldFromCamera = state_.ctm.inverse();
     coordinateSystems_["camera"] = c.worldFromCamera;
     c.fov = params.getFloat("fov", 90);
-    if (!(c.fov > 0 && c.fov < 180)) throw InputError(params.find("fov")->where, "fov must be in (0, 180) degrees");
+    if (!(c.fov > 0 && c.fov < 180))
+      throw InputError(params.find("fov")->where, "fov must be in (0, 180) degrees");
     c.lensRadius = params.getFloat("lensradius", 0);
     c.focalDistance = params.getFloat("focaldistance", 1e6f);
     c.frameAspectRatio = params.getFloat("frameaspectratio", 0);
     const std::vector<float> sw = params.getFloats("screenwindow");
     if (!sw.empty()) {
-      if (sw.size() != 4) throw InputError(params.find("screenwindow")->where, "screenwindow needs 4 values");
+      if (sw.size() != 4)
+        throw InputError(params.find("screenwindow")->where, "screenwindow needs 4 values");
       c.screenWindow = std::array<float, 4>{sw[0], sw[1], sw[2], sw[3]};
     }
     check(params, "Camera \"perspective\"");
@@ -409,13 +437,15 @@ class Parser {
     FilmSettings& f = scene_.film;
     f.xResolution = params.getInt("xresolution", 1280);
     f.yResolution = params.getInt("yresolution", 720);
-    if (f.xResolution <= 0 || f.yResolution <= 0) throw InputError(t.where, "film resolution must be positive");
+    if (f.xResolution <= 0 || f.yResolution <= 0)
+      throw InputError(t.where, "film resolution must be positive");
     f.filename = params.getString("filename", "pbrt.exr");
     const std::vector<float> crop = params.getFloats("cropwindow");
     if (!crop.empty()) {
       const Param* p = params.find("cropwindow");
       if (crop.size() != 4 || !(crop[0] < crop[1] && crop[2] < crop[3]))
-        throw InputError(p->where, "cropwindow needs 4 values x0 x1 y0 y1 with x0 < x1 and y0 < y1");
+        throw InputError(p->where,
+                         "cropwindow needs 4 values x0 x1 y0 y1 with x0 < x1 and y0 < y1");
       f.cropWindow = {std::clamp(crop[0], 0.f, 1.f), std::clamp(crop[1], 0.f, 1.f),
                       std::clamp(crop[2], 0.f, 1.f), std::clamp(crop[3], 0.f, 1.f)};
     }
@@ -426,17 +456,21 @@ class Parser {
     const std::string type = expectString(t, "a sampler type");
     ParamList params = parameters();
     SamplerSettings& s = scene_.sampler;
-    if (type == "independent") s.kind = SamplerKind::Independent;
+    if (type == "independent")
+      s.kind = SamplerKind::Independent;
     else if (type == "paddedsobol") {
       s.kind = SamplerKind::PaddedSobol;
       const std::string r = params.getString("randomization", "fastowen");
-      if (r != "fastowen") throw InputError(params.find("randomization")->where, "paddedsobol: only \"fastowen\" randomization is supported", r);
+      if (r != "fastowen")
+        throw InputError(params.find("randomization")->where,
+                         "paddedsobol: only \"fastowen\" randomization is supported", r);
     } else {
       throw InputError(t.where, "unsupported sampler; supported: independent, paddedsobol", type);
     }
     s.name = type;
     s.samplesPerPixel = params.getInt("pixelsamples", 16);
-    if (s.samplesPerPixel <= 0) throw InputError(params.find("pixelsamples")->where, "pixelsamples must be positive");
+    if (s.samplesPerPixel <= 0)
+      throw InputError(params.find("pixelsamples")->where, "pixelsamples must be positive");
     if (params.find("seed")) s.seed = std::uint64_t(params.getInt("seed", 0));
     check(params, "Sampler \"" + type + "\"");
   }
@@ -471,7 +505,8 @@ class Parser {
     if (s.maxDepth < 0) throw InputError(params.find("maxdepth")->where, "maxdepth must be >= 0");
     s.lightSampler = params.getString("lightsampler", "power");
     if (s.lightSampler != "uniform" && s.lightSampler != "power")
-      throw InputError(params.find("lightsampler")->where, "unsupported light sampler; supported: uniform, power", s.lightSampler);
+      throw InputError(params.find("lightsampler")->where,
+                       "unsupported light sampler; supported: uniform, power", s.lightSampler);
     if (params.getBool("regularize", false))
       throw InputError(params.find("regularize")->where, "path: \"regularize\" is not supported");
     check(params, "Integrator \"path\"");

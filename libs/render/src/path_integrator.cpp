@@ -47,8 +47,8 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
   auto emissionWeight = [&](const Light& light, const Vec3f& pLight, const Vec3f& nLight) -> float {
     if (depth == 0 || specularBounce || strategy_ == LightStrategy::BsdfSamplingOnly) return 1;
     if (strategy_ == LightStrategy::LightSamplingOnly) return 0;
-    const float pLightSample = scene_.lightSampler->pmf(previous, light) *
-                               light.pdfLi(previous, dir, pLight, nLight);
+    const float pLightSample =
+        scene_.lightSampler->pmf(previous, light) * light.pdfLi(previous, dir, pLight, nLight);
     return powerHeuristic(pBsdf, pLightSample);
   };
 

@@ -46,13 +46,17 @@ class PlyReader {
     readHeader();
     TriangleMesh mesh;
     for (const Element& e : elements_) {
-      if (e.name == "vertex") readVertices(e, mesh);
-      else if (e.name == "face") readFaces(e, mesh);
-      else skipElement(e);
+      if (e.name == "vertex")
+        readVertices(e, mesh);
+      else if (e.name == "face")
+        readFaces(e, mesh);
+      else
+        skipElement(e);
     }
     if (mesh.p.empty()) fail("has no vertices");
     for (std::uint32_t i : mesh.indices)
-      if (i >= mesh.p.size()) fail("has a face with vertex index " + std::to_string(i) + " out of range");
+      if (i >= mesh.p.size())
+        fail("has a face with vertex index " + std::to_string(i) + " out of range");
     return mesh;
   }
 
@@ -73,10 +77,14 @@ class PlyReader {
       if (keyword == "format") {
         std::string f;
         words >> f;
-        if (f == "ascii") format_ = Format::Ascii;
-        else if (f == "binary_little_endian") format_ = Format::BinaryLittle;
-        else if (f == "binary_big_endian") format_ = Format::BinaryBig;
-        else fail("has an unknown format '" + f + "'");
+        if (f == "ascii")
+          format_ = Format::Ascii;
+        else if (f == "binary_little_endian")
+          format_ = Format::BinaryLittle;
+        else if (f == "binary_big_endian")
+          format_ = Format::BinaryBig;
+        else
+          fail("has an unknown format '" + f + "'");
       } else if (keyword == "element") {
         Element e;
         words >> e.name >> e.count;
@@ -86,7 +94,8 @@ class PlyReader {
         Property p;
         std::string t;
         words >> t;
-        if (t == "list") words >> p.countType >> p.type >> p.name;
+        if (t == "list")
+          words >> p.countType >> p.type >> p.name;
         else {
           p.type = t;
           words >> p.name;
@@ -175,7 +184,8 @@ class PlyReader {
         if (n == 3) {
           mesh.indices.insert(mesh.indices.end(), face.begin(), face.end());
         } else if (n == 4) {
-          mesh.indices.insert(mesh.indices.end(), {face[0], face[1], face[2], face[0], face[2], face[3]});
+          mesh.indices.insert(mesh.indices.end(),
+                              {face[0], face[1], face[2], face[0], face[2], face[3]});
         } else {
           fail("has a face with " + std::to_string(n) + " vertices (supported: 3 or 4)");
         }

@@ -36,9 +36,12 @@ std::string describe(const std::array<float, 4>& a) {
 
 const char* strategyName(LightStrategy s) {
   switch (s) {
-    case LightStrategy::Mis: return "mis";
-    case LightStrategy::LightSamplingOnly: return "lights";
-    case LightStrategy::BsdfSamplingOnly: return "bsdf";
+    case LightStrategy::Mis:
+      return "mis";
+    case LightStrategy::LightSamplingOnly:
+      return "lights";
+    case LightStrategy::BsdfSamplingOnly:
+      return "bsdf";
   }
   return "?";
 }
@@ -59,8 +62,9 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
   if (spp <= 0) throw UsageError("samples per pixel must be positive");
   std::array<int, 2> range = options.sampleRange.value_or(std::array<int, 2>{0, spp});
   if (range[0] < 0 || range[1] > spp || range[0] >= range[1])
-    throw UsageError("the sample range " + std::to_string(range[0]) + ":" + std::to_string(range[1]) +
-                     " must satisfy 0 <= A < B <= spp (" + std::to_string(spp) + ")");
+    throw UsageError("the sample range " + std::to_string(range[0]) + ":" +
+                     std::to_string(range[1]) + " must satisfy 0 <= A < B <= spp (" +
+                     std::to_string(spp) + ")");
   const std::uint64_t seed = options.seed.value_or(data.sampler.seed);
   const int maxDepth = options.maxDepth.value_or(data.integrator.maxDepth);
 
@@ -69,7 +73,8 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
   const PathIntegrator integrator(data, maxDepth, options.strategy);
   std::vector<PixelAccumulator> accum(std::size_t(width) * height);
 
-  const int tilesX = (width + kTileSize - 1) / kTileSize, tilesY = (height + kTileSize - 1) / kTileSize;
+  const int tilesX = (width + kTileSize - 1) / kTileSize,
+            tilesY = (height + kTileSize - 1) / kTileSize;
   std::atomic<std::uint64_t> cameraRays{0}, bounceRays{0}, shadowRays{0}, nonFinite{0};
   Progress progress("render", std::uint64_t(width) * height * std::uint64_t(range[1] - range[0]),
                     "Msamples", 1e6, options.quiet);
@@ -81,51 +86,61 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
   bool stoppedByTimeLimit = false;
   while (done < range[1]) {
     // Passes grow so that the time limit and the progress bar stay responsive on small scenes.
-    const int pass = std::min(range[1] - done, std::max(1, std::min(16, (done - range[0]) / 2 + 1)));
+    const int pass =
+        std::min(range[1] - done, std::max(1, std::min(16, (done - range[0]) / 2 + 1)));
     const int sampleBegin = done, sampleEnd = done + pass;
     arena.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
-        PixelSampler sampler(data.sampler.kind, std::uint32_t(spp), seed);
-        RayCounters rays;
-        std::uint64_t bad = 0;
-        for (int tile = r.begin(); tile != r.end(); ++tile) {
-          const int tx = tile % tilesX, ty = tile / tilesX;
-          for (int y = ty * kTileSize; y < std::min(height, (ty + 1) * kTileSize); ++y)
-            for (int x = tx * kTileSize; x < std::min(width, (tx + 1) * kTileSize); ++x) {
-              PixelAccumulator& a = accum[std::size_t(y) * width + x];
-              const int pxX = px0 + x, pxY = py0 + y;
-              for (int s = sampleBegin; s < sampleEnd; ++s) {
-                sampler.startPixelSample(pxX, pxY, std::uint32_t(s));
-                const Vec2f offset = filter.sample(sampler.get2D());
-                const Vec2f pFilm{float(pxX) + 0.5f + offset.x, float(pxY) + 0.5f + offset.y};
-                Vec3f o, d;
-                camera.generateRay(pFilm, camera.hasLens() ? sampler.get2D() : (sampler.skip2D(), Vec2f{}), &o, &d);
-                ++rays.camera;
-                FirstHit first;
-                Rgb L = integrator.Li(o, d, sampler, rays, options.aovs ? &first : nullptr);
-                if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
-                  ++bad;
-                  L = Rgb();
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
+            PixelSampler sampler(data.sampler.kind, std::uint32_t(spp), seed);
+            RayCounters rays;
+            std::uint64_t bad = 0;
+            for (int tile = r.begin(); tile != r.end(); ++tile) {
+              const int tx = tile % tilesX, ty = tile / tilesX;
+              for (int y = ty * kTileSize; y < std::min(height, (ty + 1) * kTileSize); ++y)
+                for (int x = tx * kTileSize; x < std::min(width, (tx + 1) * kTileSize); ++x) {
+                  PixelAccumulator& a = accum[std::size_t(y) * width + x];
+                  const int pxX = px0 + x, pxY = py0 + y;
+                  for (int s = sampleBegin; s < sampleEnd; ++s) {
+                    sampler.startPixelSample(pxX, pxY, std::uint32_t(s));
+                    const Vec2f offset = filter.sample(sampler.get2D());
+                    const Vec2f pFilm{float(pxX) + 0.5f + offset.x, float(pxY) + 0.5f + offset.y};
+                    Vec2f uLens{};
+                    if (camera.hasLens())
+                      uLens = sampler.get2D();
+                    else
+                      sampler.skip2D();
+                    Vec3f o, d;
+                    camera.generateRay(pFilm, uLens, &o, &d);
+                    ++rays.camera;
+                    FirstHit first;
+                    Rgb L = integrator.Li(o, d, sampler, rays, options.aovs ? &first : nullptr);
+                    if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
+                      ++bad;
+                      L = Rgb();
+                    }
+                    a.rgb[0] += L.r;
+                    a.rgb[1] += L.g;
+                    a.rgb[2] += L.b;
+                    if (first.valid) {
+                      a.albedo[0] += first.albedo.r, a.albedo[1] += first.albedo.g,
+                          a.albedo[2] += first.albedo.b;
+                      a.normal[0] += first.normal.x, a.normal[1] += first.normal.y,
+                          a.normal[2] += first.normal.z;
+                      a.depth += first.depth;
+                    }
+                  }
                 }
-                a.rgb[0] += L.r;
-                a.rgb[1] += L.g;
-                a.rgb[2] += L.b;
-                if (first.valid) {
-                  a.albedo[0] += first.albedo.r, a.albedo[1] += first.albedo.g, a.albedo[2] += first.albedo.b;
-                  a.normal[0] += first.normal.x, a.normal[1] += first.normal.y, a.normal[2] += first.normal.z;
-                  a.depth += first.depth;
-                }
-              }
+              const int tileWidth = std::min(width, (tx + 1) * kTileSize) - tx * kTileSize;
+              const int tileHeight = std::min(height, (ty + 1) * kTileSize) - ty * kTileSize;
+              progress.add(std::uint64_t(sampleEnd - sampleBegin) *
+                           std::uint64_t(tileWidth * tileHeight));
             }
-          const int tileWidth = std::min(width, (tx + 1) * kTileSize) - tx * kTileSize;
-          const int tileHeight = std::min(height, (ty + 1) * kTileSize) - ty * kTileSize;
-          progress.add(std::uint64_t(sampleEnd - sampleBegin) * std::uint64_t(tileWidth * tileHeight));
-        }
-        cameraRays += rays.camera;
-        bounceRays += rays.bounce;
-        shadowRays += rays.shadow;
-        nonFinite += bad;
-      });
+            cameraRays += rays.camera;
+            bounceRays += rays.bounce;
+            shadowRays += rays.shadow;
+            nonFinite += bad;
+          });
     });
     done = sampleEnd;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
@@ -140,8 +155,8 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
 
   std::vector<std::string> channels{"R", "G", "B", "A"};
   if (options.aovs)
-    channels.insert(channels.end(), {"albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y",
-                                     "normal.Z", "Z"});
+    channels.insert(channels.end(),
+                    {"albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y", "normal.Z", "Z"});
   Image image(width, height, channels);
   image.fullWidth = xRes;
   image.fullHeight = yRes;

@@ -17,7 +17,8 @@ inline std::uint64_t mixBits(std::uint64_t v) {
   return v;
 }
 
-inline std::uint64_t hashValues(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {
+inline std::uint64_t hashValues(std::uint64_t a, std::uint64_t b, std::uint64_t c,
+                                std::uint64_t d) {
   return mixBits(a ^ mixBits(b ^ mixBits(c ^ mixBits(d + 0x9e3779b97f4a7c15ull))));
 }
 
@@ -124,7 +125,8 @@ class PixelSampler {
 
   float get1D() {
     const std::uint64_t h = dimensionHash(dimension_++);
-    if (kind_ == SamplerKind::Independent) return bitsToFloat(std::uint32_t(mixBits(h ^ indexHash_)));
+    if (kind_ == SamplerKind::Independent)
+      return bitsToFloat(std::uint32_t(mixBits(h ^ indexHash_)));
     const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
     return bitsToFloat(scrambledSobol0(i, std::uint32_t(h >> 32)));
   }

@@ -25,8 +25,9 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   if (!in) throw InputError(FileLocation{file.string()}, "cannot open the scene file");
   std::stringstream text;
   text << in.rdbuf();
-  return Scene(parseScene(text.str(), file.string(), file.parent_path().empty() ? "." : file.parent_path(),
-                          options.lenient, warningSink(options)));
+  return Scene(parseScene(text.str(), file.string(),
+                          file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
+                          warningSink(options)));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,

@@ -85,9 +85,9 @@ void validateMesh(const TriangleMesh& mesh, const ParamList& params, const FileL
   for (std::uint32_t i : mesh.indices)
     if (i >= mesh.p.size()) {
       const Param* p = params.find("indices");
-      throw InputError(p ? p->where : where,
-                       what + ": vertex index " + std::to_string(i) + " is out of range (" +
-                           std::to_string(mesh.p.size()) + " vertices)");
+      throw InputError(p ? p->where : where, what + ": vertex index " + std::to_string(i) +
+                                                 " is out of range (" +
+                                                 std::to_string(mesh.p.size()) + " vertices)");
     }
   if (!mesh.n.empty() && mesh.n.size() != mesh.p.size())
     throw InputError(where, what + ": \"normal N\" needs one normal per vertex");
@@ -110,9 +110,9 @@ std::vector<std::uint32_t> readIndices(const ParamList& params, const FileLocati
     for (std::uint32_t i = 0; i < perPrimitive; ++i) indices.push_back(i);
   }
   if (indices.size() % perPrimitive != 0)
-    throw InputError(params.find("indices")->where,
-                     what + ": the number of indices must be a multiple of " +
-                         std::to_string(perPrimitive));
+    throw InputError(
+        params.find("indices")->where,
+        what + ": the number of indices must be a multiple of " + std::to_string(perPrimitive));
   return indices;
 }
 
@@ -162,7 +162,8 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
   } else if (type == "plymesh") {
     const std::string name = params.getString("filename", "");
     if (name.empty()) throw InputError(where, what + " needs \"string filename\"");
-    const std::filesystem::path file = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    const std::filesystem::path file =
+        std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
     TriangleMesh mesh = readPly(file, params.find("filename")->where);
     toWorld(mesh, transform, reverseOrientation);
     shape.geometry = std::move(mesh);
@@ -171,9 +172,9 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
     if (!(radius > 0)) throw InputError(params.find("radius")->where, "sphere radius must be > 0");
     shape.geometry = makeSphere(radius, transform, reverseOrientation, where);
   } else {
-    throw InputError(where,
-                     "unsupported shape type; supported: trianglemesh, plymesh, bilinearmesh, sphere",
-                     type);
+    throw InputError(
+        where, "unsupported shape type; supported: trianglemesh, plymesh, bilinearmesh, sphere",
+        type);
   }
   return shape;
 }

@@ -41,12 +41,23 @@ std::optional<Token> Tokenizer::next() {
       if (ch == '\\' && pos_ < n) {
         ch = contents_[pos_++];
         switch (ch) {
-          case 'n': ch = '\n'; break;
-          case 't': ch = '\t'; break;
-          case 'b': ch = '\b'; break;
-          case 'f': ch = '\f'; break;
-          case 'r': ch = '\r'; break;
-          default: break;  // \\ \" \' stand for themselves
+          case 'n':
+            ch = '\n';
+            break;
+          case 't':
+            ch = '\t';
+            break;
+          case 'b':
+            ch = '\b';
+            break;
+          case 'f':
+            ch = '\f';
+            break;
+          case 'r':
+            ch = '\r';
+            break;
+          default:
+            break;  // \\ \" \' stand for themselves
         }
       }
       token.text += ch;

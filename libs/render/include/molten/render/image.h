@@ -22,8 +22,12 @@ struct Image {
   Image() = default;
   Image(int w, int h, std::vector<std::string> channelNames);
   int channelIndex(const std::string& name) const;  // -1 when absent
-  float& at(int x, int y, int c) { return pixels[(std::size_t(y) * width + x) * channels.size() + c]; }
-  float at(int x, int y, int c) const { return pixels[(std::size_t(y) * width + x) * channels.size() + c]; }
+  float& at(int x, int y, int c) {
+    return pixels[(std::size_t(y) * width + x) * channels.size() + c];
+  }
+  float at(int x, int y, int c) const {
+    return pixels[(std::size_t(y) * width + x) * channels.size() + c];
+  }
 };
 
 // Metadata keys written by molten-render and read by merge.
@@ -49,7 +53,8 @@ struct ImageDifference {
 };
 // Compares the channels both images share among R, G, B (or all shared channels if none of those),
 // over the data window or the crop [x0, x1) x [y0, y1) of it.
-ImageDifference diffImages(const Image& a, const Image& b, const std::array<int, 4>* crop = nullptr);
+ImageDifference diffImages(const Image& a, const Image& b,
+                           const std::array<int, 4>* crop = nullptr);
 
 // Sample-count-weighted average of partial renders of one frame (from --spp-range), reading the
 // counts from kSamplesKey. The result's metadata is the first image's, with the total count.
