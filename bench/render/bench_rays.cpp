@@ -110,6 +110,10 @@ int main(int argc, char** argv) {
   app.add_option("--resolution", resolution, "override the film resolution W H")->expected(2);
   app.add_option("--nthreads", threads, "threads (default: all)");
   app.add_option("--bare-rays", bareRays, "number of rays in each bare ray set");
+  int repeat = 3;
+  app.add_option("--repeat", repeat,
+                 "alternate bare tracing and rendering this many times; report the best of each "
+                 "(the machine may be shared)");
   return molten::runTool(app, argc, argv, [&] {
     Scene scene = Scene::load(sceneFile);
     const SceneData& data = scene.data();
@@ -119,17 +123,27 @@ int main(int argc, char** argv) {
     const int xRes = resolution.empty() ? data.film.xResolution : resolution[0];
     const int yRes = resolution.empty() ? data.film.yResolution : resolution[1];
 
-    const auto uniform = traceBare(rtcScene, uniformRays(data.accel->bounds(), bareRays), arena);
-    const auto bounce = traceBare(rtcScene, bounceRays(data, xRes, yRes, bareRays), arena);
-
+    const std::vector<BareRay> uniformSet = uniformRays(data.accel->bounds(), bareRays);
+    const std::vector<BareRay> bounceSet = bounceRays(data, xRes, yRes, bareRays);
     RenderOptions options;
     options.samplesPerPixel = spp;
     options.threads = usedThreads;
     options.quiet = true;
     options.resolution = std::array<int, 2>{xRes, yRes};
+    std::pair<double, double> uniform{0, 0}, bounce{0, 0};
     RenderStats stats;
-    render(scene, options, &stats);
-    const double renderRate = double(stats.rays()) / stats.renderSeconds;
+    double renderRate = 0;
+    for (int k = 0; k < repeat; ++k) {
+      uniform = std::max(uniform, traceBare(rtcScene, uniformSet, arena));
+      bounce = std::max(bounce, traceBare(rtcScene, bounceSet, arena));
+      RenderStats s;
+      render(scene, options, &s);
+      const double rate = double(s.rays()) / s.renderSeconds;
+      if (rate > renderRate) {
+        renderRate = rate;
+        stats = s;
+      }
+    }
     std::printf(
         "{\"scene\": \"%s\", \"threads\": %d, \"triangles\": %zu,\n"
         " \"bare_uniform_mrays_per_s\": %.3f, \"bare_uniform_hit_fraction\": %.3f,\n"

@@ -11,14 +11,18 @@ data=${MOLTEN_SHARED_DATA_DIR:-$here/../shared/data}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-scenes=("$here/bench/render/glass-sphere.pbrt")
+# The glass sphere as a 120K-triangle PLY mesh, the size of the issue's reference figure.
+/usr/bin/python3 "$here/bench/render/make_sphere_ply.py" "$out/sphere120k.ply" 120000
+sed -e 's|  Shape "sphere" "float radius" 0.6|  Scale 0.6 0.6 0.6\n  Shape "plymesh" "string filename" "sphere120k.ply"|' \
+  "$here/bench/render/glass-sphere.pbrt" > "$out/glass-mesh.pbrt"
+scenes=("$here/bench/render/glass-sphere.pbrt" "$out/glass-mesh.pbrt")
 for f in "$data/pbrt/cornell-box/cornell-box.pbrt" "$data/pbrt/cornell-box/cornell-box-specular.pbrt"; do
   [ -f "$f" ] && scenes=("$f" "${scenes[@]}")
 done
 
 for scene in "${scenes[@]}"; do
   echo "== $(basename "$scene") (threads $threads)"
-  "$build/bench/render/molten-bench-render" "$scene" --resolution 256 256 --spp 16 --nthreads "$threads"
+  "$build/bench/render/molten-bench-render" "$scene" --resolution 256 256 --spp 16 --nthreads "$threads" --repeat 3
   start=$(date +%s.%N)
   "$build/apps/render/molten-render" "$scene" --outfile "$out/image.exr" --spp 16 --nthreads "$threads" \
     --quiet --stats "$out/stats.json"
