@@ -138,39 +138,13 @@ class EnvironmentLight final : public Light {
 std::unique_ptr<Light> createEnvironmentLight(const std::filesystem::path& file, float scale,
                                               const Transform& worldFromLight,
                                               const FileLocation& where) {
-  Image image;
-  const std::string ext = file.extension().string();
-  try {
-    if (ext == ".exr")
-      image = readExr(file);
-    else if (ext == ".png")
-      image = readPng(file);
-    else
-      throw InputError(where, "infinite light: supported image formats: .exr, .png", file.string());
-  } catch (const InputError& e) {
-    if (!e.where().file.empty()) throw;
-    throw InputError(where, e.what());
-  }
-  if (image.width != image.height)
+  Image rgb = readLinearRgb(file, where);
+  if (rgb.width != rgb.height)
     throw InputError(where,
                      "infinite light: the environment map must be square (pbrt-v4's equal-area "
                      "octahedral layout), got " +
-                         std::to_string(image.width) + "x" + std::to_string(image.height),
+                         std::to_string(rgb.width) + "x" + std::to_string(rgb.height),
                      file.string());
-  const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
-  if (r < 0 || g < 0 || b < 0)
-    throw InputError(where, "infinite light: the image has no R, G, B channels", file.string());
-  const bool srgb = ext == ".png";
-  auto decode = [&](float v) {
-    return srgb ? (v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f)) : v;
-  };
-  Image rgb(image.width, image.height, {"R", "G", "B"});
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      rgb.at(x, y, 0) = decode(image.at(x, y, r));
-      rgb.at(x, y, 1) = decode(image.at(x, y, g));
-      rgb.at(x, y, 2) = decode(image.at(x, y, b));
-    }
   return std::make_unique<EnvironmentLight>(std::move(rgb), scale, worldFromLight);
 }
 

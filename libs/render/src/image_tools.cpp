@@ -36,6 +36,37 @@ std::vector<ChannelStats> imageStats(const Image& image) {
   return stats;
 }
 
+Image readLinearRgb(const std::filesystem::path& file, const FileLocation& where,
+                    std::optional<bool> srgb) {
+  const std::string ext = file.extension().string();
+  Image image;
+  try {
+    if (ext == ".exr")
+      image = readExr(file);
+    else if (ext == ".png")
+      image = readPng(file);
+    else
+      throw InputError(where, "supported image formats: .exr, .png", file.string());
+  } catch (const InputError& e) {
+    if (!e.where().file.empty()) throw;
+    throw InputError(where, e.what());
+  }
+  const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
+  const int y = image.channelIndex("Y");
+  if ((r < 0 || g < 0 || b < 0) && y < 0)
+    throw InputError(where, "the image has no R, G, B or Y channels", file.string());
+  const bool decode = srgb.value_or(ext == ".png");
+  Image rgb(image.width, image.height, {"R", "G", "B"});
+  for (int j = 0; j < image.height; ++j)
+    for (int i = 0; i < image.width; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const float v = image.at(i, j, r >= 0 ? (c == 0 ? r : c == 1 ? g : b) : y);
+        rgb.at(i, j, c) =
+            decode ? (v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f)) : v;
+      }
+  return rgb;
+}
+
 ImageDifference diffImages(const Image& a, const Image& b, const std::array<int, 4>* crop) {
   if (a.width != b.width || a.height != b.height)
     throw InputError("the images differ in size: " + std::to_string(a.width) + "x" +

@@ -83,10 +83,6 @@ class ImageTexture final : public RgbTexture {
   float su_, sv_, du_, dv_;
 };
 
-float srgbToLinear(float v) {
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-
 std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params,
                                                      const FileLocation& where,
                                                      const std::filesystem::path& dir) {
@@ -95,34 +91,12 @@ std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params,
   const std::filesystem::path file =
       std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
   const FileLocation at = params.find("filename")->where;
-  const std::string ext = file.extension().string();
-  Image image;
-  try {
-    if (ext == ".exr")
-      image = readExr(file);
-    else if (ext == ".png")
-      image = readPng(file);
-    else
-      throw InputError(at, "imagemap: supported image formats: .exr, .png", name);
-  } catch (const InputError& e) {
-    if (!e.where().file.empty()) throw;
-    throw InputError(at, e.what());
-  }
-  const int r = image.channelIndex("R"), g = image.channelIndex("G"), b = image.channelIndex("B");
-  const int y = image.channelIndex("Y");
-  if ((r < 0 || g < 0 || b < 0) && y < 0)
-    throw InputError(at, "imagemap: the image has no R, G, B or Y channels", name);
-  const std::string encoding = params.getString("encoding", ext == ".png" ? "sRGB" : "linear");
+  const std::string encoding =
+      params.getString("encoding", file.extension() == ".png" ? "sRGB" : "linear");
   if (encoding != "sRGB" && encoding != "linear")
     throw InputError(params.find("encoding")->where, "imagemap: supported encodings: sRGB, linear",
                      encoding);
-  Image rgb(image.width, image.height, {"R", "G", "B"});
-  for (int j = 0; j < image.height; ++j)
-    for (int i = 0; i < image.width; ++i)
-      for (int c = 0; c < 3; ++c) {
-        float v = image.at(i, j, r >= 0 ? (c == 0 ? r : c == 1 ? g : b) : y);
-        rgb.at(i, j, c) = encoding == "sRGB" ? srgbToLinear(v) : v;
-      }
+  Image rgb = readLinearRgb(file, at, encoding == "sRGB");
   const std::string filter = params.getString("filter", "bilinear");
   if (filter != "bilinear")
     throw InputError(params.find("filter")->where, "imagemap: supported filter: bilinear", filter);

@@ -6,8 +6,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "molten/core/error.h"
 
 namespace molten::render {
 
@@ -39,6 +42,11 @@ Image readPng(const std::filesystem::path& file);
 void writeExr(const Image& image, const std::filesystem::path& file);
 // sRGB 8-bit preview of the R, G, B channels scaled by 2^exposure.
 void writePng(const Image& image, const std::filesystem::path& file, float exposure = 0);
+
+// Reads an EXR or PNG (by extension) as linear R, G, B (a Y-only image is replicated). `srgb`:
+// decode the sRGB transfer curve (default: for PNG only). Errors carry `where`.
+Image readLinearRgb(const std::filesystem::path& file, const FileLocation& where,
+                    std::optional<bool> srgb = std::nullopt);
 
 struct ChannelStats {
   std::string name;
