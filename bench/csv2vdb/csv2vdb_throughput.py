@@ -60,7 +60,7 @@ def main():
         rows = int(subprocess.check_output([gen, csv, str(args.radius)], text=True))
         size_mb = os.path.getsize(csv) / 1e6
         print(f"load average before the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    print(f"input: {rows} rows, {size_mb:.1f} MB ({csv})")
+        print(f"input: {rows} rows, {size_mb:.1f} MB ({csv})")
 
         _, _, summary, _ = timed([tool, csv, "--summary", "--quiet"])
         grid_mib = float(re.search(r"memory\s+([\d.]+) MiB", summary).group(1))
