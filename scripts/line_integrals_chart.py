@@ -125,6 +125,34 @@ def plot(rows, path, floor=1e-8):
     write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
 
 
+def markdown_table(rows):
+    """The rows docs/BENCHMARKS.md quotes: exact, midpoint/stratified at N = 1, 16, 64, 256."""
+    lines = ["| field | voxel | method | N | ns/segment | ns/cell | relative error |",
+             "|---|---|---|---|---|---|---|"]
+    for field in sorted({r["field"] for r in rows}, reverse=True):
+        for v in sorted({r["voxels_per_unit"] for r in rows}):
+            sel = [r for r in rows if r["field"] == field and r["voxels_per_unit"] == v]
+            for r in sel:
+                if r["method"] == "exact":
+                    lines.append(f"| {field} | 1/{v} | exact | – | {r['ns_per_segment']:.0f} | "
+                                 f"{r['ns_per_cell']:.0f} | {r['rel_error']:.1e} (vs 65536-step midpoint) |")
+            for n in (1, 16, 64, 256):
+                for r in sel:
+                    if r["steps"] != n:
+                        continue
+                    if r["method"] == "midpoint":
+                        lines.append(f"| {field} | 1/{v} | midpoint | {n} | {r['ns_per_segment']:.0f} | | "
+                                     f"{r['rel_error']:.1e} |")
+                    elif r["method"] == "stratified":
+                        lines.append(f"| {field} | 1/{v} | stratified | {n} | {r['ns_per_segment']:.0f} | | "
+                                     f"std {r['stratified_std']:.1e}; bias {r['stratified_bias']:+.1e} "
+                                     f"± {r['stratified_bias_stderr']:.1e} |")
+                    elif r["method"] == "boxsampler_midpoint":
+                        lines.append(f"| {field} | 1/{v} | BoxSampler midpoint | {n} | "
+                                     f"{r['ns_per_segment']:.0f} | | as midpoint {n} |")
+    return "\n".join(lines)
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(here)
@@ -148,7 +176,8 @@ def main():
     png_path = os.path.join(args.out_dir, f"line_integrals{suffix}.png")
     write_csv(rows, csv_path)
     plot(rows, png_path)
-    print(f"wrote {csv_path} and {png_path}")
+    print(markdown_table(rows))
+    print(f"wrote {csv_path} and {png_path}", file=sys.stderr)
 
 
 if __name__ == "__main__":

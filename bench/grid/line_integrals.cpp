@@ -139,7 +139,7 @@ void runIntegral(benchmark::State& state, const std::string& kind, int voxelsPer
 std::array<double, 4> errors(Scene& s, const LineIntegrator& li, const Options& opt) {
   const size_t n = s.segments.size();
   double error = 0, biasSum = 0, truthSum = 0, varianceOfMean = 0, deviation = 0;
-  std::mt19937 rng(3);
+  std::mt19937 rng(1000 * li.steps + int(li.method));  // independent numbers for every N
   std::uniform_real_distribution<float> uniform(0.f, 1.f);
   for (size_t i = 0; i < n; ++i) {
     const double truth = s.exact[i];

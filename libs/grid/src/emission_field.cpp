@@ -499,16 +499,23 @@ class Field final : public EmissionField::Impl {
   void exact(State& state, const Vec3d& p0, const Vec3d& v, double ta, double tb,
              double sum[3]) const {
     // The mask lives in dual-cell coordinates: the DDA's cell floor(x) is the dual cell.
-    RayT ray(openvdb::Vec3d(p0.x, p0.y, p0.z), openvdb::Vec3d(v.x, v.y, v.z), ta, tb);
+    // OpenVDB's Ray wants times > 0, so its origin is moved back by `shift` (= tb > 0).
+    const double shift = tb;
+    const Vec3d origin = p0 - v * shift;
+    RayT ray(openvdb::Vec3d(origin.x, origin.y, origin.z), openvdb::Vec3d(v.x, v.y, v.z),
+             ta + shift, tb + shift);
     struct SpanSink {
       const Field* field;
       State* state;
       const Vec3d* p0;
       const Vec3d* v;
+      double shift;
       double* sum;
       void clear() {}
-      void push_back(const RayT::TimeSpan& span) { field->walkCells(*state, *p0, *v, span.t0, span.t1, sum); }
-    } sink{this, &state, &p0, &v, sum};
+      void push_back(const RayT::TimeSpan& span) {
+        field->walkCells(*state, *p0, *v, span.t0 - shift, span.t1 - shift, sum);
+      }
+    } sink{this, &state, &p0, &v, shift, sum};
     Hdda hdda;
     hdda.hits(ray, state.mask, sink);
   }

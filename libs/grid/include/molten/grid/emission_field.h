@@ -26,7 +26,8 @@
 namespace molten {
 
 // A world-space piece of ray: origin + t·direction for t in [0, length]; direction has unit
-// length, so t is a world distance.
+// length, so t is a world distance. A length that is not finite and > 0, or a non-finite
+// origin or direction, integrates to 0 (clip escaping rays with worldBounds() first).
 struct Segment {
   Vec3d origin;
   Vec3d direction;
