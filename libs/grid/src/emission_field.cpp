@@ -199,7 +199,7 @@ struct Cubic {
   return q;
 }
 
-double trilinear(const double v[8], const Vec3d& f) {
+[[gnu::always_inline]] inline double trilinear(const double v[8], const Vec3d& f) {
   const double x00 = v[0] + f.x * (v[4] - v[0]), x01 = v[1] + f.x * (v[5] - v[1]);
   const double x10 = v[2] + f.x * (v[6] - v[2]), x11 = v[3] + f.x * (v[7] - v[3]);
   const double y0 = x00 + f.y * (x10 - x00), y1 = x01 + f.y * (x11 - x01);
@@ -579,13 +579,15 @@ class Field final : public EmissionField::Impl {
 
   [[gnu::always_inline]] void linearPiece(const double values[C][8], const Vec3d& local, const Vec3d& v, double h,
                    const double att[3], const double decay[3], double sum[3]) const {
+    if (!attenuated_) {
+      // 2-point Gauss–Legendre, exact for the cubic and cheaper than its coefficients.
+      constexpr double kNode = 0.21132486540518713;  // (1 − 1/√3)/2
+      const Vec3d p1 = local + v * (kNode * h), p2 = local + v * ((1 - kNode) * h);
+      for (int c = 0; c < C; ++c) sum[c] += 0.5 * h * (trilinear(values[c], p1) + trilinear(values[c], p2));
+      return;
+    }
     for (int c = 0; c < C; ++c) {
       const Cubic q = cubicAlong(values[c], local, v);
-      if (!attenuated_) {
-        constexpr double kThird = 1.0 / 3;  // a multiplication: division is slow
-        sum[c] += h * (q.a[0] + h * (0.5 * q.a[1] + h * (kThird * q.a[2] + h * 0.25 * q.a[3])));
-        continue;
-      }
       // A scalar grid is attenuated differently per colour channel; an RGB grid per its own.
       for (int out = (C == 1 ? 0 : c); out < (C == 1 ? 3 : c + 1); ++out) {
         double m[4];
