@@ -163,6 +163,18 @@ std::array<double, 4> errors(Scene& s, const LineIntegrator& li, const Options& 
   return {error / n, biasSum / truthSum, std::sqrt(varianceOfMean) / truthSum, deviation / n};
 }
 
+// Exact on one chord again and again: its leaves stay in cache, which separates the walk's own
+// cost from the memory latency of the random chords above.
+void runExactOneChord(benchmark::State& state, const std::string& kind, int voxelsPerUnit,
+                      const Options& opt) {
+  Scene& s = scene(kind, voxelsPerUnit, opt);
+  const Segment chord{{-0.6, -0.5, -0.4}, normalize(Vec3d(1, 0.8, 0.7)), 1.5};
+  LineStats stats;
+  s.field->integrate(chord, {LineMethod::Exact, 1}, 0.5f, &stats);
+  for (auto _ : state) benchmark::DoNotOptimize(s.field->integrate(chord, {LineMethod::Exact, 1}));
+  state.counters["cells_per_segment"] = double(stats.cells);
+}
+
 // OpenVDB's own trilinear BoxSampler per midpoint sample, the cost the issue measured first.
 void runBoxSamplerMidpoint(benchmark::State& state, const std::string& kind, int voxelsPerUnit,
                            int steps, const Options& opt) {
@@ -217,6 +229,8 @@ int main(int argc, char** argv) {
                                        runIntegral, std::string(kind), v, LineIntegrator{m, n}, opt);
         }
       }
+      benchmark::RegisterBenchmark((prefix + "exact_one_chord").c_str(), runExactOneChord,
+                                   std::string(kind), v, opt);
       benchmark::RegisterBenchmark((prefix + "boxsampler_midpoint/64").c_str(), runBoxSamplerMidpoint,
                                    std::string(kind), v, 64, opt);
     }
