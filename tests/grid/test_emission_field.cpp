@@ -316,6 +316,22 @@ TEST(EmissionFieldStability, SkipsEmptySpaceBetweenActiveRegions) {
   EXPECT_LE(stats.cells, 40);  // 2 regions × (16 cells of two mask blocks), not 100 000
 }
 
+TEST(EmissionFieldStability, ActiveTilesEmitLikeTheirVoxels) {
+  // A constant tile of 8³ voxels (value 2) next to a 128³ tile (value 1): no leaves at all.
+  initializeVdb();
+  auto grid = openvdb::FloatGrid::create(0.f);
+  grid->tree().addTile(1, openvdb::Coord(-8, 0, 0), 2.f, true);
+  grid->tree().addTile(2, openvdb::Coord(0, 0, 0), 1.f, true);
+  const EmissionField field(grid);
+  // Along x at y = z = 4: 2 on [−8, −1], 1 on [0, 127], linear ramps between centres.
+  const Segment s = between({-20, 4, 4}, {200, 4, 4});
+  const double expected = 0.5 * 2 + 7 * 2 + 0.5 * (2 + 1) + 127 * 1 + 0.5 * 1;
+  EXPECT_NEAR(field.integrate(s, kExact).r, expected, 1e-4);
+  EXPECT_NEAR(field.integrate(s, midpoint(200000)).r, expected, 1e-3);
+  const Segment oblique = between({-9.3, 1.2, -0.7}, {130, 127.6, 40.1});
+  EXPECT_LT(relativeError(field.integrate(oblique, kExact), field.integrate(oblique, midpoint(200000))), 1e-5);
+}
+
 TEST(EmissionFieldStability, SingleActiveVoxelGivesTheHatIntegral) {
   const double h = 0.25;
   auto grid = makeGrid(3, 3, h, [](int, int, int) { return 1.f; });
