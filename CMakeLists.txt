@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MOLTEN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOLTEN_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(MOLTEN_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 
 # Debian ships FindOpenVDB.cmake in its multiarch CMake directory, not on the default module path.
 foreach(dir ${CMAKE_SYSTEM_LIBRARY_PATH} /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/local/lib)
@@ -20,12 +21,16 @@ endforeach()
 find_package(TBB REQUIRED)
 find_package(OpenVDB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMesh REQUIRED)
 
 include(cmake/MoltenTarget.cmake)
 
 add_subdirectory(libs/core)
 add_subdirectory(libs/grid)
-# apps
+add_subdirectory(libs/mesh)
+add_subdirectory(apps/csv2vdb)
+add_subdirectory(apps/snail)
+add_subdirectory(apps/voxelize)
 
 if(MOLTEN_BUILD_TESTS)
   enable_testing()
@@ -35,4 +40,8 @@ endif()
 
 if(MOLTEN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(MOLTEN_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs bench_line_integrals, writes its figures as CSV and plots error versus time per segment.
 
-Usage (from the repository root, after building the preset with benchmarks, e.g. `ci`):
+Usage (from the repository root, after building bench_line_integrals with the preset release or ci):
     /usr/bin/python3 scripts/line_integrals_chart.py            # full run, a few minutes
     /usr/bin/python3 scripts/line_integrals_chart.py --quick    # toy settings, seconds
 
@@ -158,8 +158,11 @@ def main():
     root = os.path.dirname(here)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true", help="toy settings: coarse voxels, few chords (seconds)")
-    p.add_argument("--bench", default=os.path.join(root, "build/release/bench/grid/bench_line_integrals"),
-                   help="the benchmark executable (default: %(default)s)")
+    candidates = [os.path.join(root, f"build/{preset}/bench/grid/bench_line_integrals")
+                  for preset in ("release", "ci")]
+    default_bench = next((c for c in candidates if os.path.exists(c)), candidates[0])
+    p.add_argument("--bench", default=default_bench,
+                   help="the benchmark executable (default: the release, else the ci build: %(default)s)")
     p.add_argument("--out-dir", default=os.path.join(root, "docs/charts"), help="where CSV and PNG go")
     p.add_argument("--min-time", type=float, default=None,
                    help="Google Benchmark min time per benchmark in s (default 0.5, quick 0.01)")

@@ -19,3 +19,5 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(grid)
+add_subdirectory(csv2vdb)
+add_subdirectory(mesh)
