@@ -4,7 +4,8 @@
 //
 // Which mode the tools use by default: temperature grids in molten-render's VolumeLight use
 // Normalized (as pbrt-v4 does: colour from the temperature, brightness from "scale").
-// molten-voxelize writes temperatures in Kelvin only and applies no colour.
+// molten-voxelize writes temperatures in Kelvin; with --bake-rgb it bakes the colour, by
+// default Normalized as well (--blackbody physical for the T⁴ brightness).
 
 #include "molten/core/rgb.h"
 
