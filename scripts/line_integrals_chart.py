@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs bench_line_integrals, writes its figures as CSV and plots error versus time per segment.
 
-Usage (from the repository root, after building the preset with benchmarks, e.g. `ci`):
+Usage (from the repository root, after building bench_line_integrals with the preset release or ci):
     /usr/bin/python3 scripts/line_integrals_chart.py            # full run, a few minutes
     /usr/bin/python3 scripts/line_integrals_chart.py --quick    # toy settings, seconds
 
@@ -125,13 +125,44 @@ def plot(rows, path, floor=1e-8):
     write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
 
 
+def markdown_table(rows):
+    """The rows docs/BENCHMARKS.md quotes: exact, midpoint/stratified at N = 1, 16, 64, 256."""
+    lines = ["| field | voxel | method | N | ns/segment | ns/cell | relative error |",
+             "|---|---|---|---|---|---|---|"]
+    for field in sorted({r["field"] for r in rows}, reverse=True):
+        for v in sorted({r["voxels_per_unit"] for r in rows}):
+            sel = [r for r in rows if r["field"] == field and r["voxels_per_unit"] == v]
+            for r in sel:
+                if r["method"] == "exact":
+                    lines.append(f"| {field} | 1/{v} | exact | – | {r['ns_per_segment']:.0f} | "
+                                 f"{r['ns_per_cell']:.0f} | {r['rel_error']:.1e} (vs 65536-step midpoint) |")
+            for n in (1, 16, 64, 256):
+                for r in sel:
+                    if r["steps"] != n:
+                        continue
+                    if r["method"] == "midpoint":
+                        lines.append(f"| {field} | 1/{v} | midpoint | {n} | {r['ns_per_segment']:.0f} | | "
+                                     f"{r['rel_error']:.1e} |")
+                    elif r["method"] == "stratified":
+                        lines.append(f"| {field} | 1/{v} | stratified | {n} | {r['ns_per_segment']:.0f} | | "
+                                     f"std {r['stratified_std']:.1e}; bias {r['stratified_bias']:+.1e} "
+                                     f"± {r['stratified_bias_stderr']:.1e} |")
+                    elif r["method"] == "boxsampler_midpoint":
+                        lines.append(f"| {field} | 1/{v} | BoxSampler midpoint | {n} | "
+                                     f"{r['ns_per_segment']:.0f} | | as midpoint {n} |")
+    return "\n".join(lines)
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(here)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true", help="toy settings: coarse voxels, few chords (seconds)")
-    p.add_argument("--bench", default=os.path.join(root, "build/release/bench/grid/bench_line_integrals"),
-                   help="the benchmark executable (default: %(default)s)")
+    candidates = [os.path.join(root, f"build/{preset}/bench/grid/bench_line_integrals")
+                  for preset in ("release", "ci")]
+    default_bench = next((c for c in candidates if os.path.exists(c)), candidates[0])
+    p.add_argument("--bench", default=default_bench,
+                   help="the benchmark executable (default: the release, else the ci build: %(default)s)")
     p.add_argument("--out-dir", default=os.path.join(root, "docs/charts"), help="where CSV and PNG go")
     p.add_argument("--min-time", type=float, default=None,
                    help="Google Benchmark min time per benchmark in s (default 0.5, quick 0.01)")
@@ -148,7 +179,8 @@ def main():
     png_path = os.path.join(args.out_dir, f"line_integrals{suffix}.png")
     write_csv(rows, csv_path)
     plot(rows, png_path)
-    print(f"wrote {csv_path} and {png_path}")
+    print(markdown_table(rows))
+    print(f"wrote {csv_path} and {png_path}", file=sys.stderr)
 
 
 if __name__ == "__main__":
