@@ -7,10 +7,10 @@ molten_library(render
   SOURCES
     src/geometry.cpp src/tokenizer.cpp src/params.cpp src/parser.cpp src/scene.cpp
     src/shapes.cpp src/ply.cpp src/materials.cpp src/bxdf.cpp src/lights.cpp
-    src/environment_light.cpp src/light_sampler.cpp src/accel.cpp src/camera.cpp src/path_integrator.cpp
+    src/environment_light.cpp src/light_sampler.cpp src/volume_light.cpp src/accel.cpp src/camera.cpp src/path_integrator.cpp
     src/renderer.cpp src/image_io.cpp src/image_tools.cpp
   PUBLIC_DEPS molten::core
-  PRIVATE_DEPS embree OpenEXR::OpenEXR Imath::Imath PNG::PNG TBB::tbb)
+  PRIVATE_DEPS molten::grid embree OpenEXR::OpenEXR Imath::Imath PNG::PNG TBB::tbb)
 target_compile_definitions(molten_render PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
 # Internal headers, for the renderer's own unit tests and benchmarks.
 set(MOLTEN_RENDER_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "")

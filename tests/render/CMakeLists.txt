@@ -1,7 +1,9 @@
 molten_test(test_render
   SOURCES test_parser.cpp test_bxdf.cpp test_render.cpp test_image.cpp
-  DEPS molten::render TBB::tbb)
+  DEPS molten::render molten::grid TBB::tbb)
 target_include_directories(test_render PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_test(test_volume_light SOURCES test_volume_light.cpp DEPS molten::render molten::grid)
+target_include_directories(test_volume_light PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 add_test(NAME render_cli_split_merge
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_split_merge.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-imgtool>)

@@ -258,7 +258,8 @@ TEST(Parser, AreaLightsAreOnePerPrimitive) {
   EXPECT_EQ(scene.summary().lights, 3u);
   EXPECT_NE(scene.data().areaLight(0, 1), nullptr);
   EXPECT_NE(
-      errorOf(std::string(kHeader) + "AreaLightSource \"volume\"\n").find("supported: diffuse"),
+      errorOf(std::string(kHeader) + "AreaLightSource \"goniometric\"\n")
+          .find("supported: diffuse, volume"),
       std::string::npos);
 }
 

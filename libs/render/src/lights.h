@@ -43,13 +43,13 @@ class Light {
   // Density of sampleLi choosing direction wi, which reaches the light at pLight (normal nLight).
   virtual float pdfLi(const LightSampleContext& ctx, const Vec3f& wi, const Vec3f& pLight,
                       const Vec3f& nLight) const = 0;
-  // Radiance leaving an area light's surface point toward w (n: the surface's normal there).
-  virtual Rgb L(const Vec3f& p, const Vec3f& n, Vec2f uv, const Vec3f& w) const;
+  // Radiance leaving an area light's surface point si toward w.
+  virtual Rgb L(const SurfaceInteraction& si, const Vec3f& w) const;
   // Radiance arriving along an escaped ray with direction dir (infinite lights).
   virtual Rgb Le(const Vec3f& dir) const;
-  // Emitted power (luminance), for power-proportional light selection.
+  // Emitted power (luminance), for power-proportional light selection; valid after preprocess.
   virtual float phi() const = 0;
-  // Called once with the scene's bounds before rendering (distant and infinite lights).
+  // Called once with the scene's bounds before rendering (distant, infinite and area lights).
   virtual void preprocess(const Bounds3f&) {}
 
   std::uint32_t index = 0;  // position in the scene's light list
@@ -68,9 +68,11 @@ struct AreaLightSpec {
   std::string type;
   ParamList params;
   FileLocation where;
+  std::filesystem::path dir = ".";  // of the scene file that names it (relative file names)
 };
 
-// AreaLightSource "diffuse" on a shape: one light per primitive of the shape.
+// AreaLightSource "diffuse" on a shape: one light per primitive of the shape ("volume" lights
+// are made by createVolumeLights, volume_light.h).
 std::vector<std::unique_ptr<Light>> createAreaLights(const AreaLightSpec& spec, const Shape& shape);
 
 }  // namespace molten::render

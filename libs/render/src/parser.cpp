@@ -329,9 +329,9 @@ class Parser {
     } else if (d == "AreaLightSource") {
       requireWorld(t);
       const std::string type = expectString(t, "an area light type");
-      if (type != "diffuse")
-        throw InputError(t.where, "unsupported area light type; supported: diffuse", type);
-      state_.areaLight = AreaLightSpec{type, withAttributes(parameters(), "light"), t.where};
+      if (type != "diffuse" && type != "volume")
+        throw InputError(t.where, "unsupported area light type; supported: diffuse, volume", type);
+      state_.areaLight = AreaLightSpec{type, withAttributes(parameters(), "light"), t.where, dir};
     } else if (d == "LightSource") {
       requireWorld(t);
       const std::string type = expectString(t, "a light type");
@@ -399,12 +399,19 @@ class Parser {
     }
     scene_.shapes.push_back(std::move(s));
     Shape& stored = scene_.shapes.back();
-    if (state_.areaLight) {
-      std::vector<std::unique_ptr<Light>> lights = createAreaLights(*state_.areaLight, stored);
-      check(state_.areaLight->params, "AreaLightSource \"" + state_.areaLight->type + "\"");
-      stored.firstLight = std::int64_t(scene_.lights.size());
-      for (auto& light : lights) addLight(std::move(light));
+    if (!state_.areaLight) return;
+    std::vector<std::unique_ptr<Light>> lights;
+    if (state_.areaLight->type == "volume") {
+      scene_.volumes.push_back(createVolumeEmitter(*state_.areaLight, stored, state_.ctm));
+      stored.volume = scene_.volumes.back().get();
+      if (!scene_.integrator.volumeReference) lights = createVolumeLights(stored, *stored.volume);
+    } else {
+      lights = createAreaLights(*state_.areaLight, stored);
     }
+    check(state_.areaLight->params, "AreaLightSource \"" + state_.areaLight->type + "\"");
+    if (lights.empty()) return;
+    stored.firstLight = std::int64_t(scene_.lights.size());
+    for (auto& light : lights) addLight(std::move(light));
   }
 
   void camera(const Token& t) {
@@ -507,6 +514,11 @@ class Parser {
     if (s.lightSampler != "uniform" && s.lightSampler != "power")
       throw InputError(params.find("lightsampler")->where,
                        "unsupported light sampler; supported: uniform, power", s.lightSampler);
+    const std::string volumeMode = params.getString("volumemode", "light");
+    if (volumeMode != "light" && volumeMode != "reference")
+      throw InputError(params.find("volumemode")->where,
+                       "unsupported volumemode; supported: light, reference", volumeMode);
+    s.volumeReference = volumeMode == "reference";
     if (params.getBool("regularize", false))
       throw InputError(params.find("regularize")->where, "path: \"regularize\" is not supported");
     check(params, "Integrator \"path\"");
@@ -541,6 +553,7 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   const auto parsed = Clock::now();
 
   scene->accel = std::make_unique<Accel>(scene->shapes);
+  for (auto& volume : scene->volumes) volume->attach(*scene->accel);
   for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
   std::vector<const Light*> lights;
   for (const auto& light : scene->lights) lights.push_back(light.get());

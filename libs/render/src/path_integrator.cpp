@@ -7,6 +7,19 @@ namespace {
 constexpr float kShadowEpsilon = 1e-4f;  // pbrt-v4's ShadowEpsilon
 constexpr int kMaxInterfaceCrossings = 256;
 
+// Where the ray being traced runs relative to VolumeLight glass (DESIGN §8).
+enum class Interior {
+  No,     // outside glass, or not known to be inside
+  First,  // refracted in from outside: its emission is already part of Le_s at the entry point
+  Later,  // after an internal reflection (or started inside)
+};
+
+// The kind of the segment leaving a vertex on `shape` (normal n) toward wi, arriving from wo.
+Interior nextInterior(const Shape& shape, const Vec3f& n, const Vec3f& wo, const Vec3f& wi) {
+  if (!shape.volume || dot(n, wi) >= 0) return Interior::No;
+  return dot(n, wo) > 0 ? Interior::First : Interior::Later;
+}
+
 Rgb albedoOf(const Bxdf& bxdf) {
   if (const auto* d = std::get_if<DiffuseBxdf>(&bxdf)) return d->R;
   if (const auto* c = std::get_if<ConductorBxdf>(&bxdf)) return frConductor(1, c->eta, c->k);
@@ -42,6 +55,12 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
   int depth = 0, interfaceCrossings = 0;
   float pBsdf = 1, etaScale = 1, distance = 0;
   LightSampleContext previous;
+  Interior interior = Interior::No;
+  // Rule 3 and 4 of DESIGN §8: which interior segments add their emission β·E.
+  auto addsInteriorEmission = [&](const VolumeEmitter& volume) {
+    if (scene_.integrator.volumeReference) return true;
+    return interior != Interior::First && volume.internalEmission();
+  };
   // Whether emission found by following the path is added with weight 1 (camera rays, after
   // specular bounces, or when light sampling is off), with an MIS weight, or not at all.
   auto emissionWeight = [&](const Light& light, const Vec3f& pLight, const Vec3f& nLight) -> float {
@@ -68,13 +87,20 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
                                                     shape.material && shape.material->usesUv());
     const Vec3f wo = -dir;
     distance += hit.t;
+    if (shape.volume && dot(si.n, dir) > 0) {  // the segment just traced ran inside the glass
+      const float length = molten::length(si.p - origin);
+      if (addsInteriorEmission(*shape.volume))
+        L += beta * shape.volume->E(origin, dir, length, sampler.get1D());
+      beta *= shape.volume->transmittance(length);
+    }
     if (const Light* area = scene_.areaLight(hit.shape, hit.prim)) {
-      const Rgb Le = area->L(si.p, si.n, si.uv, wo);
+      const Rgb Le = area->L(si, wo);
       if (!Le.isBlack()) L += beta * Le * emissionWeight(*area, si.p, si.n);
     }
     if (!shape.material) {  // "interface": continue the ray unchanged, without a bounce
       if (++interfaceCrossings > kMaxInterfaceCrossings) break;
       specularBounce = true;
+      interior = nextInterior(shape, si.n, wo, dir);
       origin = si.spawnOrigin(dir);
       ++(depth == 0 ? rays.camera : rays.bounce);
       continue;
@@ -95,6 +121,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     specularBounce = bs->specular;
     if (bs->transmission) etaScale *= sqr(bs->etap);
     previous = {si.p, si.n};
+    interior = nextInterior(shape, si.n, wo, bs->wi);
     origin = si.spawnOrigin(bs->wi);
     dir = bs->wi;
     ++rays.bounce;

@@ -14,6 +14,7 @@
 #include "materials.h"
 #include "sampler.h"
 #include "shapes.h"
+#include "volume_light.h"
 
 namespace molten::render {
 
@@ -47,6 +48,9 @@ struct SamplerSettings {
 struct IntegratorSettings {
   int maxDepth = 5;
   std::string lightSampler = "power";
+  // "string volumemode": "light" (VolumeLights are area lights, DESIGN §8 rules 1-3) or
+  // "reference" (they are not lights; every interior segment adds its emission, rule 4).
+  bool volumeReference = false;
 };
 
 struct SceneData {
@@ -61,6 +65,7 @@ struct SceneData {
   std::deque<Shape> shapes;
   std::vector<std::unique_ptr<Light>> lights;
   std::vector<const Light*> infiniteLights;
+  std::vector<std::unique_ptr<VolumeEmitter>> volumes;
   std::unique_ptr<LightSampler> lightSampler;
   std::unique_ptr<Accel> accel;
   double parseSeconds = 0, buildSeconds = 0;

@@ -22,6 +22,11 @@ std::size_t Shape::primitiveCount() const {
   return 1;
 }
 
+float Shape::area(std::uint32_t prim) const {
+  if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) return mesh->area(prim);
+  return std::get<Sphere>(geometry).area();
+}
+
 Bounds3f Shape::bounds() const {
   Bounds3f b;
   if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {

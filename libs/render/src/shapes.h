@@ -13,6 +13,7 @@
 namespace molten::render {
 
 class Material;
+class VolumeEmitter;
 
 struct TriangleMesh {
   std::vector<Vec3f> p;
@@ -46,9 +47,11 @@ struct Shape {
   std::variant<TriangleMesh, Sphere> geometry;
   const Material* material = nullptr;  // nullptr: "interface", no surface scattering
   std::int64_t firstLight = -1;        // index of the light of primitive 0, if emissive
+  const VolumeEmitter* volume = nullptr;  // the emission inside, for AreaLightSource "volume"
   FileLocation where;
 
   std::size_t primitiveCount() const;
+  float area(std::uint32_t prim) const;
   Bounds3f bounds() const;
   // The hit point; texture coordinates only when `withUv` (a sphere's cost two arc functions).
   SurfaceInteraction interaction(std::uint32_t prim, float u, float v, const Vec3f& rayOrigin,

@@ -1,0 +1,179 @@
+#include "volume_light.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "accel.h"
+#include "area_lights.h"
+#include "materials.h"
+#include "molten/grid/vdb_io.h"
+
+namespace molten::render {
+namespace {
+
+// A deterministic number in [0, 1) from a surface point: the stratified integrator's jitter
+// where Le_s has no sampler at hand (NEE and hits must agree on Le_s for MIS).
+float hashToUnit(const Vec3f& p) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull;
+  for (int i = 0; i < 3; ++i) {
+    std::uint32_t bits;
+    const float v = p[i];
+    std::memcpy(&bits, &v, sizeof bits);
+    h = (h ^ bits) * 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+  }
+  return float(h >> 40) * 0x1p-24f;
+}
+
+Rgb expRgb(const Rgb& v) { return {std::exp(v.r), std::exp(v.g), std::exp(v.b)}; }
+
+struct VolumeEmission {
+  const VolumeEmitter* emitter;
+  Rgb L(const SurfaceInteraction& si, const Vec3f& w) const { return emitter->Le(si, w); }
+  float phi(const Shape&, std::uint32_t prim) const { return emitter->phi(prim); }
+};
+static_assert(sizeof(TriangleLight<VolumeEmission>) <= 64, "a face light must stay small");
+
+}  // namespace
+
+VolumeEmitter::VolumeEmitter(const Shape& shape, EmissionField field, LineIntegrator integrator,
+                             const Transform& objectFromWorld, float eta, Rgb sigmaA,
+                             bool internalEmission)
+    : shape_(&shape),
+      field_(std::move(field)),
+      integrator_(integrator),
+      objectFromWorld_(objectFromWorld),
+      eta_(eta),
+      sigmaA_(sigmaA),
+      internalEmission_(internalEmission) {
+  field_.worldBounds(boundsLo_, boundsHi_);
+}
+
+// DESIGN §3: Le_s(p, ωo) = (1 − F(cosθo, η)) / η² · E(p, ωi, |q − p|), with ωi the refraction
+// of the outgoing ray into the interior through the shading normal and q the far side.
+Rgb VolumeEmitter::Le(const SurfaceInteraction& si, const Vec3f& wo) const {
+  const float cosThetaO = dot(si.ns, wo);
+  if (dot(si.n, wo) <= 0 || cosThetaO <= 0) return {};
+  Vec3f wi;
+  if (!refract(wo, si.ns, eta_, nullptr, &wi)) return {};
+  const Rgb Ls = E(si.p, wi, interiorLength(si, wi), hashToUnit(si.p)) *
+                 ((1 - frDielectric(cosThetaO, eta_)) / sqr(eta_));
+  return std::isfinite(Ls.luminance()) ? Ls : Rgb();
+}
+
+Rgb VolumeEmitter::E(const Vec3f& a, const Vec3f& d, float length, float u) const {
+  if (!(length > 0)) return {};
+  const Vec3f aObject = objectFromWorld_.point(a), dObject = objectFromWorld_.vector(d);
+  const float k = molten::length(dObject);  // object units per world unit along d
+  const Segment segment{Vec3d(aObject), Vec3d(dObject / k), double(length * k)};
+  return field_.integrate(segment, integrator_, u) / k;
+}
+
+Rgb VolumeEmitter::transmittance(float length) const { return expRgb(sigmaA_ * -length); }
+
+float VolumeEmitter::interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const {
+  const Vec3f origin = si.spawnOrigin(wi);
+  RayHit hit;
+  if (accel_->intersect(origin, wi, std::numeric_limits<float>::infinity(), &hit))
+    return molten::length(origin + wi * hit.t - si.p);
+  // An open mesh: the segment ends where the ray leaves the field's bounds (object space).
+  escapes_.fetch_add(1, std::memory_order_relaxed);
+  const Vec3f o = objectFromWorld_.point(si.p), d = objectFromWorld_.vector(wi);
+  float tExit = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0) continue;
+    const float t0 = float((boundsLo_[i] - o[i]) / d[i]), t1 = float((boundsHi_[i] - o[i]) / d[i]);
+    tExit = std::min(tExit, std::max(t0, t1));
+  }
+  return std::isfinite(tExit) ? std::max(0.f, tExit) : 0.f;
+}
+
+float VolumeEmitter::centreLuminance(std::uint32_t prim) const {
+  const SurfaceInteraction si =
+      std::holds_alternative<TriangleMesh>(shape_->geometry)
+          ? shape_->interaction(prim, 1.f / 3, 1.f / 3, {}, {}, 0, false)
+          : shape_->interaction(0, 0, 0, std::get<Sphere>(shape_->geometry).center +
+                                             Vec3f(0, 0, std::get<Sphere>(shape_->geometry).radius),
+                                {}, 0, false);
+  return Le(si, si.n).luminance();
+}
+
+void VolumeEmitter::attach(const Accel& accel) {
+  accel_ = &accel;
+  double sum = 0;
+  const std::size_t n = shape_->primitiveCount();
+  for (std::uint32_t prim = 0; prim < n; ++prim) sum += centreLuminance(prim);
+  meanLuminance_ = float(sum / double(n));
+}
+
+float VolumeEmitter::phi(std::uint32_t prim) const {
+  return kPi * shape_->area(prim) * (centreLuminance(prim) + 0.1f * meanLuminance_);
+}
+
+std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
+                                                   const Transform& worldFromObject) {
+  const ParamList& params = spec.params;
+  float eta = 1;  // "interface"
+  if (shape.material) {
+    const Bxdf bxdf = shape.material->bxdf({});
+    const auto* dielectric = std::get_if<DielectricBxdf>(&bxdf);
+    if (!dielectric)
+      throw InputError(shape.where,
+                       "AreaLightSource \"volume\" (" + spec.where.str() +
+                           ") needs a \"dielectric\" or \"interface\" material on its shape");
+    eta = dielectric->eta;
+  }
+  const std::string name = params.getString("filename", "");
+  if (name.empty()) throw InputError(spec.where, "volume light: needs \"string filename\"");
+  const std::filesystem::path file =
+      std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : spec.dir / name;
+
+  EmissionParams emission;
+  emission.L = params.getRgb("L").value_or(Rgb(1));
+  emission.scale = params.getFloat("scale", 1);
+  emission.temperatureOffset = params.getFloat("temperatureoffset", 0);
+  emission.temperatureScale = params.getFloat("temperaturescale", 1);
+  emission.temperatureCutoff = params.getFloat("temperaturecutoff", 100);
+  const std::string blackbody = params.getString("blackbody", "normalized");
+  if (blackbody != "normalized" && blackbody != "physical")
+    throw InputError(params.find("blackbody")->where,
+                     "volume light: blackbody must be normalized or physical", blackbody);
+  emission.blackbodyMode =
+      blackbody == "physical" ? BlackbodyMode::Physical : BlackbodyMode::Normalized;
+  const Param* sigmaParam = params.find("sigma_a");
+  const Rgb sigmaA = sigmaParam && sigmaParam->type == "float"
+                         ? Rgb(params.getFloat("sigma_a", 0))
+                         : params.getRgb("sigma_a").value_or(Rgb(0));
+  if (!sigmaA.isBlack()) {
+    // The field attenuates per object unit; that is one scale per world unit only when the
+    // transform scales uniformly.
+    const double s = worldFromObject.uniformScale();
+    if (s == 0)
+      throw InputError(sigmaParam->where,
+                       "volume light: sigma_a needs a transform without non-uniform scale");
+    emission.sigmaA = sigmaA * float(s);
+  }
+  LineIntegrator integrator;
+  const Param* integration = params.find("integration");
+  try {
+    integrator = parseLineIntegrator(params.getString("integration", "exact"),
+                                     params.getInt("steps", 64));
+  } catch (const UsageError& e) {
+    throw InputError(integration ? integration->where : spec.where, e.what());
+  }
+  const bool internalEmission = params.getBool("internalemission", true);
+
+  initializeVdb();
+  EmissionField field(readGrid(file, params.getString("grid", "emission")), emission);
+  return std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
+                                         worldFromObject.inverse(), eta, sigmaA,
+                                         internalEmission);
+}
+
+std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,
+                                                       const VolumeEmitter& emitter) {
+  return createShapeLights(shape, VolumeEmission{&emitter});
+}
+
+}  // namespace molten::render

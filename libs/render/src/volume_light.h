@@ -1,0 +1,69 @@
+#pragma once
+// The VolumeLight (DESIGN §3): every face of a closed dielectric shape is an area light whose
+// radiance is the Fresnel-transmitted line integral of the emission field inside the shape.
+// One VolumeEmitter per shape holds what all its faces share (field, IOR, integration rule); a
+// face light is a pointer to the shape, its index and a pointer to the emitter.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "lights.h"
+#include "molten/grid/emission_field.h"
+
+namespace molten::render {
+
+class Accel;
+
+class VolumeEmitter {
+ public:
+  // `objectFromWorld` maps world space into the shape's object space, where the grid lives.
+  // `sigmaA` is per world unit; `eta` is the relative IOR of the shape's surface.
+  VolumeEmitter(const Shape& shape, EmissionField field, LineIntegrator integrator,
+                const Transform& objectFromWorld, float eta, Rgb sigmaA, bool internalEmission);
+
+  // Le_s(p, ωo) of DESIGN §3 at surface point si (outward normals), zero for n·ωo <= 0.
+  Rgb Le(const SurfaceInteraction& si, const Vec3f& wo) const;
+  // E(a, d, L): the attenuated emission along a world-space interior segment (d unit length).
+  // `u` drives the stratified integrator.
+  Rgb E(const Vec3f& a, const Vec3f& d, float length, float u) const;
+  // exp(−σa·length): what a path keeps after an interior segment.
+  Rgb transmittance(float length) const;
+  bool internalEmission() const { return internalEmission_; }
+  float eta() const { return eta_; }
+
+  // The scene that interior rays are traced in; then the per-primitive power estimates.
+  void attach(const Accel& accel);
+  // Power of one primitive: π·A·luminance(Le_s) at its centre along its normal, plus a share
+  // of 1/10 of the shape's mean, so that a primitive whose estimate is 0 can still be chosen.
+  float phi(std::uint32_t prim) const;
+  // Interior rays that left the shape without hitting it (open meshes).
+  std::uint64_t escapes() const { return escapes_.load(std::memory_order_relaxed); }
+
+ private:
+  float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;
+  float centreLuminance(std::uint32_t prim) const;
+
+  const Shape* shape_;
+  EmissionField field_;
+  LineIntegrator integrator_;
+  Transform objectFromWorld_;
+  Vec3d boundsLo_, boundsHi_;  // of the field, object space
+  float eta_;
+  Rgb sigmaA_;
+  bool internalEmission_;
+  const Accel* accel_ = nullptr;
+  float meanLuminance_ = 0;
+  mutable std::atomic<std::uint64_t> escapes_{0};
+};
+
+// AreaLightSource "volume" on `shape` (placed by `worldFromObject`): reads the grid and the
+// parameters; the shape's material must be "dielectric" or "interface".
+std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
+                                                   const Transform& worldFromObject);
+// One light per primitive of the emitter's shape.
+std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,
+                                                       const VolumeEmitter& emitter);
+
+}  // namespace molten::render

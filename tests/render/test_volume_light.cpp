@@ -1,0 +1,216 @@
+// The VolumeLight (DESIGN §3, §8) against the analytic glass sphere and against the reference
+// mode (emissive medium behind glass, no light sampling of the glass).
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include "bxdf.h"
+#include "molten/core/error.h"
+#include "molten/grid/vdb_io.h"
+#include "molten/render/renderer.h"
+#include "path_integrator.h"
+#include "scene_data.h"
+
+using namespace molten;
+using namespace molten::render;
+
+namespace {
+
+constexpr float kEmission = 2;  // e, per unit length
+constexpr float kEta = 1.5f;
+
+// A uniform emission field of value kEmission over [-1.5, 1.5]³, voxel size 0.1: inside the
+// unit sphere every trilinear lookup sees only active voxels of the same value.
+std::filesystem::path uniformFieldFile() {
+  static const std::filesystem::path file = [] {
+    initializeVdb();
+    auto grid = openvdb::FloatGrid::create(0.f);
+    grid->setName("emission");
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
+    grid->tree().denseFill(openvdb::CoordBBox({-15, -15, -15}, {15, 15, 15}), kEmission, true);
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("molten_volume_light_" + std::to_string(::getpid()) + ".vdb");
+    writeGrids(path, {grid});
+    return path;
+  }();
+  return file;
+}
+
+std::string volumeLightLine(const std::string& extra = "") {
+  return "AreaLightSource \"volume\" \"string filename\" \"" + uniformFieldFile().string() +
+         "\" " + extra + "\n";
+}
+
+std::unique_ptr<SceneData> sceneFrom(const std::string& text) {
+  return parseScene(text, "test.pbrt", ".", false, [](const std::string&) {});
+}
+
+std::string sphereScene(const std::string& integrator, const std::string& lightParams) {
+  return "Integrator \"path\" " + integrator +
+         "\nCamera \"perspective\"\nWorldBegin\n"
+         "Material \"dielectric\" \"float eta\" 1.5\n" +
+         volumeLightLine(lightParams) + "Shape \"sphere\" \"float radius\" 1\n";
+}
+
+struct Estimate {
+  double mean = 0, standardError = 0;
+};
+
+// The radiance reaching z = −5 along +z at impact parameter b, averaged over n paths.
+Estimate radianceAtImpact(const SceneData& scene, float b, int n) {
+  const PathIntegrator integrator(scene, 1000, LightStrategy::Mis);
+  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), 7);
+  RayCounters rays;
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    sampler.startPixelSample(0, 0, std::uint32_t(i));
+    const double L = integrator.Li({b, 0, -5}, {0, 0, 1}, sampler, rays, nullptr).g;
+    sum += L;
+    sum2 += L * L;
+  }
+  const double mean = sum / n;
+  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
+}
+
+// DESIGN §8: chord c = 2R·cosθt with sinθt = b/(R·η), R = 1.
+double chord(float b) { return 2 * std::sqrt(1 - double(b) * b / (kEta * kEta)); }
+
+const float kImpacts[] = {0.f, 0.3f, 0.6f, 0.8f, 0.95f};
+
+TEST(VolumeLight, SingleSegmentSphereIsFresnelTransmittedChord) {
+  const auto scene = sceneFrom(sphereScene("", "\"bool internalemission\" false"));
+  for (const float b : kImpacts) {
+    const double F = frDielectric(std::sqrt(1 - b * b), kEta);
+    const double expected = (1 - F) * kEmission * chord(b) / (kEta * kEta);
+    const Estimate L = radianceAtImpact(*scene, b, 64);
+    EXPECT_NEAR(L.mean, expected, 0.005 * expected) << "b = " << b;
+    EXPECT_LT(L.standardError, 1e-6 * expected) << "deterministic without internal emission";
+  }
+}
+
+TEST(VolumeLight, FullModelSphereSumsTheFresnelSeries) {
+  const auto scene = sceneFrom(sphereScene("", ""));
+  for (const float b : kImpacts) {
+    const double expected = kEmission * chord(b) / (kEta * kEta);
+    const Estimate L = radianceAtImpact(*scene, b, 150000);
+    ASSERT_LT(3 * L.standardError, 0.005 * expected) << "too few paths for the tolerance";
+    EXPECT_NEAR(L.mean, expected, 0.005 * expected) << "b = " << b;
+  }
+}
+
+TEST(VolumeLight, ReferenceModeSphereMatchesTheAnalyticValue) {
+  const auto scene = sceneFrom(sphereScene("\"string volumemode\" \"reference\"", ""));
+  EXPECT_TRUE(scene->lights.empty());
+  const float b = 0.6f;
+  const double expected = kEmission * chord(b) / (kEta * kEta);
+  const Estimate L = radianceAtImpact(*scene, b, 40000);
+  EXPECT_NEAR(L.mean, expected, std::max(0.005 * expected, 4 * L.standardError));
+}
+
+TEST(VolumeLight, IsOneSidedAndFollowsTheShapeTransform) {
+  // A sphere moved by the transform carries its grid: the same radiance at the same impact.
+  const auto moved = sceneFrom(
+      "Camera \"perspective\"\nWorldBegin\nTranslate 0 0 1\nMaterial \"dielectric\" \"float eta\" "
+      "1.5\n" +
+      volumeLightLine("\"bool internalemission\" false") + "Shape \"sphere\" \"float radius\" 1\n");
+  const double F = frDielectric(std::sqrt(1 - 0.3 * 0.3), kEta);
+  EXPECT_NEAR(radianceAtImpact(*moved, 0.3f, 4).mean,
+              (1 - F) * kEmission * chord(0.3f) / (kEta * kEta), 1e-3);
+  ASSERT_EQ(moved->lights.size(), 1u);
+  const Shape& shape = moved->shapes[0];
+  const SurfaceInteraction si = shape.interaction(0, 0, 0, {0, 0, 2}, {}, 0, false);
+  EXPECT_GT(moved->lights[0]->L(si, {0, 0, 1}).g, 0);
+  EXPECT_EQ(moved->lights[0]->L(si, {0, 0, -1}).g, 0);  // toward the inside: nothing
+}
+
+TEST(VolumeLight, TriangleMeshHasOneLightPerFace) {
+  // An open square at z = 0 (normal −z toward the camera): the interior rays escape and end at
+  // the field's bounds; with η = 1 (interface) the radiance is e · (distance to z = 1.55).
+  const auto scene = sceneFrom(
+      "Camera \"perspective\"\nWorldBegin\nMaterial \"interface\"\n" +
+      volumeLightLine("\"bool internalemission\" false") +
+      "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
+      "\"integer indices\" [0 2 1  0 3 2]\n");
+  ASSERT_EQ(scene->lights.size(), 2u);
+  const Estimate L = radianceAtImpact(*scene, 0.2f, 4);
+  EXPECT_NEAR(L.mean, kEmission * 1.55, 1e-3);
+  EXPECT_GT(scene->volumes[0]->escapes(), 0u);
+}
+
+TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
+  try {
+    sceneFrom("Camera \"perspective\"\nWorldBegin\nMaterial \"diffuse\"\n" + volumeLightLine() +
+              "Shape \"sphere\"\n");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.pbrt:5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dielectric"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(sceneFrom(sphereScene("", "\"string integration\" \"simpson\"")), InputError);
+}
+
+// A glowing glass sphere on a diffuse floor, seen from above, in VolumeLight and reference mode.
+Image renderFloorScene(const std::string& mode, std::uint64_t seed) {
+  const std::string text =
+      "LookAt 0 4 -6  0 0.5 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
+      "Film \"rgb\" \"integer xresolution\" 24 \"integer yresolution\" 24\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 32\n"
+      "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + mode + "\"\n"
+      "WorldBegin\n"
+      "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [-4 0 -4  4 0 -4  4 0 4  -4 0 4] "
+      "\"integer indices\" [0 2 1  0 3 2]\n"
+      "AttributeBegin\nTranslate 0 1 0\nMaterial \"dielectric\" \"float eta\" 1.5\n" +
+      volumeLightLine() + "Shape \"sphere\" \"float radius\" 1\nAttributeEnd\n";
+  RenderOptions options;
+  options.quiet = true;
+  options.seed = seed;
+  return molten::render::render(Scene::fromString(text, "floor.pbrt"), options);
+}
+
+// Mean luminance of a pixel rectangle [x0, x1) × [y0, y1).
+double regionMean(const Image& image, int x0, int x1, int y0, int y1) {
+  double sum = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      sum += 0.2126 * image.at(x, y, 0) + 0.7152 * image.at(x, y, 1) + 0.0722 * image.at(x, y, 2);
+  return sum / ((x1 - x0) * (y1 - y0));
+}
+
+TEST(VolumeLight, VolumeLightModeAndReferenceModeAgree) {
+  struct Region {
+    const char* name;
+    int x0, x1, y0, y1;
+  };
+  const Region regions[] = {{"glass", 9, 15, 7, 13}, {"floor beside", 1, 6, 14, 20},
+                            {"floor in front", 8, 16, 19, 24}};
+  const int renders = 6;
+  // Region means of independent renders, [mode][region][render].
+  std::vector<double> means[2][3];
+  for (int i = 0; i < renders; ++i)
+    for (int mode = 0; mode < 2; ++mode) {
+      const Image image = renderFloorScene(mode == 0 ? "light" : "reference", 11 + i);
+      for (int r = 0; r < 3; ++r)
+        means[mode][r].push_back(
+            regionMean(image, regions[r].x0, regions[r].x1, regions[r].y0, regions[r].y1));
+    }
+  auto meanAndVariance = [](const std::vector<double>& v) {
+    const double m = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+    double ss = 0;
+    for (double x : v) ss += (x - m) * (x - m);
+    return std::pair{m, ss / double(v.size() - 1) / double(v.size())};  // mean, its variance
+  };
+  for (int r = 0; r < 3; ++r) {
+    const auto [mLight, vLight] = meanAndVariance(means[0][r]);
+    const auto [mRef, vRef] = meanAndVariance(means[1][r]);
+    EXPECT_GT(mLight, 0) << regions[r].name;
+    EXPECT_NEAR(mLight, mRef, 3 * std::sqrt(vLight + vRef))
+        << regions[r].name << ": standard errors " << std::sqrt(vLight) << ", " << std::sqrt(vRef);
+  }
+}
+
+}  // namespace
