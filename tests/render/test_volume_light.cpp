@@ -61,9 +61,9 @@ struct Estimate {
 };
 
 // The radiance reaching z = −5 along +z at impact parameter b, averaged over n paths.
-Estimate radianceAtImpact(const SceneData& scene, float b, int n) {
+Estimate radianceAtImpact(const SceneData& scene, float b, int n, std::uint64_t seed = 7) {
   const PathIntegrator integrator(scene, 1000, LightStrategy::Mis);
-  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), 7);
+  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), seed);
   RayCounters rays;
   double sum = 0, sum2 = 0;
   for (int i = 0; i < n; ++i) {
@@ -87,16 +87,17 @@ TEST(VolumeLight, SingleSegmentSphereIsFresnelTransmittedChord) {
     const double F = frDielectric(std::sqrt(1 - b * b), kEta);
     const double expected = (1 - F) * kEmission * chord(b) / (kEta * kEta);
     const Estimate L = radianceAtImpact(*scene, b, 64);
-    EXPECT_NEAR(L.mean, expected, 0.005 * expected) << "b = " << b;
+    EXPECT_NEAR(L.mean, expected, 1e-4 * expected) << "b = " << b;  // exact: only round-off
     EXPECT_LT(L.standardError, 1e-6 * expected) << "deterministic without internal emission";
   }
 }
 
 TEST(VolumeLight, FullModelSphereSumsTheFresnelSeries) {
   const auto scene = sceneFrom(sphereScene("", ""));
+  std::uint64_t seed = 7;  // independent paths for each impact parameter
   for (const float b : kImpacts) {
     const double expected = kEmission * chord(b) / (kEta * kEta);
-    const Estimate L = radianceAtImpact(*scene, b, 150000);
+    const Estimate L = radianceAtImpact(*scene, b, 150000, seed++);
     ASSERT_LT(3 * L.standardError, 0.005 * expected) << "too few paths for the tolerance";
     EXPECT_NEAR(L.mean, expected, 0.005 * expected) << "b = " << b;
   }
@@ -153,7 +154,8 @@ TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
   EXPECT_THROW(sceneFrom(sphereScene("", "\"string integration\" \"simpson\"")), InputError);
 }
 
-// A glowing glass sphere on a diffuse floor, seen from above, in VolumeLight and reference mode.
+// A glowing glass sphere on a diffuse floor, seen from above, lit also by a point light at the
+// right that casts the sphere's shadow to the left; in VolumeLight and reference mode.
 Image renderFloorScene(const std::string& mode, std::uint64_t seed) {
   const std::string text =
       "LookAt 0 4 -6  0 0.5 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
@@ -161,6 +163,7 @@ Image renderFloorScene(const std::string& mode, std::uint64_t seed) {
       "Sampler \"independent\" \"integer pixelsamples\" 32\n"
       "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + mode + "\"\n"
       "WorldBegin\n"
+      "LightSource \"point\" \"point3 from\" [4 5 0] \"rgb I\" [20 20 20]\n"
       "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
       "Shape \"trianglemesh\" \"point3 P\" [-4 0 -4  4 0 -4  4 0 4  -4 0 4] "
       "\"integer indices\" [0 2 1  0 3 2]\n"
@@ -186,9 +189,9 @@ TEST(VolumeLight, VolumeLightModeAndReferenceModeAgree) {
     const char* name;
     int x0, x1, y0, y1;
   };
-  const Region regions[] = {{"glass", 9, 15, 7, 13}, {"floor beside", 1, 6, 14, 20},
-                            {"floor in front", 8, 16, 19, 24}};
-  const int renders = 6;
+  const Region regions[] = {{"glass", 9, 15, 7, 13}, {"lit floor", 17, 23, 15, 21},
+                            {"shadow", 1, 5, 13, 18}};
+  const int renders = 12;
   // Region means of independent renders, [mode][region][render].
   std::vector<double> means[2][3];
   for (int i = 0; i < renders; ++i)
