@@ -51,8 +51,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
         "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
         "  \"mrays_per_second\": %.4f, \"mpaths_per_second\": %.4f,\n"
-        "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"stopped_by_time_limit\": "
-        "%s\n}\n",
+        "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
+        "  \"stopped_by_time_limit\": %s\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
         s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
         s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
@@ -60,7 +60,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
         s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,
         s.renderSeconds > 0 ? double(s.paths) / s.renderSeconds / 1e6 : 0.0, peakMemoryMiB(),
-        (unsigned long long)s.nonFiniteSamples, s.stoppedByTimeLimit ? "true" : "false");
+        (unsigned long long)s.nonFiniteSamples, (unsigned long long)s.interiorEscapes,
+        s.stoppedByTimeLimit ? "true" : "false");
     json << buf;
     if (!json) throw molten::InputError(file + ": cannot write the statistics");
   }
@@ -147,6 +148,11 @@ int main(int argc, char** argv) {
     if (!pngFile.empty()) writePng(image, pngFile, exposure);
     const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
     if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
+    if (!quiet && stats.interiorEscapes)
+      std::fprintf(stderr,
+                   "molten-render: warning: %llu VolumeLight interior rays escaped (an open mesh?); "
+                   "their segments end at the emission field's bounds\n",
+                   (unsigned long long)stats.interiorEscapes);
     if (!quiet)
       std::fprintf(stderr, "molten-render: %s: %d spp, %.2f s, %.2f Mrays/s%s\n", out.c_str(),
                    stats.samplesPerPixel, stats.renderSeconds,

@@ -92,6 +92,20 @@ TEST(VolumeLight, SingleSegmentSphereIsFresnelTransmittedChord) {
   }
 }
 
+TEST(VolumeLight, AttenuationFollowsBeerLambert) {
+  // E = e·(1 − exp(−σa·c))/σa along the chord; the sphere is scaled by 2 (world units double,
+  // σa stays per world unit), so R = 2 and b is scaled too.
+  const float sigma = 0.7f;
+  const auto scene = sceneFrom(
+      "Camera \"perspective\"\nWorldBegin\nScale 2 2 2\nMaterial \"dielectric\" \"float eta\" 1.5\n" +
+      volumeLightLine("\"bool internalemission\" false \"float sigma_a\" 0.7") +
+      "Shape \"sphere\" \"float radius\" 1\n");
+  const float b = 0.5f;  // of R
+  const double c = 2 * chord(b), F = frDielectric(std::sqrt(1 - b * b), kEta);
+  const double expected = (1 - F) / (kEta * kEta) * kEmission * (1 - std::exp(-sigma * c)) / sigma;
+  EXPECT_NEAR(radianceAtImpact(*scene, 2 * b, 4).mean, expected, 1e-4 * expected);
+}
+
 TEST(VolumeLight, FullModelSphereSumsTheFresnelSeries) {
   const auto scene = sceneFrom(sphereScene("", ""));
   std::uint64_t seed = 7;  // independent paths for each impact parameter
@@ -128,18 +142,31 @@ TEST(VolumeLight, IsOneSidedAndFollowsTheShapeTransform) {
   EXPECT_EQ(moved->lights[0]->L(si, {0, 0, -1}).g, 0);  // toward the inside: nothing
 }
 
-TEST(VolumeLight, TriangleMeshHasOneLightPerFace) {
+TEST(VolumeLight, OpenTriangleMeshHasOneLightPerFaceAndCountsEscapes) {
   // An open square at z = 0 (normal −z toward the camera): the interior rays escape and end at
-  // the field's bounds; with η = 1 (interface) the radiance is e · (distance to z = 1.55).
-  const auto scene = sceneFrom(
-      "Camera \"perspective\"\nWorldBegin\nMaterial \"interface\"\n" +
-      volumeLightLine("\"bool internalemission\" false") +
+  // the field's bounds; with η = 1 (interface) the radiance is e · (distance to z = 1.55). The
+  // file name is relative to the scene's directory.
+  const std::string text =
+      "Camera \"perspective\"\nFilm \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
+      "WorldBegin\nTranslate 0 0 3\nMaterial \"interface\"\n"
+      "AreaLightSource \"volume\" \"string filename\" \"" +
+      uniformFieldFile().filename().string() +
+      "\" \"bool internalemission\" false\n"
       "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
-      "\"integer indices\" [0 2 1  0 3 2]\n");
+      "\"integer indices\" [0 2 1  0 3 2]\n";
+  const auto scene = parseScene(text, "open.pbrt", uniformFieldFile().parent_path(), false,
+                                [](const std::string&) {});
   ASSERT_EQ(scene->lights.size(), 2u);
-  const Estimate L = radianceAtImpact(*scene, 0.2f, 4);
-  EXPECT_NEAR(L.mean, kEmission * 1.55, 1e-3);
+  EXPECT_NEAR(radianceAtImpact(*scene, 0.2f, 4).mean, kEmission * 1.55, 1e-3);
   EXPECT_GT(scene->volumes[0]->escapes(), 0u);
+
+  RenderOptions options;
+  options.quiet = true;
+  RenderStats stats;
+  molten::render::render(Scene::fromString(text, "open.pbrt", uniformFieldFile().parent_path()),
+                         options, &stats);
+  EXPECT_GT(stats.interiorEscapes, 0u);
+  EXPECT_EQ(stats.nonFiniteSamples, 0u);
 }
 
 TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {

@@ -76,6 +76,12 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
   const int tilesX = (width + kTileSize - 1) / kTileSize,
             tilesY = (height + kTileSize - 1) / kTileSize;
   std::atomic<std::uint64_t> cameraRays{0}, bounceRays{0}, shadowRays{0}, nonFinite{0};
+  auto interiorEscapes = [&] {
+    std::uint64_t n = 0;
+    for (const auto& volume : data.volumes) n += volume->escapes();
+    return n;
+  };
+  const std::uint64_t escapesBefore = interiorEscapes();
   Progress progress("render", std::uint64_t(width) * height * std::uint64_t(range[1] - range[0]),
                     "Msamples", 1e6, options.quiet);
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
@@ -201,6 +207,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
     statsOut->shadowRays = shadowRays;
     statsOut->paths = std::uint64_t(width) * height * std::uint64_t(samples);
     statsOut->nonFiniteSamples = nonFinite;
+    statsOut->interiorEscapes = interiorEscapes() - escapesBefore;
     statsOut->stoppedByTimeLimit = stoppedByTimeLimit;
   }
   return image;

@@ -36,6 +36,7 @@ struct RenderStats {
   std::uint64_t cameraRays = 0, bounceRays = 0, shadowRays = 0;
   std::uint64_t paths = 0;
   std::uint64_t nonFiniteSamples = 0;  // NaN or Inf radiance samples, zeroed
+  std::uint64_t interiorEscapes = 0;   // VolumeLight interior rays that left an open mesh
   bool stoppedByTimeLimit = false;
   std::uint64_t rays() const { return cameraRays + bounceRays + shadowRays; }
 };
