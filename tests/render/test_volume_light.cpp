@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <numeric>
 
 #include "bxdf.h"
@@ -183,23 +184,38 @@ TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
 
 // A glowing glass sphere on a diffuse floor, seen from above, lit also by a point light at the
 // right that casts the sphere's shadow to the left; in VolumeLight and reference mode.
-Image renderFloorScene(const std::string& mode, std::uint64_t seed) {
+const char* const kSphere = "Translate 0 1 0\nShape \"sphere\" \"float radius\" 1\n";
+// A closed cube (outward faces) of half size 0.8 just above the floor (not touching it: a face
+// coplanar with the floor would make interior rays hit either): internal reflection
+// and total internal reflection on flat faces, twelve face lights.
+const char* const kCube =
+    "Translate 0 0.85 0\nScale 0.8 0.8 0.8\nShape \"trianglemesh\" \"point3 P\" [-1 -1 -1  1 -1 -1  "
+    "1 1 -1  -1 1 -1  -1 -1 1  1 -1 1  1 1 1  -1 1 1] \"integer indices\" [0 2 1 0 3 2 4 5 6 4 6 7 "
+    "0 1 5 0 5 4 3 6 2 3 7 6 0 7 3 0 4 7 1 2 6 1 6 5]\n";
+
+Image renderFloorScene(const std::string& mode, std::uint64_t seed, const char* glass = kSphere,
+                       const std::string& lightSampler = "power",
+                       std::uint64_t* escapes = nullptr) {
   const std::string text =
       "LookAt 0 4 -6  0 0.5 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
       "Film \"rgb\" \"integer xresolution\" 24 \"integer yresolution\" 24\n"
       "Sampler \"independent\" \"integer pixelsamples\" 32\n"
-      "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + mode + "\"\n"
+      "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + mode +
+      "\" \"string lightsampler\" \"" + lightSampler + "\"\n"
       "WorldBegin\n"
       "LightSource \"point\" \"point3 from\" [4 5 0] \"rgb I\" [20 20 20]\n"
       "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
       "Shape \"trianglemesh\" \"point3 P\" [-4 0 -4  4 0 -4  4 0 4  -4 0 4] "
       "\"integer indices\" [0 2 1  0 3 2]\n"
-      "AttributeBegin\nTranslate 0 1 0\nMaterial \"dielectric\" \"float eta\" 1.5\n" +
-      volumeLightLine() + "Shape \"sphere\" \"float radius\" 1\nAttributeEnd\n";
+      "AttributeBegin\nMaterial \"dielectric\" \"float eta\" 1.5\n" + volumeLightLine() + glass +
+      "AttributeEnd\n";
   RenderOptions options;
   options.quiet = true;
   options.seed = seed;
-  return molten::render::render(Scene::fromString(text, "floor.pbrt"), options);
+  RenderStats stats;
+  Image image = molten::render::render(Scene::fromString(text, "floor.pbrt"), options, &stats);
+  if (escapes) *escapes += stats.interiorEscapes;
+  return image;
 }
 
 // Mean luminance of a pixel rectangle [x0, x1) × [y0, y1).
@@ -211,36 +227,68 @@ double regionMean(const Image& image, int x0, int x1, int y0, int y1) {
   return sum / ((x1 - x0) * (y1 - y0));
 }
 
-TEST(VolumeLight, VolumeLightModeAndReferenceModeAgree) {
-  struct Region {
-    const char* name;
-    int x0, x1, y0, y1;
-  };
-  const Region regions[] = {{"glass", 9, 15, 7, 13}, {"lit floor", 17, 23, 15, 21},
-                            {"shadow", 1, 5, 13, 18}};
-  const int renders = 12;
-  // Region means of independent renders, [mode][region][render].
-  std::vector<double> means[2][3];
-  for (int i = 0; i < renders; ++i)
-    for (int mode = 0; mode < 2; ++mode) {
-      const Image image = renderFloorScene(mode == 0 ? "light" : "reference", 11 + i);
-      for (int r = 0; r < 3; ++r)
-        means[mode][r].push_back(
-            regionMean(image, regions[r].x0, regions[r].x1, regions[r].y0, regions[r].y1));
-    }
-  auto meanAndVariance = [](const std::vector<double>& v) {
+struct Region {
+  const char* name;
+  int x0, x1, y0, y1;
+};
+
+// Region means of `renders` independent renders; returns {mean, variance of the mean} each.
+std::vector<std::pair<double, double>> regionEstimates(
+    const std::function<Image(std::uint64_t)>& renderSeed, const std::vector<Region>& regions,
+    int renders) {
+  std::vector<std::vector<double>> means(regions.size());
+  for (int i = 0; i < renders; ++i) {
+    const Image image = renderSeed(11 + std::uint64_t(i));
+    for (std::size_t r = 0; r < regions.size(); ++r)
+      means[r].push_back(
+          regionMean(image, regions[r].x0, regions[r].x1, regions[r].y0, regions[r].y1));
+  }
+  std::vector<std::pair<double, double>> out;
+  for (const auto& v : means) {
     const double m = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
     double ss = 0;
     for (double x : v) ss += (x - m) * (x - m);
-    return std::pair{m, ss / double(v.size() - 1) / double(v.size())};  // mean, its variance
-  };
-  for (int r = 0; r < 3; ++r) {
-    const auto [mLight, vLight] = meanAndVariance(means[0][r]);
-    const auto [mRef, vRef] = meanAndVariance(means[1][r]);
-    EXPECT_GT(mLight, 0) << regions[r].name;
-    EXPECT_NEAR(mLight, mRef, 3 * std::sqrt(vLight + vRef))
-        << regions[r].name << ": standard errors " << std::sqrt(vLight) << ", " << std::sqrt(vRef);
+    out.push_back({m, ss / double(v.size() - 1) / double(v.size())});
   }
+  return out;
+}
+
+// Each estimate agrees with the reference within 3 standard errors of the difference.
+void expectAgreement(const std::vector<std::pair<double, double>>& a,
+                     const std::vector<std::pair<double, double>>& reference,
+                     const std::vector<Region>& regions, const std::string& what) {
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    EXPECT_GT(a[r].first, 0) << what << ", " << regions[r].name;
+    EXPECT_NEAR(a[r].first, reference[r].first, 3 * std::sqrt(a[r].second + reference[r].second))
+        << what << ", " << regions[r].name << ": standard errors " << std::sqrt(a[r].second)
+        << ", " << std::sqrt(reference[r].second);
+  }
+}
+
+TEST(VolumeLight, VolumeLightModeAndReferenceModeAgree) {
+  const std::vector<Region> regions = {
+      {"glass", 9, 15, 7, 13}, {"lit floor", 17, 23, 15, 21}, {"shadow", 1, 5, 13, 18}};
+  const auto light = regionEstimates(
+      [](std::uint64_t seed) { return renderFloorScene("light", seed); }, regions, 12);
+  const auto reference = regionEstimates(
+      [](std::uint64_t seed) { return renderFloorScene("reference", seed); }, regions, 12);
+  expectAgreement(light, reference, regions, "sphere");
+}
+
+TEST(VolumeLight, ClosedMeshAgreesWithReferenceForBothLightSamplers) {
+  const std::vector<Region> regions = {
+      {"glass", 9, 15, 8, 14}, {"lit floor", 17, 23, 15, 21}, {"floor left", 1, 6, 14, 19}};
+  std::uint64_t escapes = 0;
+  const auto reference = regionEstimates(
+      [&](std::uint64_t seed) { return renderFloorScene("reference", seed, kCube, "power", &escapes); },
+      regions, 12);
+  for (const char* sampler : {"power", "uniform"}) {
+    const auto light = regionEstimates(
+        [&](std::uint64_t seed) { return renderFloorScene("light", seed, kCube, sampler, &escapes); },
+        regions, 12);
+    expectAgreement(light, reference, regions, std::string("cube, ") + sampler);
+  }
+  EXPECT_EQ(escapes, 0u) << "a closed mesh: every interior ray finds the far side";
 }
 
 }  // namespace
