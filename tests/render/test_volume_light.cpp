@@ -215,6 +215,7 @@ Image renderFloorScene(const std::string& mode, std::uint64_t seed, const char* 
   RenderStats stats;
   Image image = molten::render::render(Scene::fromString(text, "floor.pbrt"), options, &stats);
   if (escapes) *escapes += stats.interiorEscapes;
+  EXPECT_EQ(stats.nonFiniteSamples, 0u) << "silhouettes and grazing angles stay finite";
   return image;
 }
 
