@@ -80,6 +80,15 @@ Estimate radianceAtImpact(const SceneData& scene, float b, int n, std::uint64_t 
 // DESIGN §8: chord c = 2R·cosθt with sinθt = b/(R·η), R = 1.
 double chord(float b) { return 2 * std::sqrt(1 - double(b) * b / (kEta * kEta)); }
 
+const char* const kSphere = "Translate 0 1 0\nShape \"sphere\" \"float radius\" 1\n";
+// A closed cube (outward faces) of half size 0.8 just above the floor (not touching it: a face
+// coplanar with the floor would make interior rays hit either): internal reflection
+// and total internal reflection on flat faces, twelve face lights.
+const char* const kCube =
+    "Translate 0 0.85 0\nScale 0.8 0.8 0.8\nShape \"trianglemesh\" \"point3 P\" [-1 -1 -1  1 -1 -1  "
+    "1 1 -1  -1 1 -1  -1 -1 1  1 -1 1  1 1 1  -1 1 1] \"integer indices\" [0 2 1 0 3 2 4 5 6 4 6 7 "
+    "0 1 5 0 5 4 3 6 2 3 7 6 0 7 3 0 4 7 1 2 6 1 6 5]\n";
+
 const float kImpacts[] = {0.f, 0.3f, 0.6f, 0.8f, 0.95f};
 
 TEST(VolumeLight, SingleSegmentSphereIsFresnelTransmittedChord) {
@@ -170,6 +179,22 @@ TEST(VolumeLight, OpenTriangleMeshHasOneLightPerFaceAndCountsEscapes) {
   EXPECT_EQ(stats.nonFiniteSamples, 0u);
 }
 
+TEST(VolumeLight, FacePowersSumToTheEmittedPowerWithoutRefraction) {
+  // η = 1, no attenuation: everything emitted inside escapes, Σ Φ_f = 4π·∫e dV (luminance).
+  const double cubeVolume = std::pow(1.6, 3), ballVolume = 4.0 / 3 * M_PI;
+  for (const auto& [glass, volume] :
+       {std::pair{std::string(kCube), cubeVolume},
+        std::pair{std::string("Shape \"sphere\" \"float radius\" 1\n"), ballVolume}}) {
+    const auto scene = sceneFrom("Camera \"perspective\"\nWorldBegin\nMaterial \"interface\"\n" +
+                                 volumeLightLine("\"integer powersamples\" 1024") + glass);
+    double total = 0;
+    for (std::uint32_t f = 0; f < scene->shapes[0].primitiveCount(); ++f)
+      total += scene->volumes[0]->powerEstimate(f);
+    const double expected = 4 * M_PI * kEmission * volume;
+    EXPECT_NEAR(total, expected, 0.02 * expected) << glass;
+  }
+}
+
 TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
   try {
     sceneFrom("Camera \"perspective\"\nWorldBegin\nMaterial \"diffuse\"\n" + volumeLightLine() +
@@ -184,15 +209,6 @@ TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
 
 // A glowing glass sphere on a diffuse floor, seen from above, lit also by a point light at the
 // right that casts the sphere's shadow to the left; in VolumeLight and reference mode.
-const char* const kSphere = "Translate 0 1 0\nShape \"sphere\" \"float radius\" 1\n";
-// A closed cube (outward faces) of half size 0.8 just above the floor (not touching it: a face
-// coplanar with the floor would make interior rays hit either): internal reflection
-// and total internal reflection on flat faces, twelve face lights.
-const char* const kCube =
-    "Translate 0 0.85 0\nScale 0.8 0.8 0.8\nShape \"trianglemesh\" \"point3 P\" [-1 -1 -1  1 -1 -1  "
-    "1 1 -1  -1 1 -1  -1 -1 1  1 -1 1  1 1 1  -1 1 1] \"integer indices\" [0 2 1 0 3 2 4 5 6 4 6 7 "
-    "0 1 5 0 5 4 3 6 2 3 7 6 0 7 3 0 4 7 1 2 6 1 6 5]\n";
-
 Image renderFloorScene(const std::string& mode, std::uint64_t seed, const char* glass = kSphere,
                        const std::string& lightSampler = "power",
                        std::uint64_t* escapes = nullptr) {

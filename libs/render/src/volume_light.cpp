@@ -4,6 +4,8 @@
 #include <cstring>
 #include <limits>
 
+#include <tbb/parallel_for.h>
+
 #include "accel.h"
 #include "area_lights.h"
 #include "materials.h"
@@ -26,6 +28,13 @@ float hashToUnit(const Vec3f& p) {
   return float(h >> 40) * 0x1p-24f;
 }
 
+// The radical inverse of i in a prime base: the Halton sequence's coordinates.
+float radicalInverse(std::uint32_t i, std::uint32_t base) {
+  float inverse = 1.f / float(base), f = inverse, r = 0;
+  for (; i > 0; i /= base, f *= inverse) r += float(i % base) * f;
+  return std::min(r, kOneMinusEpsilon);
+}
+
 Rgb expRgb(const Rgb& v) { return {std::exp(v.r), std::exp(v.g), std::exp(v.b)}; }
 
 struct VolumeEmission {
@@ -39,14 +48,15 @@ static_assert(sizeof(TriangleLight<VolumeEmission>) <= 64, "a face light must st
 
 VolumeEmitter::VolumeEmitter(const Shape& shape, EmissionField field, LineIntegrator integrator,
                              const Transform& objectFromWorld, float eta, Rgb sigmaA,
-                             bool internalEmission)
+                             bool internalEmission, int powerSamples)
     : shape_(&shape),
       field_(std::move(field)),
       integrator_(integrator),
       objectFromWorld_(objectFromWorld),
       eta_(eta),
       sigmaA_(sigmaA),
-      internalEmission_(internalEmission) {
+      internalEmission_(internalEmission),
+      powerSamples_(powerSamples) {
   field_.worldBounds(boundsLo_, boundsHi_);
 }
 
@@ -89,26 +99,47 @@ float VolumeEmitter::interiorLength(const SurfaceInteraction& si, const Vec3f& w
   return std::isfinite(tExit) ? std::max(0.f, tExit) : 0.f;
 }
 
-float VolumeEmitter::centreLuminance(std::uint32_t prim) const {
-  const SurfaceInteraction si =
-      std::holds_alternative<TriangleMesh>(shape_->geometry)
-          ? shape_->interaction(prim, 1.f / 3, 1.f / 3, {}, {}, 0, false)
-          : shape_->interaction(0, 0, 0, std::get<Sphere>(shape_->geometry).center +
-                                             Vec3f(0, 0, std::get<Sphere>(shape_->geometry).radius),
-                                {}, 0, false);
-  return Le(si, si.n).luminance();
+float VolumeEmitter::meanLuminance(std::uint32_t prim) const {
+  double sum = 0;
+  for (int s = 0; s < powerSamples_; ++s) {
+    const std::uint32_t k = std::uint32_t(s) + 1;  // Halton index 0 is the corner (0, 0)
+    const Vec2f uPoint{radicalInverse(k, 2), radicalInverse(k, 3)};
+    const Vec2f uDir{radicalInverse(k, 5), radicalInverse(k, 7)};
+    SurfaceInteraction si;
+    if (std::holds_alternative<TriangleMesh>(shape_->geometry)) {
+      const auto b = sampleUniformTriangle(uPoint);
+      si = shape_->interaction(prim, b[1], b[2], {}, {}, 0, false);
+    } else {
+      const Sphere& sphere = std::get<Sphere>(shape_->geometry);
+      si = shape_->interaction(0, 0, 0, sphere.center + sampleUniformSphere(uPoint) * sphere.radius,
+                               {}, 0, false);
+    }
+    sum += Le(si, Frame::fromZ(si.n).fromLocal(sampleCosineHemisphere(uDir))).luminance();
+  }
+  return float(sum / powerSamples_);
 }
 
 void VolumeEmitter::attach(const Accel& accel) {
   accel_ = &accel;
-  double sum = 0;
   const std::size_t n = shape_->primitiveCount();
-  for (std::uint32_t prim = 0; prim < n; ++prim) sum += centreLuminance(prim);
-  meanLuminance_ = float(sum / double(n));
+  luminance_.assign(n, 0.f);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t prim) {
+    luminance_[prim] = meanLuminance(std::uint32_t(prim));
+  });
+  double sum = 0, area = 0;
+  for (std::uint32_t prim = 0; prim < n; ++prim) {
+    sum += double(luminance_[prim]) * shape_->area(prim);
+    area += shape_->area(prim);
+  }
+  meanLuminance_ = area > 0 ? float(sum / area) : 0.f;
+}
+
+float VolumeEmitter::powerEstimate(std::uint32_t prim) const {
+  return kPi * shape_->area(prim) * luminance_[prim];
 }
 
 float VolumeEmitter::phi(std::uint32_t prim) const {
-  return kPi * shape_->area(prim) * (centreLuminance(prim) + 0.1f * meanLuminance_);
+  return powerEstimate(prim) + kPi * shape_->area(prim) * 0.1f * meanLuminance_;
 }
 
 std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
@@ -163,12 +194,15 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
     throw InputError(integration ? integration->where : spec.where, e.what());
   }
   const bool internalEmission = params.getBool("internalemission", true);
+  const int powerSamples = params.getInt("powersamples", 64);
+  if (powerSamples < 1)
+    throw InputError(params.find("powersamples")->where, "volume light: powersamples must be >= 1");
 
   initializeVdb();
   EmissionField field(readGrid(file, params.getString("grid", "emission")), emission);
   return std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
                                          worldFromObject.inverse(), eta, sigmaA,
-                                         internalEmission);
+                                         internalEmission, powerSamples);
 }
 
 std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,

@@ -21,7 +21,8 @@ class VolumeEmitter {
   // `objectFromWorld` maps world space into the shape's object space, where the grid lives.
   // `sigmaA` is per world unit; `eta` is the relative IOR of the shape's surface.
   VolumeEmitter(const Shape& shape, EmissionField field, LineIntegrator integrator,
-                const Transform& objectFromWorld, float eta, Rgb sigmaA, bool internalEmission);
+                const Transform& objectFromWorld, float eta, Rgb sigmaA, bool internalEmission,
+                int powerSamples);
 
   // Le_s(p, ωo) of DESIGN §3 at surface point si (outward normals), zero for n·ωo <= 0.
   Rgb Le(const SurfaceInteraction& si, const Vec3f& wo) const;
@@ -33,17 +34,21 @@ class VolumeEmitter {
   bool internalEmission() const { return internalEmission_; }
   float eta() const { return eta_; }
 
-  // The scene that interior rays are traced in; then the per-primitive power estimates.
+  // The scene that interior rays are traced in; then the per-primitive power estimates
+  // Φ_f ≈ A_f·π·mean(luminance(Le_s)) over `powerSamples` Halton points on the face and
+  // cosine-distributed directions (DESIGN §5), in parallel.
   void attach(const Accel& accel);
-  // Power of one primitive: π·A·luminance(Le_s) at its centre along its normal, plus a share
-  // of 1/10 of the shape's mean, so that a primitive whose estimate is 0 can still be chosen.
+  float powerEstimate(std::uint32_t prim) const;  // Φ_f (luminance)
+  // What the power light sampler uses: Φ_f plus a defensive share, 1/10 of the shape's mean
+  // luminance times the face's area, so that a face whose estimate is 0 but that emits keeps a
+  // non-zero probability (unless every face of the shape estimated 0).
   float phi(std::uint32_t prim) const;
   // Interior rays that left the shape without hitting it (open meshes).
   std::uint64_t escapes() const { return escapes_.load(std::memory_order_relaxed); }
 
  private:
   float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;
-  float centreLuminance(std::uint32_t prim) const;
+  float meanLuminance(std::uint32_t prim) const;  // of Le_s over the face and its hemisphere
 
   const Shape* shape_;
   EmissionField field_;
@@ -54,6 +59,8 @@ class VolumeEmitter {
   Rgb sigmaA_;
   bool internalEmission_;
   const Accel* accel_ = nullptr;
+  int powerSamples_;
+  std::vector<float> luminance_;  // per primitive, from attach()
   float meanLuminance_ = 0;
   mutable std::atomic<std::uint64_t> escapes_{0};
 };
