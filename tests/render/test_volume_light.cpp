@@ -195,6 +195,23 @@ TEST(VolumeLight, FacePowersSumToTheEmittedPowerWithoutRefraction) {
   }
 }
 
+TEST(VolumeLight, DegenerateFacesEmitNothingAndStayFinite) {
+  // A zero-area triangle has no normal (NaN): it must give zero, not an invalid interior ray.
+  const std::string text =
+      "Camera \"perspective\"\nFilm \"rgb\" \"integer xresolution\" 8 \"integer yresolution\" 8\n"
+      "WorldBegin\nTranslate 0 0 3\nMaterial \"dielectric\" \"float eta\" 1.5\n" +
+      volumeLightLine() +
+      "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
+      "\"integer indices\" [0 2 1  0 3 2  1 1 2]\n";
+  const auto scene = sceneFrom(text);
+  EXPECT_EQ(scene->volumes[0]->powerEstimate(2), 0);
+  RenderOptions options;
+  options.quiet = true;
+  RenderStats stats;
+  molten::render::render(Scene::fromString(text, "degenerate.pbrt"), options, &stats);
+  EXPECT_EQ(stats.nonFiniteSamples, 0u);
+}
+
 TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
   try {
     sceneFrom("Camera \"perspective\"\nWorldBegin\nMaterial \"diffuse\"\n" + volumeLightLine() +

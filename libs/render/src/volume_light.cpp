@@ -64,7 +64,7 @@ VolumeEmitter::VolumeEmitter(const Shape& shape, EmissionField field, LineIntegr
 // of the outgoing ray into the interior through the shading normal and q the far side.
 Rgb VolumeEmitter::Le(const SurfaceInteraction& si, const Vec3f& wo) const {
   const float cosThetaO = dot(si.ns, wo);
-  if (dot(si.n, wo) <= 0 || cosThetaO <= 0) return {};
+  if (!(dot(si.n, wo) > 0 && cosThetaO > 0)) return {};  // also a degenerate face's NaN normal
   Vec3f wi;
   if (!refract(wo, si.ns, eta_, nullptr, &wi)) return {};
   const Rgb Ls = E(si.p, wi, interiorLength(si, wi), hashToUnit(si.p)) *
