@@ -9,19 +9,16 @@
 #include <sstream>
 
 #include "molten/core/error.h"
+#include "molten/core/matrix4.h"
 
 namespace molten {
 
 namespace {
 
 // Affine 4x4 transform, row-major, last row (0 0 0 1).
-using Matrix = std::array<std::array<double, 4>, 4>;
+using Matrix = Matrix4;
 
-Matrix identity() {
-  Matrix m{};
-  for (int i = 0; i < 4; ++i) m[i][i] = 1;
-  return m;
-}
+Matrix identity() { return identityMatrix(); }
 
 Matrix operator*(const Matrix& a, const Matrix& b) {
   Matrix m{};
@@ -239,19 +236,7 @@ Matrix fromPbrt(const std::vector<double>& v) {
 
 Matrix rotation(double degrees, Vec3d axis, const FileLocation& where) {
   if (length(axis) == 0) throw InputError(where, "Rotate: zero axis");
-  const Vec3d a = normalize(axis);
-  const double th = degrees * std::numbers::pi / 180, s = std::sin(th), c = std::cos(th);
-  Matrix m = identity();
-  m[0][0] = a.x * a.x + (1 - a.x * a.x) * c;
-  m[0][1] = a.x * a.y * (1 - c) - a.z * s;
-  m[0][2] = a.x * a.z * (1 - c) + a.y * s;
-  m[1][0] = a.x * a.y * (1 - c) + a.z * s;
-  m[1][1] = a.y * a.y + (1 - a.y * a.y) * c;
-  m[1][2] = a.y * a.z * (1 - c) - a.x * s;
-  m[2][0] = a.x * a.z * (1 - c) - a.y * s;
-  m[2][1] = a.y * a.z * (1 - c) + a.x * s;
-  m[2][2] = a.z * a.z + (1 - a.z * a.z) * c;
-  return m;
+  return rotationMatrix(degrees, normalize(axis));
 }
 
 }  // namespace

@@ -73,20 +73,7 @@ Transform Transform::scale(const Vec3d& s) {
 }
 
 Transform Transform::rotate(double degrees, Vec3d axis) {
-  const double len = std::sqrt(dot(axis, axis));
-  const Vec3d a = axis / len;
-  const double theta = degrees * 3.14159265358979323846 / 180;
-  const double s = std::sin(theta), c = std::cos(theta);
-  Matrix m = identity();
-  m[0][0] = a.x * a.x + (1 - a.x * a.x) * c;
-  m[0][1] = a.x * a.y * (1 - c) - a.z * s;
-  m[0][2] = a.x * a.z * (1 - c) + a.y * s;
-  m[1][0] = a.x * a.y * (1 - c) + a.z * s;
-  m[1][1] = a.y * a.y + (1 - a.y * a.y) * c;
-  m[1][2] = a.y * a.z * (1 - c) - a.x * s;
-  m[2][0] = a.x * a.z * (1 - c) - a.y * s;
-  m[2][1] = a.y * a.z * (1 - c) + a.x * s;
-  m[2][2] = a.z * a.z + (1 - a.z * a.z) * c;
+  const Matrix m = rotationMatrix(degrees, axis / std::sqrt(dot(axis, axis)));
   Matrix t = identity();  // a rotation's inverse is its transpose
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) t[i][j] = m[j][i];

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <limits>
 
+#include "molten/core/matrix4.h"
 #include "molten/core/vec.h"
 
 namespace molten::render {
@@ -92,7 +93,7 @@ struct Frame {
 // An affine transform as a 4x4 matrix with its inverse (column vectors: p' = m * p).
 class Transform {
  public:
-  using Matrix = std::array<std::array<double, 4>, 4>;
+  using Matrix = Matrix4;
   Transform() : m_(identity()), inv_(identity()) {}
   Transform(const Matrix& m, const Matrix& inv) : m_(m), inv_(inv) {}
   // Returns false when m is singular.
