@@ -4,6 +4,8 @@ molten_test(test_render
 target_include_directories(test_render PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 molten_test(test_volume_light SOURCES test_volume_light.cpp DEPS molten::render molten::grid)
 target_include_directories(test_volume_light PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_test(test_light_sampler SOURCES test_light_sampler.cpp DEPS molten::render molten::grid)
+target_include_directories(test_light_sampler PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 add_test(NAME render_cli_split_merge
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_split_merge.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-imgtool>)

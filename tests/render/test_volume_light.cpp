@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <numeric>
 
 #include "bxdf.h"
@@ -15,6 +16,7 @@
 #include "molten/render/renderer.h"
 #include "path_integrator.h"
 #include "scene_data.h"
+#include "test_scenes.h"
 
 using namespace molten;
 using namespace molten::render;
@@ -24,21 +26,31 @@ namespace {
 constexpr float kEmission = 2;  // e, per unit length
 constexpr float kEta = 1.5f;
 
-// A uniform emission field of value kEmission over [-1.5, 1.5]³, voxel size 0.1: inside the
-// unit sphere every trilinear lookup sees only active voxels of the same value.
+// A field file over [-1.5, 1.5]³ (voxel size 0.1) with e(x) at the voxel centres, written once
+// per `name`: inside the unit sphere (or cube) every trilinear lookup sees only active voxels.
+std::filesystem::path fieldFile(const std::string& name,
+                                const std::function<float(double, double, double)>& e) {
+  static std::map<std::string, std::filesystem::path> files;
+  if (auto it = files.find(name); it != files.end()) return it->second;
+  initializeVdb();
+  auto grid = openvdb::FloatGrid::create(0.f);
+  grid->setName("emission");
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
+  auto accessor = grid->getAccessor();
+  for (int i = -15; i <= 15; ++i)
+    for (int j = -15; j <= 15; ++j)
+      for (int k = -15; k <= 15; ++k)
+        if (const float v = e(0.1 * i, 0.1 * j, 0.1 * k); v != 0)
+          accessor.setValue(openvdb::Coord(i, j, k), v);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("molten_volume_light_" + name + "_" + std::to_string(::getpid()) + ".vdb");
+  writeGrids(path, {grid});
+  return files[name] = path;
+}
+
+// A uniform emission field of value kEmission.
 std::filesystem::path uniformFieldFile() {
-  static const std::filesystem::path file = [] {
-    initializeVdb();
-    auto grid = openvdb::FloatGrid::create(0.f);
-    grid->setName("emission");
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
-    grid->tree().denseFill(openvdb::CoordBBox({-15, -15, -15}, {15, 15, 15}), kEmission, true);
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("molten_volume_light_" + std::to_string(::getpid()) + ".vdb");
-    writeGrids(path, {grid});
-    return path;
-  }();
-  return file;
+  return fieldFile("uniform", [](double, double, double) { return kEmission; });
 }
 
 std::string volumeLightLine(const std::string& extra = "") {
@@ -84,10 +96,11 @@ const char* const kSphere = "Translate 0 1 0\nShape \"sphere\" \"float radius\" 
 // A closed cube (outward faces) of half size 0.8 just above the floor (not touching it: a face
 // coplanar with the floor would make interior rays hit either): internal reflection
 // and total internal reflection on flat faces, twelve face lights.
-const char* const kCube =
-    "Translate 0 0.85 0\nScale 0.8 0.8 0.8\nShape \"trianglemesh\" \"point3 P\" [-1 -1 -1  1 -1 -1  "
-    "1 1 -1  -1 1 -1  -1 -1 1  1 -1 1  1 1 1  -1 1 1] \"integer indices\" [0 2 1 0 3 2 4 5 6 4 6 7 "
-    "0 1 5 0 5 4 3 6 2 3 7 6 0 7 3 0 4 7 1 2 6 1 6 5]\n";
+const std::string kUnitCube =
+    "Shape \"trianglemesh\" \"point3 P\" [-1 -1 -1  1 -1 -1  1 1 -1  -1 1 -1  -1 -1 1  1 -1 1  1 1 1  "
+    "-1 1 1] \"integer indices\" [0 2 1 0 3 2 4 5 6 4 6 7 0 1 5 0 5 4 3 6 2 3 7 6 0 7 3 0 4 7 1 2 6 1 "
+    "6 5]\n";
+const std::string kCube = "Translate 0 0.85 0\nScale 0.8 0.8 0.8\n" + kUnitCube;
 
 const float kImpacts[] = {0.f, 0.3f, 0.6f, 0.8f, 0.95f};
 
@@ -226,25 +239,32 @@ TEST(VolumeLight, NeedsADielectricOrInterfaceMaterial) {
 
 // A glowing glass sphere on a diffuse floor, seen from above, lit also by a point light at the
 // right that casts the sphere's shadow to the left; in VolumeLight and reference mode.
-Image renderFloorScene(const std::string& mode, std::uint64_t seed, const char* glass = kSphere,
-                       const std::string& lightSampler = "power",
-                       std::uint64_t* escapes = nullptr) {
+struct FloorScene {
+  std::string mode = "light";
+  std::string glass = kSphere;
+  std::string lightSampler = "bvh";
+  std::string volumeLight = volumeLightLine();
+  LightStrategy strategy = LightStrategy::Mis;
+};
+
+Image renderFloorScene(const FloorScene& f, std::uint64_t seed, std::uint64_t* escapes = nullptr) {
   const std::string text =
       "LookAt 0 4 -6  0 0.5 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
       "Film \"rgb\" \"integer xresolution\" 24 \"integer yresolution\" 24\n"
       "Sampler \"independent\" \"integer pixelsamples\" 32\n"
-      "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + mode +
-      "\" \"string lightsampler\" \"" + lightSampler + "\"\n"
+      "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + f.mode +
+      "\" \"string lightsampler\" \"" + f.lightSampler + "\"\n"
       "WorldBegin\n"
       "LightSource \"point\" \"point3 from\" [4 5 0] \"rgb I\" [20 20 20]\n"
       "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
       "Shape \"trianglemesh\" \"point3 P\" [-4 0 -4  4 0 -4  4 0 4  -4 0 4] "
       "\"integer indices\" [0 2 1  0 3 2]\n"
-      "AttributeBegin\nMaterial \"dielectric\" \"float eta\" 1.5\n" + volumeLightLine() + glass +
+      "AttributeBegin\nMaterial \"dielectric\" \"float eta\" 1.5\n" + f.volumeLight + f.glass +
       "AttributeEnd\n";
   RenderOptions options;
   options.quiet = true;
   options.seed = seed;
+  options.strategy = f.strategy;
   RenderStats stats;
   Image image = molten::render::render(Scene::fromString(text, "floor.pbrt"), options, &stats);
   if (escapes) *escapes += stats.interiorEscapes;
@@ -262,7 +282,7 @@ double regionMean(const Image& image, int x0, int x1, int y0, int y1) {
 }
 
 struct Region {
-  const char* name;
+  std::string name;
   int x0, x1, y0, y1;
 };
 
@@ -287,13 +307,15 @@ std::vector<std::pair<double, double>> regionEstimates(
   return out;
 }
 
-// Each estimate agrees with the reference within 3 standard errors of the difference.
+// Each estimate agrees with the reference within `sigmas` standard errors of the difference.
 void expectAgreement(const std::vector<std::pair<double, double>>& a,
                      const std::vector<std::pair<double, double>>& reference,
-                     const std::vector<Region>& regions, const std::string& what) {
+                     const std::vector<Region>& regions, const std::string& what,
+                     double sigmas = 3) {
   for (std::size_t r = 0; r < regions.size(); ++r) {
     EXPECT_GT(a[r].first, 0) << what << ", " << regions[r].name;
-    EXPECT_NEAR(a[r].first, reference[r].first, 3 * std::sqrt(a[r].second + reference[r].second))
+    EXPECT_NEAR(a[r].first, reference[r].first,
+                sigmas * std::sqrt(a[r].second + reference[r].second))
         << what << ", " << regions[r].name << ": standard errors " << std::sqrt(a[r].second)
         << ", " << std::sqrt(reference[r].second);
   }
@@ -303,26 +325,188 @@ TEST(VolumeLight, VolumeLightModeAndReferenceModeAgree) {
   const std::vector<Region> regions = {
       {"glass", 9, 15, 7, 13}, {"lit floor", 17, 23, 15, 21}, {"shadow", 1, 5, 13, 18}};
   const auto light = regionEstimates(
-      [](std::uint64_t seed) { return renderFloorScene("light", seed); }, regions, 12);
+      [](std::uint64_t seed) { return renderFloorScene({}, seed); }, regions, 12);
   const auto reference = regionEstimates(
-      [](std::uint64_t seed) { return renderFloorScene("reference", seed); }, regions, 12);
+      [](std::uint64_t seed) { return renderFloorScene({.mode = "reference"}, seed); }, regions,
+      12);
   expectAgreement(light, reference, regions, "sphere");
 }
 
-TEST(VolumeLight, ClosedMeshAgreesWithReferenceForBothLightSamplers) {
+TEST(VolumeLight, ClosedMeshAgreesWithReferenceForEveryLightSampler) {
   const std::vector<Region> regions = {
       {"glass", 9, 15, 8, 14}, {"lit floor", 17, 23, 15, 21}, {"floor left", 1, 6, 14, 19}};
   std::uint64_t escapes = 0;
   const auto reference = regionEstimates(
-      [&](std::uint64_t seed) { return renderFloorScene("reference", seed, kCube, "power", &escapes); },
+      [&](std::uint64_t seed) {
+        return renderFloorScene({.mode = "reference", .glass = kCube}, seed, &escapes);
+      },
       regions, 12);
-  for (const char* sampler : {"power", "uniform"}) {
+  for (const char* sampler : {"bvh", "power", "uniform"}) {
     const auto light = regionEstimates(
-        [&](std::uint64_t seed) { return renderFloorScene("light", seed, kCube, sampler, &escapes); },
+        [&](std::uint64_t seed) {
+          return renderFloorScene({.glass = kCube, .lightSampler = sampler}, seed, &escapes);
+        },
         regions, 12);
     expectAgreement(light, reference, regions, std::string("cube, ") + sampler);
   }
   EXPECT_EQ(escapes, 0u) << "a closed mesh: every interior ray finds the far side";
+}
+
+// The image in 4 × 4 blocks of 6 × 6 pixels, those the reference lights (mean > `floor`).
+std::vector<Region> litBlocks(const Image& reference, double floor) {
+  std::vector<Region> blocks;
+  for (int by = 0; by < 4; ++by)
+    for (int bx = 0; bx < 4; ++bx) {
+      const Region r{"block " + std::to_string(bx) + "," + std::to_string(by), 6 * bx,
+                     6 * bx + 6, 6 * by, 6 * by + 6};
+      if (regionMean(reference, r.x0, r.x1, r.y0, r.y1) > floor) blocks.push_back(r);
+    }
+  return blocks;
+}
+
+// Two glass spheres (meshes) and a glass cube with different emission, a one-sided diffuse
+// area light above and a point light, over a diffuse floor.
+Image renderSeveralLights(const std::string& lightSampler, std::uint64_t seed,
+                          LightStrategy strategy = LightStrategy::Mis) {
+  const std::string text =
+      "LookAt 0 5 -7  0 0.5 0.5  0 1 0\nCamera \"perspective\" \"float fov\" 45\n"
+      "Film \"rgb\" \"integer xresolution\" 24 \"integer yresolution\" 24\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 16\n"
+      "Integrator \"path\" \"integer maxdepth\" 6 \"string lightsampler\" \"" + lightSampler +
+      "\"\nWorldBegin\n"
+      "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [-5 0 -5  5 0 -5  5 0 5  -5 0 5] "
+      "\"integer indices\" [0 2 1  0 3 2]\n"
+      "AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [3 3 3]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [-1 4 -1  1 4 -1  1 4 1  -1 4 1] "
+      "\"integer indices\" [0 1 2  0 2 3]\nAttributeEnd\n"
+      "Material \"dielectric\" \"float eta\" 1.5\n"
+      "AttributeBegin\nTranslate -1.6 0.65 0\n" +
+      volumeLightLine("\"rgb L\" [1 0.5 0.2]") + test::sphereMesh(0, 0, 0, 0.6, 8, 12) +
+      "AttributeEnd\nAttributeBegin\nTranslate 1.5 0.55 0.5\n" +
+      volumeLightLine("\"rgb L\" [0.3 0.6 1] \"float scale\" 3") +
+      test::sphereMesh(0, 0, 0, 0.5, 8, 12) +
+      "AttributeEnd\nAttributeBegin\nTranslate 0 0.45 2\nScale 0.4 0.4 0.4\n" +
+      volumeLightLine("\"float scale\" 0.5") + kUnitCube + "AttributeEnd\n";
+  RenderOptions options;
+  options.quiet = true;
+  options.seed = seed;
+  options.strategy = strategy;
+  RenderStats stats;
+  Image image = molten::render::render(Scene::fromString(text, "several.pbrt"), options, &stats);
+  EXPECT_EQ(stats.nonFiniteSamples, 0u);
+  return image;
+}
+
+TEST(VolumeLight, LightSamplersAgreeOnSeveralVolumeLightsAndAnAreaLight) {
+  // MIS stays unbiased for any light-selection pmf that sample() and pmf() share: uniform,
+  // power and bvh converge to the same image. 8 independent renders each; every lit 6×6 block.
+  const auto regions = litBlocks(renderSeveralLights("uniform", 99), 1e-3);
+  ASSERT_GE(regions.size(), 8u);
+  const int renders = 8;
+  const auto uniform = regionEstimates(
+      [](std::uint64_t seed) { return renderSeveralLights("uniform", seed); }, regions, renders);
+  for (const char* sampler : {"power", "bvh"}) {
+    const auto estimate = regionEstimates(
+        [&](std::uint64_t seed) { return renderSeveralLights(sampler, 100 + seed); }, regions,
+        renders);
+    expectAgreement(estimate, uniform, regions, sampler, 4);
+  }
+}
+
+// Mean of |a − b| over mean |b| (luminance) of two renders of the same pixels.
+double relativeDifference(const Image& a, const Image& b) {
+  double diff = 0, sum = 0;
+  for (int y = 0; y < b.height; ++y)
+    for (int x = 0; x < b.width; ++x) {
+      const double la = regionMean(a, x, x + 1, y, y + 1), lb = regionMean(b, x, x + 1, y, y + 1);
+      diff += std::fabs(la - lb);
+      sum += std::fabs(lb);
+    }
+  return diff / sum;
+}
+
+TEST(VolumeLight, MidpointConvergesToExactWithMoreSteps) {
+  // A field that is not linear (where midpoint is exact): its error shrinks with the steps.
+  // The uniform light sampler does not depend on the face powers, so every render traces the
+  // same paths and the differences are the integration error alone, without noise.
+  const auto wavy = fieldFile("wavy", [](double x, double y, double) {
+    return float(2 + 1.5 * std::sin(4 * x) * std::cos(3 * y));
+  });
+  auto line = [&](const std::string& integration) {
+    return "AreaLightSource \"volume\" \"string filename\" \"" + wavy.string() + "\" " +
+           integration + "\n";
+  };
+  const Image exact =
+      renderFloorScene({.lightSampler = "uniform", .volumeLight = line("")}, 5);
+  std::vector<double> errors;
+  for (int steps : {1, 4, 16, 64}) {
+    const Image midpoint = renderFloorScene(
+        {.lightSampler = "uniform",
+         .volumeLight = line("\"string integration\" \"midpoint\" \"integer steps\" " +
+                             std::to_string(steps))},
+        5);
+    errors.push_back(relativeDifference(midpoint, exact));
+  }
+  for (std::size_t i = 1; i < errors.size(); ++i)
+    EXPECT_LT(errors[i], 0.7 * errors[i - 1]) << "steps " << (1 << (2 * i));
+  EXPECT_GT(errors[0], 0.01) << "one step is visibly wrong on this field";
+  EXPECT_LT(errors.back(), 0.002) << "64 steps agree with exact";
+}
+
+TEST(VolumeLight, AFaceEstimatedAtZeroPowerStillContributes) {
+  // Emission only in a thin slab near the cube's top; with one power sample per face some
+  // faces' single interior ray misses the slab (estimate 0) although other rays from the same
+  // face cross it. The defensive share keeps those faces selectable by power and bvh, so
+  // light sampling alone (no BSDF-sampled hits to make up for a missing light) still agrees
+  // with uniform selection, which ignores the powers.
+  const auto slab = fieldFile("slab", [](double, double y, double) {
+    return y >= 0.5 && y <= 0.7 ? 3.f : 0.f;
+  });
+  auto line = [&](int powerSamples) {
+    return "AreaLightSource \"volume\" \"string filename\" \"" + slab.string() +
+           "\" \"integer powersamples\" " + std::to_string(powerSamples) + "\n";
+  };
+  auto cubeScene = [&](const std::string& sampler, int powerSamples) {
+    return sceneFrom("Integrator \"path\" \"string lightsampler\" \"" + sampler +
+                     "\"\nCamera \"perspective\"\nWorldBegin\nMaterial \"dielectric\" "
+                     "\"float eta\" 1.5\n" +
+                     line(powerSamples) + kCube);
+  };
+  const auto many = cubeScene("power", 1024);
+  std::vector<std::uint32_t> missed;  // faces estimated 0 with one sample, > 0 with 1024
+  const auto one = cubeScene("power", 1);
+  for (std::uint32_t f = 0; f < 12; ++f)
+    if (one->volumes[0]->powerEstimate(f) == 0 && many->volumes[0]->powerEstimate(f) > 0)
+      missed.push_back(f);
+  ASSERT_FALSE(missed.empty()) << "the slab must be missed by some face's single sample";
+
+  const auto bvh = cubeScene("bvh", 1);
+  const auto& mesh = std::get<TriangleMesh>(bvh->shapes[0].geometry);
+  for (std::uint32_t f : missed) {
+    const std::uint32_t* idx = &mesh.indices[3 * f];
+    const Vec3f centroid = (mesh.p[idx[0]] + mesh.p[idx[1]] + mesh.p[idx[2]]) / 3.f;
+    const LightSampleContext ctx{centroid + mesh.normal(f) * 2.f, {0, 0, 0}};
+    EXPECT_GT(one->lightSampler->pmf(ctx, *one->areaLight(0, f)), 0) << "power, face " << f;
+    EXPECT_GT(bvh->lightSampler->pmf(ctx, *bvh->areaLight(0, f)), 0) << "bvh, face " << f;
+  }
+
+  auto render = [&](const std::string& sampler, std::uint64_t seed) {
+    return renderFloorScene({.glass = kCube,
+                             .lightSampler = sampler,
+                             .volumeLight = line(1),
+                             .strategy = LightStrategy::LightSamplingOnly},
+                            seed);
+  };
+  const auto regions = litBlocks(render("uniform", 99), 1e-3);
+  ASSERT_GE(regions.size(), 6u);
+  const auto uniform = regionEstimates([&](std::uint64_t seed) { return render("uniform", seed); },
+                                       regions, 8);
+  for (const char* sampler : {"power", "bvh"}) {
+    const auto estimate = regionEstimates(
+        [&](std::uint64_t seed) { return render(sampler, 100 + seed); }, regions, 8);
+    expectAgreement(estimate, uniform, regions, sampler, 4);
+  }
 }
 
 }  // namespace

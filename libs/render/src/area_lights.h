@@ -3,6 +3,7 @@
 // (spheres, pbrt-v4's Sphere::Sample). What the surface emits is a small `Emission` policy:
 //   Rgb L(const SurfaceInteraction& si, const Vec3f& w) const;  // radiance leaving si toward w
 //   float phi(const Shape& shape, std::uint32_t prim) const;     // power of one primitive
+//   bool emitsBothSides() const;  // else only toward the side the oriented normal points to
 // so the diffuse light and the VolumeLight share the sampling and its pdf, and a light is only
 // a pointer to its shape, a primitive index and the policy (no copies of mesh or field).
 
@@ -48,6 +49,31 @@ class TriangleLight final : public Light {
   }
   void preprocess(const Bounds3f&) override { phi_ = emission_.phi(*shape_, tri_); }
   float phi() const override { return phi_; }
+  std::optional<LightBounds> bounds() const override {
+    const std::uint32_t* idx = &mesh().indices[3 * tri_];
+    LightBounds b;
+    for (int k = 0; k < 3; ++k) b.bounds.extend(mesh().p[idx[k]]);
+    b.twoSided = emission_.emitsBothSides();
+    // The side Shape::interaction orients the geometric normal to: toward the interpolated
+    // shading normal if there is one, which may change sides inside the face when the vertex
+    // normals disagree (then both sides may emit).
+    Vec3f n = mesh().normal(tri_);
+    if (!mesh().n.empty()) {
+      n = mesh().flipNormals ? -n : n;  // undo: interaction ignores flipNormals with normals
+      int positive = 0, negative = 0;
+      for (int k = 0; k < 3; ++k) {
+        const float c = dot(n, mesh().n[idx[k]]);
+        positive += c > 0;
+        negative += c < 0;
+      }
+      if (negative > 0 && positive == 0) n = -n;
+      if (negative > 0 && positive > 0) b.twoSided = true;
+    }
+    // A degenerate face (no normal) emits nothing: phi 0 keeps it out of the BVH.
+    b.phi = area_ > 0 && std::isfinite(n.x + n.y + n.z) ? phi_ : 0.f;
+    b.w = b.phi > 0 ? n : Vec3f(0, 0, 1);
+    return b;
+  }
 
  private:
   const TriangleMesh& mesh() const { return std::get<TriangleMesh>(shape_->geometry); }
@@ -124,6 +150,14 @@ class SphereLight final : public Light {
   }
   void preprocess(const Bounds3f&) override { phi_ = emission_.phi(*shape_, 0); }
   float phi() const override { return phi_; }
+  std::optional<LightBounds> bounds() const override {
+    LightBounds b;
+    b.bounds = shape_->bounds();
+    b.phi = phi_;
+    b.cosThetaO = -1;  // normals in every direction
+    b.twoSided = emission_.emitsBothSides();
+    return b;
+  }
 
  private:
   const Shape* shape_;

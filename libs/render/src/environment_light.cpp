@@ -99,6 +99,7 @@ class EnvironmentLight final : public Light {
     return texel(x, y) * scale_;
   }
 
+  std::optional<LightBounds> bounds() const override { return std::nullopt; }
   float phi() const override {
     return float(4 * kPi * kPi * radius_ * radius_ * scale_ * meanLuminance_);
   }

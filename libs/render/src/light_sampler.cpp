@@ -2,6 +2,8 @@
 
 #include <numeric>
 
+#include "light_bvh.h"
+
 namespace molten::render {
 namespace {
 
@@ -84,7 +86,8 @@ std::unique_ptr<LightSampler> createLightSampler(const std::string& name,
                                                  const FileLocation& where) {
   if (name == "uniform") return std::make_unique<UniformLightSampler>(lights);
   if (name == "power") return std::make_unique<PowerLightSampler>(lights);
-  throw InputError(where, "unsupported light sampler; supported: uniform, power", name);
+  if (name == "bvh") return std::make_unique<BvhLightSampler>(lights);
+  throw InputError(where, "unsupported light sampler; supported: bvh, uniform, power", name);
 }
 
 }  // namespace molten::render

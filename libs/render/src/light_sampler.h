@@ -23,7 +23,7 @@ class LightSampler {
   virtual float pmf(const LightSampleContext& ctx, const Light& light) const = 0;
 };
 
-// "uniform" or "power"; `lights` must outlive the sampler.
+// "bvh" (light_bvh.h), "uniform" or "power"; `lights` must outlive the sampler.
 std::unique_ptr<LightSampler> createLightSampler(const std::string& name,
                                                  const std::vector<const Light*>& lights,
                                                  const FileLocation& where);

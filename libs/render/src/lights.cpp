@@ -25,7 +25,18 @@ struct DiffuseEmission {
   float phi(const Shape& shape, std::uint32_t prim) const {
     return kPi * (twoSided ? 2 : 1) * shape.area(prim) * Le.luminance();
   }
+  bool emitsBothSides() const { return twoSided; }
 };
+
+// A point emitting into every direction (pbrt-v4's point and spot light bounds use the power
+// 4π·I of the full sphere, so that phi/d² scales as the intensity does).
+LightBounds pointBounds(const Vec3f& p, const Rgb& I) {
+  LightBounds b;
+  b.bounds.extend(p);
+  b.phi = 4 * kPi * I.luminance();
+  b.cosThetaO = -1;
+  return b;
+}
 
 class PointLight final : public Light {
  public:
@@ -40,6 +51,7 @@ class PointLight final : public Light {
     return 0;
   }
   float phi() const override { return 4 * kPi * I_.luminance(); }
+  std::optional<LightBounds> bounds() const override { return pointBounds(p_, I_); }
 
  private:
   Vec3f p_;
@@ -70,6 +82,15 @@ class SpotLight final : public Light {
   float phi() const override {
     return I_.luminance() * 2 * kPi * ((1 - cosStart_) + (cosStart_ - cosEnd_) / 2);
   }
+  std::optional<LightBounds> bounds() const override {
+    // Full intensity within the falloff start, none beyond its end.
+    LightBounds b = pointBounds(p_, I_);
+    b.w = axis_;
+    b.cosThetaO = cosStart_;
+    b.cosThetaE = std::cos(std::acos(std::clamp(cosEnd_, -1.f, 1.f)) -
+                           std::acos(std::clamp(cosStart_, -1.f, 1.f)));
+    return b;
+  }
 
  private:
   float falloff(float cosTheta) const {  // pbrt-v4's smoothstep falloff
@@ -98,6 +119,7 @@ class DistantLight final : public Light {
     return 0;
   }
   float phi() const override { return kPi * radius_ * radius_ * L_.luminance(); }
+  std::optional<LightBounds> bounds() const override { return std::nullopt; }
 
  private:
   Vec3f w_;
@@ -123,6 +145,7 @@ class UniformInfiniteLight final : public Light {
   }
   Rgb Le(const Vec3f&) const override { return L_; }
   float phi() const override { return 4 * kPi * kPi * radius_ * radius_ * L_.luminance(); }
+  std::optional<LightBounds> bounds() const override { return std::nullopt; }
 
  private:
   Rgb L_;

@@ -1,7 +1,7 @@
 #pragma once
 // Lights (pbrt-v4's interface): a light can be sampled from a reference point (sampleLi), says
-// the solid-angle density of a direction toward it (pdfLi, for MIS), and reports its power (phi,
-// for the power light sampler). Area lights are one light per primitive; the VolumeLight is one
+// the solid-angle density of a direction toward it (pdfLi, for MIS), reports its power (phi,
+// for the power light sampler) and its spatial and directional bounds (for the BVH sampler). Area lights are one light per primitive; the VolumeLight is one
 // more area light of this kind whose L depends on the point and direction.
 
 #include <cstdint>
@@ -30,6 +30,22 @@ struct LightLiSample {
   Vec3f pLight;   // point on the light (for an infinite or distant light: far along wi)
 };
 
+// Where a light is and where it emits (pbrt-v4's LightBounds): every emitting point lies in
+// `bounds`, every emitting surface normal within angle θo of the axis `w`, and emission leaves
+// within θe beyond the normal (π/2 for a surface). Two-sided lights emit around both w and −w.
+struct LightBounds {
+  Bounds3f bounds;
+  float phi = 0;  // power (luminance), the importance's scale
+  Vec3f w{0, 0, 1};
+  float cosThetaO = 1, cosThetaE = 0;
+  bool twoSided = false;
+
+  // An upper bound of phi·cos θ'/d² · |cos θi| over the bounded emitters, seen from p (surface
+  // normal n, or zero off surfaces): zero only where no bounded emitter can reach p.
+  float importance(const Vec3f& p, const Vec3f& n) const;
+};
+LightBounds unionOf(const LightBounds& a, const LightBounds& b);
+
 class Light {
  public:
   explicit Light(LightType type) : type_(type) {}
@@ -49,6 +65,9 @@ class Light {
   virtual Rgb Le(const Vec3f& dir) const;
   // Emitted power (luminance), for power-proportional light selection; valid after preprocess.
   virtual float phi() const = 0;
+  // Bounds for the BVH light sampler; none for lights at infinity (distant, infinite), which
+  // the sampler picks separately. Valid after preprocess.
+  virtual std::optional<LightBounds> bounds() const = 0;
   // Called once with the scene's bounds before rendering (distant, infinite and area lights).
   virtual void preprocess(const Bounds3f&) {}
 

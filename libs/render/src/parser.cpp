@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -510,10 +511,10 @@ class Parser {
     IntegratorSettings& s = scene_.integrator;
     s.maxDepth = params.getInt("maxdepth", 5);
     if (s.maxDepth < 0) throw InputError(params.find("maxdepth")->where, "maxdepth must be >= 0");
-    s.lightSampler = params.getString("lightsampler", "power");
-    if (s.lightSampler != "uniform" && s.lightSampler != "power")
+    s.lightSampler = params.getString("lightsampler", "bvh");
+    if (s.lightSampler != "bvh" && s.lightSampler != "uniform" && s.lightSampler != "power")
       throw InputError(params.find("lightsampler")->where,
-                       "unsupported light sampler; supported: uniform, power", s.lightSampler);
+                       "unsupported light sampler; supported: bvh, uniform, power", s.lightSampler);
     const std::string volumeMode = params.getString("volumemode", "light");
     if (volumeMode != "light" && volumeMode != "reference")
       throw InputError(params.find("volumemode")->where,
@@ -544,7 +545,7 @@ class Parser {
 
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn) {
+                                      const WarningSink& warn, bool quiet) {
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
@@ -553,13 +554,27 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   const auto parsed = Clock::now();
 
   scene->accel = std::make_unique<Accel>(scene->shapes);
-  for (auto& volume : scene->volumes) volume->attach(*scene->accel);
+  const auto built = Clock::now();
+  double powerVariance = 0;
+  for (auto& volume : scene->volumes) {
+    volume->attach(*scene->accel);
+    volume->setFacePowers(volume->estimateFacePowers(quiet));
+    const FacePowers& powers = volume->facePowers();
+    scene->volumePower += powers.total;
+    const double standardError = powers.relativeStandardError * powers.total;
+    powerVariance += standardError * standardError;
+  }
+  scene->volumePowerRelativeStandardError =
+      scene->volumePower > 0 ? std::sqrt(powerVariance) / scene->volumePower : 0.0;
+  const auto powered = Clock::now();
   for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
   std::vector<const Light*> lights;
   for (const auto& light : scene->lights) lights.push_back(light.get());
   scene->lightSampler = createLightSampler(scene->integrator.lightSampler, lights, {name});
   scene->parseSeconds = std::chrono::duration<double>(parsed - start).count();
-  scene->buildSeconds = std::chrono::duration<double>(Clock::now() - parsed).count();
+  scene->powerSeconds = std::chrono::duration<double>(powered - built).count();
+  scene->buildSeconds =
+      std::chrono::duration<double>(Clock::now() - parsed).count() - scene->powerSeconds;
   return scene;
 }
 

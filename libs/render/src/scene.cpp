@@ -27,12 +27,12 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   text << in.rdbuf();
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options)));
+                          warningSink(options), options.quiet));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options)));
+  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet));
 }
 
 SceneSummary Scene::summary() const {
@@ -47,6 +47,10 @@ SceneSummary Scene::summary() const {
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
   s.buildSeconds = data_->buildSeconds;
+  s.powerSeconds = data_->powerSeconds;
+  s.volumeLights = data_->volumes.size();
+  s.volumePower = data_->volumePower;
+  s.volumePowerRelativeStandardError = data_->volumePowerRelativeStandardError;
   return s;
 }
 

@@ -47,7 +47,7 @@ struct SamplerSettings {
 
 struct IntegratorSettings {
   int maxDepth = 5;
-  std::string lightSampler = "power";
+  std::string lightSampler = "bvh";
   // "string volumemode": "light" (VolumeLights are area lights, DESIGN §8 rules 1-3) or
   // "reference" (they are not lights; every interior segment adds its emission, rule 4).
   bool volumeReference = false;
@@ -68,7 +68,10 @@ struct SceneData {
   std::vector<std::unique_ptr<VolumeEmitter>> volumes;
   std::unique_ptr<LightSampler> lightSampler;
   std::unique_ptr<Accel> accel;
-  double parseSeconds = 0, buildSeconds = 0;
+  double parseSeconds = 0, buildSeconds = 0, powerSeconds = 0;
+  // Σ of the VolumeLights' face power estimates and its relative standard error (NaN when a
+  // VolumeLight has 1 power sample).
+  double volumePower = 0, volumePowerRelativeStandardError = 0;
 
   // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.
   const Light* areaLight(std::uint32_t shape, std::uint32_t prim) const {
@@ -77,9 +80,10 @@ struct SceneData {
   }
 };
 
-// Parses a scene (Include/Import resolved) and builds its acceleration structure.
+// Parses a scene (Include/Import resolved), builds its acceleration structure, estimates the
+// VolumeLights' face powers (progress on stderr unless quiet) and builds the light sampler.
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn);
+                                      const WarningSink& warn, bool quiet = false);
 
 }  // namespace molten::render

@@ -4,11 +4,15 @@
 #include <cstring>
 #include <limits>
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <stdexcept>
 
 #include "accel.h"
 #include "area_lights.h"
 #include "materials.h"
+#include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
 
 namespace molten::render {
@@ -41,6 +45,7 @@ struct VolumeEmission {
   const VolumeEmitter* emitter;
   Rgb L(const SurfaceInteraction& si, const Vec3f& w) const { return emitter->Le(si, w); }
   float phi(const Shape&, std::uint32_t prim) const { return emitter->phi(prim); }
+  bool emitsBothSides() const { return false; }  // only out of the glass (Le's n·ωo > 0)
 };
 static_assert(sizeof(TriangleLight<VolumeEmission>) <= 64, "a face light must stay small");
 
@@ -99,8 +104,8 @@ float VolumeEmitter::interiorLength(const SurfaceInteraction& si, const Vec3f& w
   return std::isfinite(tExit) ? std::max(0.f, tExit) : 0.f;
 }
 
-float VolumeEmitter::meanLuminance(std::uint32_t prim) const {
-  double sum = 0;
+std::pair<double, double> VolumeEmitter::luminanceMoments(std::uint32_t prim) const {
+  double sum = 0, sum2 = 0;
   for (int s = 0; s < powerSamples_; ++s) {
     const std::uint32_t k = std::uint32_t(s) + 1;  // Halton index 0 is the corner (0, 0)
     const Vec2f uPoint{radicalInverse(k, 2), radicalInverse(k, 3)};
@@ -114,32 +119,55 @@ float VolumeEmitter::meanLuminance(std::uint32_t prim) const {
       si = shape_->interaction(0, 0, 0, sphere.center + sampleUniformSphere(uPoint) * sphere.radius,
                                {}, 0, false);
     }
-    sum += Le(si, Frame::fromZ(si.n).fromLocal(sampleCosineHemisphere(uDir))).luminance();
+    const double L = Le(si, Frame::fromZ(si.n).fromLocal(sampleCosineHemisphere(uDir))).luminance();
+    sum += L;
+    sum2 += L * L;
   }
-  return float(sum / powerSamples_);
+  const double n = powerSamples_, mean = sum / n;
+  return {mean, n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0};
 }
 
-void VolumeEmitter::attach(const Accel& accel) {
-  accel_ = &accel;
+void VolumeEmitter::attach(const Accel& accel) { accel_ = &accel; }
+
+FacePowers VolumeEmitter::estimateFacePowers(bool quiet) const {
   const std::size_t n = shape_->primitiveCount();
-  luminance_.assign(n, 0.f);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t prim) {
-    luminance_[prim] = meanLuminance(std::uint32_t(prim));
-  });
-  double sum = 0, area = 0;
-  for (std::uint32_t prim = 0; prim < n; ++prim) {
-    sum += double(luminance_[prim]) * shape_->area(prim);
-    area += shape_->area(prim);
+  FacePowers out;
+  out.power.assign(n, 0.f);
+  std::vector<double> variance(n, 0.0);
+  Progress progress("light power", n, "faces", 1, quiet || n < 10000);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t prim = r.begin(); prim != r.end(); ++prim) {
+                        const auto [mean, var] = luminanceMoments(std::uint32_t(prim));
+                        const double scale = kPi * shape_->area(std::uint32_t(prim));
+                        out.power[prim] = float(scale * mean);
+                        variance[prim] = scale * scale * var / powerSamples_;
+                      }
+                      progress.add(r.size());
+                    });
+  progress.finish();
+  double totalVariance = 0;
+  for (std::size_t prim = 0; prim < n; ++prim) {
+    out.total += out.power[prim];
+    totalVariance += variance[prim];
   }
-  meanLuminance_ = area > 0 ? float(sum / area) : 0.f;
+  out.relativeStandardError = powerSamples_ < 2 ? std::numeric_limits<double>::quiet_NaN()
+                              : out.total > 0   ? std::sqrt(totalVariance) / out.total
+                                                : 0.0;
+  return out;
 }
 
-float VolumeEmitter::powerEstimate(std::uint32_t prim) const {
-  return kPi * shape_->area(prim) * luminance_[prim];
+void VolumeEmitter::setFacePowers(FacePowers powers) {
+  if (powers.power.size() != shape_->primitiveCount())
+    throw std::invalid_argument("VolumeEmitter::setFacePowers: one power per primitive needed");
+  powers_ = std::move(powers);
+  double area = 0;
+  for (std::uint32_t prim = 0; prim < powers_.power.size(); ++prim) area += shape_->area(prim);
+  meanPowerPerArea_ = area > 0 ? float(powers_.total / area) : 0.f;
 }
 
 float VolumeEmitter::phi(std::uint32_t prim) const {
-  return powerEstimate(prim) + kPi * shape_->area(prim) * 0.1f * meanLuminance_;
+  return powerEstimate(prim) + 0.1f * meanPowerPerArea_ * shape_->area(prim);
 }
 
 std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,

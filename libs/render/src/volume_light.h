@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "lights.h"
@@ -15,6 +16,15 @@
 namespace molten::render {
 
 class Accel;
+
+// Per-face power estimates of one VolumeEmitter (DESIGN §5), in luminance.
+struct FacePowers {
+  std::vector<float> power;  // Φ_f by primitive
+  double total = 0;          // Σ Φ_f
+  // Of `total`, from the per-face sample variances (treating the Halton points as independent
+  // samples, so an upper-side estimate of the low-discrepancy error); NaN with 1 sample.
+  double relativeStandardError = 0;
+};
 
 class VolumeEmitter {
  public:
@@ -34,21 +44,27 @@ class VolumeEmitter {
   bool internalEmission() const { return internalEmission_; }
   float eta() const { return eta_; }
 
-  // The scene that interior rays are traced in; then the per-primitive power estimates
-  // Φ_f ≈ A_f·π·mean(luminance(Le_s)) over `powerSamples` Halton points on the face and
-  // cosine-distributed directions (DESIGN §5), in parallel.
+  // The scene that interior rays are traced in (needed by Le, E and estimateFacePowers).
   void attach(const Accel& accel);
-  float powerEstimate(std::uint32_t prim) const;  // Φ_f (luminance)
-  // What the power light sampler uses: Φ_f plus a defensive share, 1/10 of the shape's mean
-  // luminance times the face's area, so that a face whose estimate is 0 but that emits keeps a
-  // non-zero probability (unless every face of the shape estimated 0).
+  // Φ_f ≈ A_f·π·mean(luminance(Le_s)) for every primitive, over `powerSamples` Halton points on
+  // the face and cosine-distributed directions (DESIGN §5), in parallel (TBB), with a progress
+  // bar on stderr for large meshes unless `quiet`. Deterministic. Call after attach().
+  FacePowers estimateFacePowers(bool quiet = false) const;
+  // Installs the estimates (from estimateFacePowers or a cache of it) that phi() uses.
+  void setFacePowers(FacePowers powers);
+  const FacePowers& facePowers() const { return powers_; }
+  float powerEstimate(std::uint32_t prim) const { return powers_.power[prim]; }  // Φ_f
+  // What the power and BVH light samplers use: Φ_f plus a defensive share, 1/10 of the shape's
+  // mean power per area times the face's area, so that a face whose estimate is 0 but that
+  // emits keeps a non-zero probability (unless every face of the shape estimated 0).
   float phi(std::uint32_t prim) const;
   // Interior rays that left the shape without hitting it (open meshes).
   std::uint64_t escapes() const { return escapes_.load(std::memory_order_relaxed); }
 
  private:
   float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;
-  float meanLuminance(std::uint32_t prim) const;  // of Le_s over the face and its hemisphere
+  // Mean and variance of luminance(Le_s) over the face's samples and hemisphere.
+  std::pair<double, double> luminanceMoments(std::uint32_t prim) const;
 
   const Shape* shape_;
   EmissionField field_;
@@ -60,8 +76,8 @@ class VolumeEmitter {
   bool internalEmission_;
   const Accel* accel_ = nullptr;
   int powerSamples_;
-  std::vector<float> luminance_;  // per primitive, from attach()
-  float meanLuminance_ = 0;
+  FacePowers powers_;
+  float meanPowerPerArea_ = 0;
   mutable std::atomic<std::uint64_t> escapes_{0};
 };
 

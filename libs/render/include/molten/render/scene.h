@@ -15,6 +15,7 @@ struct SceneData;
 struct SceneLoadOptions {
   bool lenient = false;  // unsupported parameters become warnings instead of errors
   std::function<void(const std::string&)> warn;  // receives warnings; default: stderr
+  bool quiet = false;  // no progress bar (for the VolumeLights' power estimation)
 };
 
 struct SceneSummary {
@@ -23,6 +24,11 @@ struct SceneSummary {
   int samplesPerPixel = 0;
   std::size_t shapes = 0, triangles = 0, lights = 0;
   double parseSeconds = 0, buildSeconds = 0;  // parsing and BVH/light-sampler construction
+  double powerSeconds = 0;                     // the VolumeLights' face power estimation
+  std::size_t volumeLights = 0;                // AreaLightSource "volume" shapes
+  // Σ of their face power estimates (luminance) and its relative standard error (NaN: unknown,
+  // with "integer powersamples" 1).
+  double volumePower = 0, volumePowerRelativeStandardError = 0;
 };
 
 class Scene {
