@@ -34,28 +34,30 @@ float sinSubClamped(float sinA, float cosA, float sinB, float cosB) {
   return cosA > cosB ? 0 : sinA * cosB - cosA * sinB;
 }
 
-// The smallest cone around two cones of directions (pbrt-v4's DirectionCone Union).
-void coneUnion(const Vec3f& wa, float cosA, const Vec3f& wb, float cosB, Vec3f* w, float* cosO) {
-  const float thetaA = safeAcos(cosA), thetaB = safeAcos(cosB), thetaD = angleBetween(wa, wb);
+// The smallest cone around two cones of directions given by axis and half angle (pbrt-v4's
+// DirectionCone Union, with angles instead of cosines: no arc cosines in the build's loops).
+void coneUnion(const Vec3f& wa, float thetaA, const Vec3f& wb, float thetaB, Vec3f* w,
+               float* thetaO) {
+  const float thetaD = angleBetween(wa, wb);
   if (std::min(thetaD + thetaB, kPi) <= thetaA) {
-    *w = wa, *cosO = cosA;
+    *w = wa, *thetaO = thetaA;
     return;
   }
   if (std::min(thetaD + thetaA, kPi) <= thetaB) {
-    *w = wb, *cosO = cosB;
+    *w = wb, *thetaO = thetaB;
     return;
   }
-  const float thetaO = (thetaA + thetaD + thetaB) / 2;
+  const float theta = (thetaA + thetaD + thetaB) / 2;
   const Vec3f axis = cross(wa, wb);
-  if (thetaO >= kPi || lengthSquared(axis) == 0) {
-    *w = wa, *cosO = -1;
+  if (theta >= kPi || lengthSquared(axis) == 0) {
+    *w = wa, *thetaO = kPi;
     return;
   }
-  // Rotate wa toward wb by θo − θa (Rodrigues; the axis is perpendicular to wa).
-  const float thetaR = thetaO - thetaA;
+  // Rotate wa toward wb by θ − θa (Rodrigues; the axis is perpendicular to wa).
+  const float thetaR = theta - thetaA;
   const Vec3f k = normalize(axis);
   *w = normalize(wa * std::cos(thetaR) + cross(k, wa) * std::sin(thetaR));
-  *cosO = std::cos(thetaO);
+  *thetaO = theta;
 }
 
 float surfaceArea(const Bounds3f& b) {
@@ -63,17 +65,45 @@ float surfaceArea(const Bounds3f& b) {
   return 2 * (d.x * d.y + d.y * d.z + d.z * d.x);
 }
 
+}  // namespace
+
+// LightBounds during the build: the cone's half angles rather than their cosines.
+struct BvhLightSampler::BuildBounds {
+  Bounds3f bounds;
+  float phi = 0;
+  Vec3f w{0, 0, 1};
+  float thetaO = 0, thetaE = kPi / 2;
+  bool twoSided = false;
+};
+
+namespace {
+
+using BuildBounds = BvhLightSampler::BuildBounds;
+
+// a ∪= b.
+void extend(BuildBounds& a, const BuildBounds& b) {
+  if (!(b.phi > 0)) return;
+  if (!(a.phi > 0)) {
+    a = b;
+    return;
+  }
+  a.bounds.extend(b.bounds);
+  a.phi += b.phi;
+  coneUnion(a.w, a.thetaO, b.w, b.thetaO, &a.w, &a.thetaO);
+  a.thetaE = std::max(a.thetaE, b.thetaE);
+  a.twoSided = a.twoSided || b.twoSided;
+}
+
 // pbrt-v4's cost of a node: power × the solid angle its emission may reach × surface area,
 // with the bounds' aspect ratio along the split axis.
-float evaluateCost(const LightBounds& b, const Bounds3f& nodeBounds, int dim) {
+float evaluateCost(const BuildBounds& b, const Bounds3f& nodeBounds, int dim) {
   if (!(b.phi > 0)) return 0;  // no lights
-  const float thetaO = safeAcos(b.cosThetaO), thetaE = safeAcos(b.cosThetaE);
-  const float thetaW = std::min(thetaO + thetaE, kPi);
-  const float sinThetaO = safeSqrt(1 - sqr(b.cosThetaO));
-  const float mOmega = 2 * kPi * (1 - b.cosThetaO) +
+  const float cosThetaO = std::cos(b.thetaO), sinThetaO = std::sin(b.thetaO);
+  const float thetaW = std::min(b.thetaO + b.thetaE, kPi);
+  const float mOmega = 2 * kPi * (1 - cosThetaO) +
                        kPi / 2 *
-                           (2 * thetaW * sinThetaO - std::cos(thetaO - 2 * thetaW) -
-                            2 * thetaO * sinThetaO + b.cosThetaO);
+                           (2 * thetaW * sinThetaO - std::cos(b.thetaO - 2 * thetaW) -
+                            2 * b.thetaO * sinThetaO + cosThetaO);
   const Vec3f d = nodeBounds.hi - nodeBounds.lo;
   const float kr = d[dim] > 0 ? maxComponent(d) / d[dim] : 1;
   return b.phi * mOmega * kr * surfaceArea(b.bounds);
@@ -144,21 +174,8 @@ float LightBounds::importance(const Vec3f& p, const Vec3f& n) const {
   return std::max(result, 0.f);
 }
 
-LightBounds unionOf(const LightBounds& a, const LightBounds& b) {
-  if (!(a.phi > 0)) return b;
-  if (!(b.phi > 0)) return a;
-  LightBounds u;
-  u.bounds = a.bounds;
-  u.bounds.extend(b.bounds);
-  u.phi = a.phi + b.phi;
-  coneUnion(a.w, a.cosThetaO, b.w, b.cosThetaO, &u.w, &u.cosThetaO);
-  u.cosThetaE = std::min(a.cosThetaE, b.cosThetaE);
-  u.twoSided = a.twoSided || b.twoSided;
-  return u;
-}
-
 struct BvhLightSampler::BuildItem {
-  LightBounds bounds;
+  BuildBounds bounds;
   Vec3f centroid;
   std::uint32_t light;  // in lights_
 };
@@ -168,13 +185,16 @@ BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
   for (const Light* light : lights) maxIndex = std::max<std::size_t>(maxIndex, light->index);
   trails_.assign(lights.empty() ? 0 : maxIndex + 1, kNotSampled);
   std::vector<BuildItem> items;
+  items.reserve(lights.size());
   for (const Light* light : lights) {
     const std::optional<LightBounds> b = light->bounds();
     if (!b) {
       infinite_.push_back(light);
       trails_[light->index] = kInfiniteLight;
     } else if (b->phi > 0) {
-      items.push_back({*b, (b->bounds.lo + b->bounds.hi) * 0.5f, std::uint32_t(lights_.size())});
+      const BuildBounds bb{b->bounds, b->phi, b->w, safeAcos(b->cosThetaO), safeAcos(b->cosThetaE),
+                           b->twoSided};
+      items.push_back({bb, (b->bounds.lo + b->bounds.hi) * 0.5f, std::uint32_t(lights_.size())});
       lights_.push_back(light);
       allBounds_.extend(b->bounds);
     }
@@ -184,7 +204,7 @@ BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
   build(items.data(), std::uint32_t(items.size()), 0, 0, 0);
 }
 
-LightBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
+BvhLightSampler::BuildBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
                                    std::uint64_t trail, int depth) {
   if (count == 1) {
     nodes_[nodeIndex] = {compact(items[0].bounds), items[0].light, 1};
@@ -205,19 +225,22 @@ LightBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::u
     float bestCost = std::numeric_limits<float>::infinity();
     for (int dim = 0; dim < 3; ++dim) {
       if (!(extent[dim] > 0)) continue;
-      LightBounds buckets[kBuckets];
+      BuildBounds buckets[kBuckets];
       for (std::uint32_t i = 0; i < count; ++i) {
         const int b = std::min(
             kBuckets - 1,
             int(kBuckets * ((items[i].centroid[dim] - centroids.lo[dim]) / extent[dim])));
-        buckets[b] = unionOf(buckets[b], items[i].bounds);
+        extend(buckets[b], items[i].bounds);
       }
-      LightBounds above[kBuckets];  // above[k]: union of buckets k..
+      BuildBounds above[kBuckets];  // above[k]: union of buckets k..
       above[kBuckets - 1] = buckets[kBuckets - 1];
-      for (int k = kBuckets - 2; k >= 0; --k) above[k] = unionOf(buckets[k], above[k + 1]);
-      LightBounds below;
+      for (int k = kBuckets - 2; k >= 0; --k) {
+        above[k] = buckets[k];
+        extend(above[k], above[k + 1]);
+      }
+      BuildBounds below;
       for (int split = 1; split < kBuckets; ++split) {
-        below = unionOf(below, buckets[split - 1]);
+        extend(below, buckets[split - 1]);
         if (!(below.phi > 0 && above[split].phi > 0)) continue;  // one side empty
         const float cost = evaluateCost(below, bounds, dim) + evaluateCost(above[split], bounds, dim);
         if (cost > 0 && cost < bestCost) bestCost = cost, bestDim = dim, bestSplit = split;
@@ -242,7 +265,7 @@ LightBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::u
   }
   // A subtree of m lights has 2m − 1 nodes, so the second child's index is known up front.
   const std::uint32_t second = nodeIndex + 2 * mid;
-  LightBounds left, right;
+  BuildBounds left, right;
   auto buildLeft = [&] { left = build(items, mid, nodeIndex + 1, trail, depth + 1); };
   auto buildRight = [&] {
     right = build(items + mid, count - mid, second, trail | (std::uint64_t(1) << depth), depth + 1);
@@ -251,20 +274,20 @@ LightBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::u
     tbb::parallel_invoke(buildLeft, buildRight);
   else
     buildLeft(), buildRight();
-  const LightBounds both = unionOf(left, right);
-  nodes_[nodeIndex] = {compact(both), second, 0};
-  return both;
+  extend(left, right);
+  nodes_[nodeIndex] = {compact(left), second, 0};
+  return left;
 }
 
-BvhLightSampler::CompactBounds BvhLightSampler::compact(const LightBounds& b) const {
+BvhLightSampler::CompactBounds BvhLightSampler::compact(const BuildBounds& b) const {
   CompactBounds c;
   c.phi = b.phi;
   encodeOctahedral(b.w, c.w);
   // Widen the normal cone by the angle the axis moved in quantization.
-  const float thetaO = safeAcos(b.cosThetaO) + angleBetween(b.w, decodeOctahedral(c.w)) + kConeMargin;
+  const float thetaO = b.thetaO + angleBetween(b.w, decodeOctahedral(c.w)) + kConeMargin;
   c.cosThetaO = std::uint16_t(quantizeCosDown(thetaO >= kPi ? -1.f : std::cos(thetaO)) |
                               (b.twoSided ? 0x8000 : 0));
-  c.cosThetaE = quantizeCosDown(b.cosThetaE);
+  c.cosThetaE = quantizeCosDown(b.thetaE >= kPi ? -1.f : std::cos(b.thetaE));
   for (int i = 0; i < 3; ++i) {
     const float extent = allBounds_.hi[i] - allBounds_.lo[i];
     if (!(extent > 0)) continue;  // every coordinate is lo = hi

@@ -38,12 +38,13 @@ class BvhLightSampler final : public LightSampler {
     std::uint32_t childOrLight : 31;  // second child (the first follows the node) or the light
     std::uint32_t isLeaf : 1;
   };
+  struct BuildBounds;  // LightBounds while building (light_bvh.cpp)
 
  private:
   struct BuildItem;
-  LightBounds build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
+  BuildBounds build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
                     std::uint64_t trail, int depth);
-  CompactBounds compact(const LightBounds& b) const;
+  CompactBounds compact(const BuildBounds& b) const;
   float importance(const Node& node, const LightSampleContext& ctx) const;
   // Probability of descending to the first child of interior node `node`.
   float firstChildProbability(std::uint32_t node, const LightSampleContext& ctx) const;

@@ -44,7 +44,6 @@ struct LightBounds {
   // normal n, or zero off surfaces): zero only where no bounded emitter can reach p.
   float importance(const Vec3f& p, const Vec3f& n) const;
 };
-LightBounds unionOf(const LightBounds& a, const LightBounds& b);
 
 class Light {
  public:
