@@ -134,30 +134,36 @@ TEST(BvhLightSampler, SamplesFollowThePmfAndReportItExactly) {
 }
 
 TEST(BvhLightSampler, AFaceThatCanReachThePointHasPositivePmf) {
-  // Unbiasedness: wherever a one-sided face can send light to p (p in front of some point of
-  // the face, and not behind p's surface), the face's probability is > 0, however small.
-  const auto scene = sceneFrom(manyLightsScene("bvh"));
-  const Shape& mesh = scene->shapes[0];
-  const auto& tris = std::get<TriangleMesh>(mesh.geometry);
+  // Unbiasedness: wherever a one-sided face can send light to p (p on the emitting side of the
+  // face's plane, which Shape::interaction orients, and not in the plane of p's surface), the
+  // face's probability is > 0, however small. The second sphere has inward shading normals,
+  // which turn its faces' emitting side inward; reference points also lie inside it.
+  const auto scene =
+      sceneFrom(manyLightsScene("bvh") + "AttributeBegin\nAreaLightSource \"diffuse\"\n" +
+                test::sphereMesh(-1.5, 1.5, 1.5, 0.8, 6, 8, -1) + "AttributeEnd\n");
+  const std::uint32_t inwardShape = std::uint32_t(scene->shapes.size()) - 1;
+  std::vector<LightSampleContext> points = referencePoints(40, 3);
+  for (const LightSampleContext& inside : referencePoints(10, 4))
+    points.push_back({Vec3f(-1.5f, 1.5f, 1.5f) + inside.p * 0.1f, inside.n});
   int reachable = 0, unreachable = 0;
-  for (const LightSampleContext& ctx : referencePoints(40, 3)) {
-    for (std::uint32_t f = 0; f < mesh.primitiveCount(); ++f) {
-      const Vec3f n = tris.normal(f);
-      bool reaches = false;
-      for (int k = 0; k < 3; ++k) {
-        const Vec3f toP = ctx.p - tris.p[tris.indices[3 * f + k]];
-        const bool inFront = dot(n, toP) > 1e-4f * length(toP);
-        const bool aboveSurface = lengthSquared(ctx.n) == 0 || absDot(ctx.n, toP) > 1e-4f * length(toP);
-        reaches = reaches || (inFront && aboveSurface);
+  for (const std::uint32_t s : {0u, inwardShape}) {
+    const Shape& mesh = scene->shapes[s];
+    ASSERT_TRUE(std::holds_alternative<TriangleMesh>(mesh.geometry));
+    for (const LightSampleContext& ctx : points)
+      for (std::uint32_t f = 0; f < mesh.primitiveCount(); ++f) {
+        const SurfaceInteraction si = mesh.interaction(f, 1.f / 3, 1.f / 3, {}, {}, 0, false);
+        const Vec3f toP = ctx.p - si.p;
+        const float d = length(toP);
+        const bool reaches = dot(si.n, toP) > 1e-4f * d &&
+                             (lengthSquared(ctx.n) == 0 || absDot(ctx.n, toP) > 1e-4f * d);
+        const float p = scene->lightSampler->pmf(ctx, *scene->areaLight(s, f));
+        if (reaches) {
+          ++reachable;
+          EXPECT_GT(p, 0) << "shape " << s << ", face " << f;
+        } else {
+          unreachable += p == 0;
+        }
       }
-      const float p = scene->lightSampler->pmf(ctx, *scene->areaLight(0, f));
-      if (reaches) {
-        ++reachable;
-        EXPECT_GT(p, 0) << "face " << f;
-      } else {
-        unreachable += p == 0;
-      }
-    }
   }
   EXPECT_GT(reachable, 1000);
   EXPECT_GT(unreachable, 1000) << "faces turned away get probability 0";

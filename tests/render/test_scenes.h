@@ -9,9 +9,10 @@
 namespace molten::render::test {
 
 // A UV sphere of 2·segments·(rings − 1) triangles, every face oriented outward (pbrt-v4's
-// normal cross(p0 − p2, p1 − p2) points away from the centre), as a "trianglemesh" Shape line.
+// normal cross(p0 − p2, p1 − p2) points away from the centre), as a "trianglemesh" Shape line;
+// with `normalSign` ±1 also per-vertex shading normals "N", radial times normalSign.
 inline std::string sphereMesh(double cx, double cy, double cz, double radius, int rings,
-                              int segments) {
+                              int segments, int normalSign = 0) {
   struct P {
     double x, y, z;
   };
@@ -51,7 +52,15 @@ inline std::string sphereMesh(double cx, double cy, double cz, double radius, in
   for (const P& q : p) s << q.x << " " << q.y << " " << q.z << " ";
   s << "] \"integer indices\" [";
   for (int i : tris) s << i << " ";
-  s << "]\n";
+  s << "]";
+  if (normalSign != 0) {
+    s << " \"normal N\" [";
+    for (const P& q : p)
+      s << normalSign * (q.x - cx) / radius << " " << normalSign * (q.y - cy) / radius << " "
+        << normalSign * (q.z - cz) / radius << " ";
+    s << "]";
+  }
+  s << "\n";
   return s.str();
 }
 
