@@ -143,12 +143,15 @@ int main(int argc, char** argv) {
     if (quiet) load.warn = [](const std::string&) {};
     load.quiet = quiet;
     Scene scene = Scene::load(sceneFile, load);
-    if (const auto summary = scene.summary(); !quiet && summary.volumeLights > 0)
+    if (const auto summary = scene.summary(); !quiet && summary.volumeLights > 0) {
+      char error[48] = "unknown with powersamples 1";
+      if (std::isfinite(summary.volumePowerRelativeStandardError))
+        std::snprintf(error, sizeof error, "%.2g%%", 100 * summary.volumePowerRelativeStandardError);
       std::fprintf(stderr,
-                   "molten-render: VolumeLight power %.4g, relative standard error %.2g%%, "
+                   "molten-render: VolumeLight power %.4g (relative standard error %s), "
                    "estimated in %.2f s\n",
-                   summary.volumePower, 100 * summary.volumePowerRelativeStandardError,
-                   summary.powerSeconds);
+                   summary.volumePower, error, summary.powerSeconds);
+    }
     const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
     const std::string ext = std::filesystem::path(out).extension().string();
     if (ext != ".exr" && ext != ".png")
