@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <numeric>
+#include <random>
 
 #include "bxdf.h"
 #include "molten/core/error.h"
@@ -507,6 +508,30 @@ TEST(VolumeLight, AFaceEstimatedAtZeroPowerStillContributes) {
         [&](std::uint64_t seed) { return render(sampler, 100 + seed); }, regions, 8);
     expectAgreement(estimate, uniform, regions, sampler, 4);
   }
+}
+
+TEST(VolumeLight, BvhGivesPositivePmfWhereverAFaceEmitsTowardThePoint) {
+  // Unbiasedness of the bvh sampler for VolumeLight faces: if Le_s at some point of a face
+  // toward p is > 0, the face's pmf at p is > 0 (one-sided bounds on the side Le_s emits to).
+  const auto scene = sceneFrom("Camera \"perspective\"\nWorldBegin\nMaterial \"dielectric\" "
+                               "\"float eta\" 1.5\n" +
+                               volumeLightLine() + test::sphereMesh(0, 0, 0, 1, 6, 8));
+  const Shape& shape = scene->shapes[0];
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> coordinate(-3, 3), unit(0, 1);
+  int emitting = 0;
+  for (int i = 0; i < 200; ++i) {
+    const LightSampleContext ctx{{coordinate(rng), coordinate(rng), coordinate(rng)}, {0, 0, 0}};
+    for (std::uint32_t f = 0; f < shape.primitiveCount(); ++f) {
+      const Light& light = *scene->areaLight(0, f);
+      const auto b = sampleUniformTriangle({unit(rng), unit(rng)});
+      const SurfaceInteraction si = shape.interaction(f, b[1], b[2], {}, {}, 0, false);
+      if (light.L(si, normalize(ctx.p - si.p)).isBlack()) continue;
+      ++emitting;
+      EXPECT_GT(scene->lightSampler->pmf(ctx, light), 0) << "face " << f;
+    }
+  }
+  EXPECT_GT(emitting, 1000);
 }
 
 }  // namespace
