@@ -113,7 +113,7 @@ float evaluateCost(const BuildBounds& b, const Bounds3f& nodeBounds, int dim) {
 std::uint16_t quantizeSigned(float f) {
   return std::uint16_t(std::lround(std::clamp((f + 1) / 2, 0.f, 1.f) * 65535));
 }
-float dequantizeSigned(std::uint16_t q) { return -1 + 2 * (float(q) / 65535); }
+float dequantizeSigned(std::uint16_t q) { return -1 + float(q) * (2.f / 65535); }
 void encodeOctahedral(Vec3f v, std::uint16_t out[2]) {
   v = v / (std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z));
   if (v.z >= 0) {
@@ -139,9 +139,14 @@ std::uint16_t quantizeCosDown(float c) {
   const float q = std::floor(std::clamp((c + 1) / 2, 0.f, 1.f) * 32767) - 1;
   return std::uint16_t(std::max(0.f, q));
 }
-float dequantizeCos(std::uint16_t q) { return q == 0 ? -1.f : 2 * (float(q) / 32767) - 1; }
+float dequantizeCos(std::uint16_t q) { return q == 0 ? -1.f : float(q) * (2.f / 32767) - 1; }
 
-float lerp(float t, float a, float b) { return (1 - t) * a + t * b; }
+// A 16-bit coordinate between the root's bounds lo and hi (exactly lo and hi at the ends).
+float dequantizeBound(std::uint16_t q, float lo, float hi) {
+  if (q == 65535) return hi;
+  const float t = float(q) * (1.f / 65535);
+  return (1 - t) * lo + t * hi;
+}
 
 }  // namespace
 
@@ -303,8 +308,8 @@ float BvhLightSampler::importance(const Node& node, const LightSampleContext& ct
   const CompactBounds& c = node.bounds;
   LightBounds b;
   for (int i = 0; i < 3; ++i) {
-    b.bounds.lo[i] = lerp(float(c.lo[i]) / 65535, allBounds_.lo[i], allBounds_.hi[i]);
-    b.bounds.hi[i] = lerp(float(c.hi[i]) / 65535, allBounds_.lo[i], allBounds_.hi[i]);
+    b.bounds.lo[i] = dequantizeBound(c.lo[i], allBounds_.lo[i], allBounds_.hi[i]);
+    b.bounds.hi[i] = dequantizeBound(c.hi[i], allBounds_.lo[i], allBounds_.hi[i]);
   }
   b.phi = c.phi;
   b.w = decodeOctahedral(c.w);
