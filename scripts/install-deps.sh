@@ -10,8 +10,9 @@ Usage: scripts/install-deps.sh [--help]
 Installs, from Debian's archive, every package molten needs to build, test, benchmark and chart:
 compilers and CMake, OpenVDB (with libboost-iostreams-dev, without which Debian's FindOpenVDB
 fails), OpenMesh, Embree, OpenEXR, Imath, TBB, CLI11, GoogleTest, Google Benchmark, libpng, and
-Python 3 with numpy, matplotlib and pyopenvdb for the charts and baselines. Packages already
-installed are left alone; nothing is installed when nothing is missing.
+Python 3 with numpy, matplotlib and pyopenvdb for the charts and baselines, and Slurm with munge
+for the cluster tests. Packages already installed are left alone; nothing is installed when
+nothing is missing.
 USAGE
 }
 
@@ -27,6 +28,7 @@ packages=(
   libopenexr-dev libimath-dev libtbb-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
   python3 python3-numpy python3-matplotlib python3-openvdb
+  slurm-wlm munge
 )
 
 missing=()

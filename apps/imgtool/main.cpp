@@ -78,9 +78,9 @@ int main(int argc, char** argv) {
         exitCode = 3;
       }
     } else if (merge->parsed()) {
-      std::vector<Image> parts;
-      for (const std::string& f : mergeInputs) parts.push_back(readExr(f));
-      writeExr(mergeImages(parts), mergeOut);
+      ImageMerge merged;
+      for (const std::string& f : mergeInputs) merged.add(readExr(f));
+      writeExr(merged.result(), mergeOut);
     } else if (topng->parsed()) {
       writePng(readExr(pngIn), pngOut, exposure);
     }

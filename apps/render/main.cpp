@@ -46,7 +46,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
     std::snprintf(
         buf, sizeof buf,
         "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
-        "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"render\": %.6f},\n"
+        "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"render\": %.6f,\n"
+        "    \"grid_load\": %.6f, \"light_power\": %.6f}, \"light_cache\": \"%s\",\n"
         "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
         "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
@@ -54,8 +55,9 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
         "  \"stopped_by_time_limit\": %s\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
-        s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
-        s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
+        s.renderSeconds, summary.gridLoadSeconds, summary.lightPowerSeconds,
+        summary.lightCache.c_str(), summary.shapes, summary.triangles, summary.lights,
+        s.samplesPerPixel, s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
         (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
         s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,
@@ -79,13 +81,13 @@ int main(int argc, char** argv) {
       "the same image for any --nthreads, and --spp-range pieces merged with\n"
       "'molten-imgtool merge' equal the whole render.",
       "molten-render"};
-  std::string sceneFile, outfile, pngFile, statsFile, sppRange;
+  std::string sceneFile, outfile, pngFile, statsFile, sppRange, lightCache;
   int spp = 0, threads = 0;
   long long seed = -1;
   std::vector<float> crop;
   double timeLimit = 0;
   float exposure = 0;
-  bool quiet = false, lenient = false, aovs = false;
+  bool quiet = false, lenient = false, aovs = false, setupOnly = false;
   app.add_option("scene", sceneFile, "pbrt-v4 scene file")->required()->check(CLI::ExistingFile);
   app.add_option("--outfile", outfile,
                  "output image (.exr, or .png for an 8-bit sRGB image only); "
@@ -107,6 +109,12 @@ int main(int argc, char** argv) {
   app.add_flag("--aovs", aovs, "add albedo, normal and depth (Z) channels to the EXR");
   app.add_flag("--lenient", lenient, "warn about unsupported scene parameters instead of failing");
   app.add_flag("--quiet", quiet, "no progress bar or warnings");
+  app.add_option("--light-cache", lightCache,
+                 "read the VolumeLights' per-face power from FILE, or estimate and write it there "
+                 "when FILE is absent; a FILE made for another mesh, grid or light is an error");
+  app.add_flag("--setup-only", setupOnly,
+               "only set up the scene (parse, grids, BVH, light power: --light-cache FILE is "
+               "rewritten), write --stats and exit without rendering");
 
   return molten::runTool(app, argc, argv, [&] {
     RenderOptions options;
@@ -133,7 +141,14 @@ int main(int argc, char** argv) {
     SceneLoadOptions load;
     load.lenient = lenient;
     if (quiet) load.warn = [](const std::string&) {};
+    load.lightCache = lightCache;
+    load.rewriteLightCache = setupOnly;
     Scene scene = Scene::load(sceneFile, load);
+    const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
+    if (setupOnly) {
+      if (!statsFile.empty()) writeStats(statsFile, scene, RenderStats{}, usedThreads);
+      return;
+    }
     const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
     const std::string ext = std::filesystem::path(out).extension().string();
     if (ext != ".exr" && ext != ".png")
@@ -146,7 +161,6 @@ int main(int argc, char** argv) {
     else
       writePng(image, out, exposure);
     if (!pngFile.empty()) writePng(image, pngFile, exposure);
-    const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
     if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
     if (!quiet && stats.interiorEscapes)
       std::fprintf(stderr,

@@ -64,6 +64,32 @@ TEST(Image, MergeWeightsBySampleCount) {
   EXPECT_THROW(mergeImages({a, b}), molten::InputError);
 }
 
+TEST(Image, MergeAssemblesTilesAndRejectsGaps) {
+  // Two 1x1 tiles of a 2x1 display window, the left one in two sample ranges.
+  Image left(1, 1, {"R"}), leftMore(1, 1, {"R"}), right(1, 1, {"R"});
+  for (Image* tile : {&left, &leftMore, &right}) tile->fullWidth = 2;
+  right.x0 = 1;
+  left.pixels = {1};
+  leftMore.pixels = {3};
+  right.pixels = {5};
+  left.metadata[kSamplesKey] = leftMore.metadata[kSamplesKey] = "2";
+  right.metadata[kSamplesKey] = "4";
+  const Image m = mergeImages({left, right, leftMore});
+  ASSERT_EQ(m.width, 2);
+  EXPECT_EQ(m.x0, 0);
+  EXPECT_FLOAT_EQ(m.at(0, 0, 0), 2.f);
+  EXPECT_FLOAT_EQ(m.at(1, 0, 0), 5.f);
+  EXPECT_EQ(m.metadata.at(kSamplesKey), "4");
+  try {
+    mergeImages({left, right});  // the left pixel lacks the second range
+    FAIL() << "an uneven cover must be rejected";
+  } catch (const molten::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pixel (1, 0) has 4 samples but pixel (0, 0) has 2"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Image, PngPreviewIsWrittenAtomically) {
   Image image(4, 2, {"R", "G", "B", "A"});
   std::fill(image.pixels.begin(), image.pixels.end(), 0.5f);

@@ -110,29 +110,71 @@ ImageDifference diffImages(const Image& a, const Image& b, const std::array<int,
   return d;
 }
 
-Image mergeImages(const std::vector<Image>& parts) {
-  if (parts.empty()) throw UsageError("merge needs at least one image");
-  const Image& first = parts.front();
-  Image out = first;
-  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
-  std::vector<double> sum(out.pixels.size(), 0.0);
-  long long total = 0;
-  for (const Image& p : parts) {
-    if (p.width != first.width || p.height != first.height || p.x0 != first.x0 ||
-        p.y0 != first.y0 || p.channels != first.channels)
-      throw InputError("merge: the images differ in size, window or channels");
-    auto it = p.metadata.find(kSamplesKey);
-    long long n = 0;
-    if (it == p.metadata.end() || (n = std::atoll(it->second.c_str())) <= 0)
-      throw InputError(std::string("merge: an image has no positive '") + kSamplesKey +
-                       "' metadata (was it written by molten-render?)");
-    for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += double(n) * p.pixels[i];
-    total += n;
+void ImageMerge::add(const Image& part) {
+  if (parts_ == 0) {
+    header_ = part;
+    header_.pixels = {};  // keeps only the description
+    sum_.assign(std::size_t(part.fullWidth) * part.fullHeight * part.channels.size(), 0.0);
+    samples_.assign(std::size_t(part.fullWidth) * part.fullHeight, 0);
+    x0_ = part.x0, y0_ = part.y0, x1_ = part.x0 + part.width, y1_ = part.y0 + part.height;
+  } else if (part.fullWidth != header_.fullWidth || part.fullHeight != header_.fullHeight ||
+             part.channels != header_.channels) {
+    throw InputError("merge: the images differ in display window or channels");
   }
-  for (std::size_t i = 0; i < sum.size(); ++i) out.pixels[i] = float(sum[i] / double(total));
+  auto it = part.metadata.find(kSamplesKey);
+  long long n = 0;
+  if (it == part.metadata.end() || (n = std::atoll(it->second.c_str())) <= 0)
+    throw InputError(std::string("merge: an image has no positive '") + kSamplesKey +
+                     "' metadata (was it written by molten-render?)");
+  if (part.x0 < 0 || part.y0 < 0 || part.x0 + part.width > part.fullWidth ||
+      part.y0 + part.height > part.fullHeight)
+    throw InputError("merge: an image's data window lies outside its display window");
+  x0_ = std::min(x0_, part.x0), y0_ = std::min(y0_, part.y0);
+  x1_ = std::max(x1_, part.x0 + part.width), y1_ = std::max(y1_, part.y0 + part.height);
+  const std::size_t nc = part.channels.size();
+  for (int y = 0; y < part.height; ++y)
+    for (int x = 0; x < part.width; ++x) {
+      const std::size_t pixel = std::size_t(part.y0 + y) * part.fullWidth + (part.x0 + x);
+      samples_[pixel] += n;
+      for (std::size_t c = 0; c < nc; ++c)
+        sum_[pixel * nc + c] += double(n) * part.at(x, y, int(c));
+    }
+  ++parts_;
+}
+
+Image ImageMerge::result() const {
+  if (parts_ == 0) throw UsageError("merge needs at least one image");
+  Image out(x1_ - x0_, y1_ - y0_, header_.channels);
+  out.fullWidth = header_.fullWidth, out.fullHeight = header_.fullHeight;
+  out.x0 = x0_, out.y0 = y0_;
+  out.metadata = header_.metadata;
+  const std::size_t nc = out.channels.size();
+  // Tiles (parts with different data windows, from --cropwindow) must cover the merged window
+  // evenly: a pixel with fewer samples means a missing or doubled part.
+  const long long total = samples_[std::size_t(y0_) * out.fullWidth + x0_];
+  for (int y = y0_; y < y1_; ++y)
+    for (int x = x0_; x < x1_; ++x) {
+      const std::size_t pixel = std::size_t(y) * out.fullWidth + x;
+      if (samples_[pixel] != total)
+        throw InputError("merge: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+                         ") has " + std::to_string(samples_[pixel]) + " samples but pixel (" +
+                         std::to_string(x0_) + ", " + std::to_string(y0_) + ") has " +
+                         std::to_string(total) + ": the parts do not cover the window evenly");
+      for (std::size_t c = 0; c < nc; ++c)
+        out.at(x - x0_, y - y0_, int(c)) = float(sum_[pixel * nc + c] / double(total));
+    }
   out.metadata[kSamplesKey] = std::to_string(total);
-  out.metadata["molten:mergedFrom"] = std::to_string(parts.size()) + " images";
+  out.metadata["molten:mergedFrom"] = std::to_string(parts_) + " images";
+  if (x0_ != header_.x0 || y0_ != header_.y0 || out.width != header_.width ||
+      out.height != header_.height)
+    out.metadata["molten:cropWindow"] = "merged from tiles";
   return out;
+}
+
+Image mergeImages(const std::vector<Image>& parts) {
+  ImageMerge merge;
+  for (const Image& part : parts) merge.add(part);
+  return merge.result();
 }
 
 }  // namespace molten::render

@@ -52,6 +52,7 @@ class ParamList {
   // The name of a texture given as "texture name" "texname", if that form was used.
   std::optional<std::string> getTextureName(const std::string& name) const;
   const Param* find(const std::string& name) const;
+  const std::vector<Param>& all() const { return params_; }
 
   // Throws (or, when lenient, warns) for each parameter no lookup asked for.
   void reportUnused(const std::string& what, bool lenient, const WarningSink& warn) const;

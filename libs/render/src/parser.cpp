@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "light_cache.h"
 #include "scene_data.h"
 #include "tokenizer.h"
 
@@ -402,7 +403,10 @@ class Parser {
     if (!state_.areaLight) return;
     std::vector<std::unique_ptr<Light>> lights;
     if (state_.areaLight->type == "volume") {
+      const auto gridStart = std::chrono::steady_clock::now();
       scene_.volumes.push_back(createVolumeEmitter(*state_.areaLight, stored, state_.ctm));
+      scene_.gridLoadSeconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - gridStart).count();
       stored.volume = scene_.volumes.back().get();
       if (!scene_.integrator.volumeReference) lights = createVolumeLights(stored, *stored.volume);
     } else {
@@ -540,11 +544,35 @@ class Parser {
   FileLocation objectWhere_;
 };
 
+// The VolumeLights' per-face power: estimated, or through the cache file (light_cache.h) keyed by
+// the scene's geometry, the light's grid file and its settings.
+void attachVolumes(SceneData& scene, const std::filesystem::path& lightCache, bool rewrite) {
+  if (lightCache.empty()) {
+    for (auto& volume : scene.volumes) volume->attach(*scene.accel);
+    return;
+  }
+  LightCache cache(lightCache, rewrite);
+  const std::uint64_t geometry = geometryKey(scene.shapes);
+  for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
+    VolumeEmitter& volume = *scene.volumes[i];
+    const std::uint64_t key =
+        ContentHash().value(geometry).value(volume.settingsKey).file(volume.gridFile).digest();
+    volume.attach(*scene.accel, [&](const std::function<std::vector<float>()>& estimate) {
+      return cache.faceValues(i, key, volume.shape().primitiveCount(), volume.shape().where,
+                              estimate);
+    });
+  }
+  cache.finish(scene.volumes.size());
+  scene.lightCacheUse = cache.wasRead() ? "read" : "written";
+}
+
 }  // namespace
 
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn) {
+                                      const WarningSink& warn,
+                                      const std::filesystem::path& lightCache,
+                                      bool rewriteLightCache) {
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
@@ -553,7 +581,9 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   const auto parsed = Clock::now();
 
   scene->accel = std::make_unique<Accel>(scene->shapes);
-  for (auto& volume : scene->volumes) volume->attach(*scene->accel);
+  const auto powerStart = Clock::now();
+  attachVolumes(*scene, lightCache, rewriteLightCache);
+  scene->lightPowerSeconds = std::chrono::duration<double>(Clock::now() - powerStart).count();
   for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
   std::vector<const Light*> lights;
   for (const auto& light : scene->lights) lights.push_back(light.get());

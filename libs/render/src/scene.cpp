@@ -27,12 +27,13 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   text << in.rdbuf();
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options)));
+                          warningSink(options), options.lightCache, options.rewriteLightCache));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options)));
+  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options),
+                          options.lightCache, options.rewriteLightCache));
 }
 
 SceneSummary Scene::summary() const {
@@ -47,6 +48,9 @@ SceneSummary Scene::summary() const {
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
   s.buildSeconds = data_->buildSeconds;
+  s.gridLoadSeconds = data_->gridLoadSeconds;
+  s.lightPowerSeconds = data_->lightPowerSeconds;
+  s.lightCache = data_->lightCacheUse;
   return s;
 }
 

@@ -69,6 +69,8 @@ struct SceneData {
   std::unique_ptr<LightSampler> lightSampler;
   std::unique_ptr<Accel> accel;
   double parseSeconds = 0, buildSeconds = 0;
+  double gridLoadSeconds = 0, lightPowerSeconds = 0;  // parts of parseSeconds, buildSeconds
+  std::string lightCacheUse = "none";
 
   // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.
   const Light* areaLight(std::uint32_t shape, std::uint32_t prim) const {
@@ -77,9 +79,12 @@ struct SceneData {
   }
 };
 
-// Parses a scene (Include/Import resolved) and builds its acceleration structure.
+// Parses a scene (Include/Import resolved) and builds its acceleration structure; the per-face
+// light power through the cache file `lightCache` when it is not empty (light_cache.h).
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn);
+                                      const WarningSink& warn,
+                                      const std::filesystem::path& lightCache = {},
+                                      bool rewriteLightCache = false);
 
 }  // namespace molten::render

@@ -1,13 +1,14 @@
 #include "volume_light.h"
 
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
 
-#include <tbb/parallel_for.h>
-
 #include "accel.h"
 #include "area_lights.h"
+#include "light_cache.h"
 #include "materials.h"
 #include "molten/grid/vdb_io.h"
 
@@ -119,13 +120,17 @@ float VolumeEmitter::meanLuminance(std::uint32_t prim) const {
   return float(sum / powerSamples_);
 }
 
-void VolumeEmitter::attach(const Accel& accel) {
+void VolumeEmitter::attach(const Accel& accel, const FaceValues& cached) {
   accel_ = &accel;
   const std::size_t n = shape_->primitiveCount();
-  luminance_.assign(n, 0.f);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t prim) {
-    luminance_[prim] = meanLuminance(std::uint32_t(prim));
-  });
+  const auto estimate = [&] {
+    std::vector<float> luminance(n);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t prim) {
+      luminance[prim] = meanLuminance(std::uint32_t(prim));
+    });
+    return luminance;
+  };
+  luminance_ = cached ? cached(estimate) : estimate();
   double sum = 0, area = 0;
   for (std::uint32_t prim = 0; prim < n; ++prim) {
     sum += double(luminance_[prim]) * shape_->area(prim);
@@ -200,9 +205,12 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
 
   initializeVdb();
   EmissionField field(readGrid(file, params.getString("grid", "emission")), emission);
-  return std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
-                                         worldFromObject.inverse(), eta, sigmaA,
-                                         internalEmission, powerSamples);
+  auto emitter = std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
+                                                 worldFromObject.inverse(), eta, sigmaA,
+                                                 internalEmission, powerSamples);
+  emitter->gridFile = file;
+  emitter->settingsKey = volumeLightKey(params, eta, worldFromObject);
+  return emitter;
 }
 
 std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,

@@ -6,6 +6,8 @@
 
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -36,8 +38,10 @@ class VolumeEmitter {
 
   // The scene that interior rays are traced in; then the per-primitive power estimates
   // Φ_f ≈ A_f·π·mean(luminance(Le_s)) over `powerSamples` Halton points on the face and
-  // cosine-distributed directions (DESIGN §5), in parallel.
-  void attach(const Accel& accel);
+  // cosine-distributed directions (DESIGN §5), in parallel. `cached`, when given, supplies the
+  // per-face values instead (the light cache), calling the estimator it receives if it has none.
+  using FaceValues = std::function<std::vector<float>(const std::function<std::vector<float>()>&)>;
+  void attach(const Accel& accel, const FaceValues& cached = {});
   float powerEstimate(std::uint32_t prim) const;  // Φ_f (luminance)
   // What the power light sampler uses: Φ_f plus a defensive share, 1/10 of the shape's mean
   // luminance times the face's area, so that a face whose estimate is 0 but that emits keeps a
@@ -45,6 +49,12 @@ class VolumeEmitter {
   float phi(std::uint32_t prim) const;
   // Interior rays that left the shape without hitting it (open meshes).
   std::uint64_t escapes() const { return escapes_.load(std::memory_order_relaxed); }
+  const Shape& shape() const { return *shape_; }
+
+  // What the per-face power depends on besides the geometry (light_cache.h), from
+  // createVolumeEmitter: the grid file and a hash of the light's settings.
+  std::filesystem::path gridFile;
+  std::uint64_t settingsKey = 0;
 
  private:
   float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;

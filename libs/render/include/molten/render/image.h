@@ -65,7 +65,22 @@ ImageDifference diffImages(const Image& a, const Image& b,
                            const std::array<int, 4>* crop = nullptr);
 
 // Sample-count-weighted average of partial renders of one frame (from --spp-range), reading the
-// counts from kSamplesKey. The result's metadata is the first image's, with the total count.
+// counts from kSamplesKey. Parts may also be tiles (--cropwindow) of one display window: the
+// result covers their union, and every pixel of it must receive the same total sample count.
+// The result's metadata is the first image's, with the total count.
 Image mergeImages(const std::vector<Image>& parts);
+// The same one part at a time, so that a merge of many large parts holds only one of them.
+class ImageMerge {
+ public:
+  void add(const Image& part);
+  Image result() const;
+
+ private:
+  Image header_;                           // the first part's size, channels and metadata
+  std::vector<double> sum_;                // sample-weighted sums over the display window
+  std::vector<long long> samples_;         // per display-window pixel
+  int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0;  // the union of the parts' data windows
+  std::size_t parts_ = 0;
+};
 
 }  // namespace molten::render

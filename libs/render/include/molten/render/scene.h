@@ -15,6 +15,10 @@ struct SceneData;
 struct SceneLoadOptions {
   bool lenient = false;  // unsupported parameters become warnings instead of errors
   std::function<void(const std::string&)> warn;  // receives warnings; default: stderr
+  // The VolumeLights' per-face power: read from this file when it exists (an InputError when it
+  // was made for other content), else estimated and written to it. Empty: estimated, not kept.
+  std::filesystem::path lightCache;
+  bool rewriteLightCache = false;  // estimate and write it even when the file exists
 };
 
 struct SceneSummary {
@@ -23,6 +27,9 @@ struct SceneSummary {
   int samplesPerPixel = 0;
   std::size_t shapes = 0, triangles = 0, lights = 0;
   double parseSeconds = 0, buildSeconds = 0;  // parsing and BVH/light-sampler construction
+  double gridLoadSeconds = 0;                 // reading emission grids, part of parseSeconds
+  double lightPowerSeconds = 0;  // VolumeLight per-face power (or its cache), part of buildSeconds
+  std::string lightCache = "none";  // "none", "read" or "written"
 };
 
 class Scene {

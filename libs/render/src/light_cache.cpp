@@ -1,0 +1,151 @@
+#include "light_cache.h"
+
+#include <cinttypes>
+#include <cstdio>
+#include <fstream>
+
+#include "molten/core/atomic_file.h"
+#include "params.h"
+#include "shapes.h"
+
+namespace molten::render {
+namespace {
+
+// The file: this line, the entry count, then per entry its key, its value count and the values
+// (native byte order: the nodes of one farm share one build).
+constexpr std::string_view kMagic = "molten light cache 1\n";
+
+std::string hex(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016" PRIx64, v);
+  return buf;
+}
+
+}  // namespace
+
+ContentHash& ContentHash::bytes(const void* data, std::size_t size) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) h_ = (h_ ^ p[i]) * 0x100000001b3ull;
+  return *this;
+}
+
+ContentHash& ContentHash::text(std::string_view s) {
+  return value(s.size()).bytes(s.data(), s.size());
+}
+
+ContentHash& ContentHash::file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(FileLocation{path.string()}, "cannot read the file to hash it");
+  std::vector<char> buffer(1 << 16);
+  while (in.read(buffer.data(), std::streamsize(buffer.size())) || in.gcount() > 0)
+    bytes(buffer.data(), std::size_t(in.gcount()));
+  return *this;
+}
+
+std::uint64_t volumeLightKey(const ParamList& params, float eta, const Transform& worldFromObject) {
+  ContentHash h;
+  h.value(eta).value(worldFromObject.matrix());
+  for (const Param& p : params.all()) {
+    h.text(p.type).text(p.name).value(p.numbers.size());
+    for (double v : p.numbers) h.value(v);
+    h.value(p.strings.size());
+    for (const std::string& s : p.strings) h.text(s);
+    h.value(p.bools.size());
+    for (bool b : p.bools) h.value(b);
+  }
+  return h.digest();
+}
+
+std::uint64_t geometryKey(const std::deque<Shape>& shapes) {
+  ContentHash h;
+  h.value(shapes.size());
+  for (const Shape& shape : shapes) {
+    if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+      h.value(mesh->p.size()).bytes(mesh->p.data(), mesh->p.size() * sizeof(Vec3f));
+      h.value(mesh->n.size()).bytes(mesh->n.data(), mesh->n.size() * sizeof(Vec3f));
+      h.value(mesh->indices.size())
+          .bytes(mesh->indices.data(), mesh->indices.size() * sizeof(std::uint32_t));
+      h.value(mesh->flipNormals);
+    } else {
+      const Sphere& sphere = std::get<Sphere>(shape.geometry);
+      h.value(sphere.center).value(sphere.radius).value(sphere.reverseOrientation);
+    }
+  }
+  return h.digest();
+}
+
+LightCache::LightCache(std::filesystem::path file, bool rewrite) : file_(std::move(file)) {
+  if (rewrite || !std::filesystem::exists(file_)) return;
+  std::ifstream in(file_, std::ios::binary);
+  std::string magic(kMagic.size(), '\0');
+  std::uint64_t count = 0;
+  if (!in || !in.read(magic.data(), std::streamsize(magic.size())) || magic != kMagic ||
+      !in.read(reinterpret_cast<char*>(&count), sizeof count))
+    throw InputError(FileLocation{file_.string()},
+                     "not a molten light cache (delete it, or give another --light-cache file)");
+  for (std::uint64_t i = 0; i < count; ++i) {
+    Entry e;
+    std::uint64_t n = 0;
+    if (!in.read(reinterpret_cast<char*>(&e.key), sizeof e.key) ||
+        !in.read(reinterpret_cast<char*>(&n), sizeof n) || n > (std::uint64_t(1) << 32))
+      throw InputError(FileLocation{file_.string()}, "truncated light cache (delete it)");
+    e.values.resize(n);
+    if (!in.read(reinterpret_cast<char*>(e.values.data()), std::streamsize(n * sizeof(float))))
+      throw InputError(FileLocation{file_.string()}, "truncated light cache (delete it)");
+    entries_.push_back(std::move(e));
+  }
+  read_ = true;
+}
+
+void LightCache::stale(const std::string& why) const {
+  throw InputError(FileLocation{file_.string()},
+                   "stale light cache, not used: " + why +
+                       "; delete it or recompute it (molten-render SCENE --light-cache " +
+                       file_.string() + " --setup-only)");
+}
+
+std::vector<float> LightCache::faceValues(std::size_t index, std::uint64_t key, std::size_t faces,
+                                          const FileLocation& where,
+                                          const std::function<std::vector<float>()>& estimate) {
+  if (!read_) {
+    entries_.push_back({key, estimate()});
+    return entries_.back().values;
+  }
+  if (index >= entries_.size())
+    stale("it holds " + std::to_string(entries_.size()) +
+          " VolumeLights, the scene has more (the one at " + where.str() + ")");
+  const Entry& e = entries_[index];
+  if (e.key != key || e.values.size() != faces)
+    stale(
+        "it was computed for another mesh, grid, light parameters or powersamples than the "
+        "VolumeLight at " +
+        where.str() + " (content hash " + hex(e.key) + ", " + std::to_string(e.values.size()) +
+        " faces; the scene's: " + hex(key) + ", " + std::to_string(faces) + " faces)");
+  return e.values;
+}
+
+void LightCache::finish(std::size_t emitters) {
+  if (read_) {
+    if (entries_.size() != emitters)
+      stale("it holds " + std::to_string(entries_.size()) + " VolumeLights, the scene has " +
+            std::to_string(emitters));
+    return;
+  }
+  AtomicFile out(file_);
+  {
+    std::ofstream f(out.tempPath(), std::ios::binary);
+    const std::uint64_t count = entries_.size();
+    f.write(kMagic.data(), std::streamsize(kMagic.size()));
+    f.write(reinterpret_cast<const char*>(&count), sizeof count);
+    for (const Entry& e : entries_) {
+      const std::uint64_t n = e.values.size();
+      f.write(reinterpret_cast<const char*>(&e.key), sizeof e.key);
+      f.write(reinterpret_cast<const char*>(&n), sizeof n);
+      f.write(reinterpret_cast<const char*>(e.values.data()), std::streamsize(n * sizeof(float)));
+    }
+    if (!f.flush()) throw InputError(FileLocation{file_.string()}, "cannot write the light cache");
+  }
+  out.commit();
+}
+
+}  // namespace molten::render

@@ -1,0 +1,229 @@
+#!/usr/bin/python3
+"""Measures what a farm render of the hero frame costs on this machine and models it for 1-256
+nodes (docs/SCALING.md).
+
+  farm_scaling.py measure [--out DIR] [--spp-sample K] [--merge-parts 2,8,32]
+      renders the snail at the hero resolution: the per-task set-up with and without the light
+      cache, K samples per pixel of the whole frame (the per-sample cost), and merges of N
+      partial frames; writes DIR/measurements.json (default out/scaling)
+  farm_scaling.py model [--measurements FILE] [--spp 1024] [--cores 2] [--csv F] [--png F]
+      predicts wall time and efficiency for 1-256 nodes from the measurements; writes the CSV
+      and the chart (default docs/charts/scaling.csv and .png)
+
+CPU time (user + system, from getrusage of the child processes) is what the model uses: this
+machine is shared with other jobs, so wall time here overstates a dedicated node's.
+"""
+
+import argparse
+import json
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(cmd, **kw):
+    """Runs cmd; returns (wall seconds, CPU seconds of the child)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.monotonic()
+    subprocess.run(cmd, check=True, **kw)
+    wall = time.monotonic() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
+
+
+def tool(name, subdir):
+    for preset in ("release", "ci"):
+        p = ROOT / "build" / preset / "apps" / subdir / name
+        if p.is_file():
+            return str(p)
+    sys.exit(f"farm_scaling: {name} is not built (cmake --build --preset release)")
+
+
+def hero_scene(out, spp_hint):
+    """data/scenes/snail.pbrt when it exists, else the preview scene at 2880x1920."""
+    out.mkdir(parents=True, exist_ok=True)
+    hero = ROOT / "data" / "scenes" / "snail.pbrt"
+    source = hero if hero.is_file() else ROOT / "data" / "scenes" / "snail-preview.pbrt"
+    text = source.read_text()
+    if not hero.is_file():
+        text = text.replace('"integer xresolution" 480 "integer yresolution" 320',
+                            '"integer xresolution" 2880 "integer yresolution" 1920')
+        text = text.replace('"integer powersamples" 16', '"integer powersamples" 64')
+        text = text.replace('"integer pixelsamples" 16', f'"integer pixelsamples" {spp_hint}')
+    scene = out / "hero.pbrt"
+    scene.write_text(text)
+    for f in ("snail.ply", "snail_emission.vdb"):
+        if not (out / f).exists():
+            src = ROOT / "out" / f
+            if not src.exists():
+                sys.exit(f"farm_scaling: {src} is missing: run scripts/run-default.sh first")
+            shutil.copy(src, out / f)
+    return scene, source
+
+
+def measure(args):
+    out = Path(args.out).resolve()
+    render, imgtool = tool("molten-render", "render"), tool("molten-imgtool", "imgtool")
+    scene, source = hero_scene(out, 1024)
+    cache = out / "light.cache"
+    m = {"scene": str(source.relative_to(ROOT)), "machine_cores": os.cpu_count(),
+         "load_average_at_start": os.getloadavg()[0]}
+
+    def stats(path):
+        return json.loads(Path(path).read_text())
+
+    # Set-up without the cache: what the set-up job (or every task, without a cache) pays.
+    w, c = run([render, str(scene), "--setup-only", "--light-cache", str(cache), "--quiet",
+                "--stats", str(out / "setup.json")])
+    m["setup_uncached"] = {"wall": w, "cpu": c, "phases": stats(out / "setup.json")}
+    # A task's set-up with the cache: the smallest render (one pixel, one sample) reading it.
+    w, c = run([render, str(scene), "--light-cache", str(cache), "--quiet", "--spp", "1",
+                "--cropwindow", "0.5", "0.5004", "0.5", "0.5006", "--outfile",
+                str(out / "pixel.exr"), "--stats", str(out / "pixel.json")])
+    m["setup_cached"] = {"wall": w, "cpu": c, "phases": stats(out / "pixel.json")}
+    # The per-sample cost: K samples per pixel of the whole frame.
+    k = args.spp_sample
+    w, c = run([render, str(scene), "--light-cache", str(cache), "--quiet", "--spp", "1024",
+                "--spp-range", f"0:{k}", "--outfile", str(out / "part.exr"), "--stats",
+                str(out / "part.json")])
+    part = stats(out / "part.json")
+    m["frame_samples"] = {"spp": k, "wall": w, "cpu": c, "phases": part,
+                          "render_cpu": c - m["setup_cached"]["cpu"],
+                          "exr_bytes": (out / "part.exr").stat().st_size}
+    # Merges of N partial frames (copies of the one above: the same decoding work per part).
+    merges = []
+    for n in [int(v) for v in args.merge_parts.split(",")]:
+        parts = []
+        for i in range(n):
+            p = out / f"copy-{i:03d}.exr"
+            if not p.exists():
+                shutil.copy(out / "part.exr", p)
+            parts.append(str(p))
+        w, c = run([imgtool, "merge", "-o", str(out / "merged.exr")] + parts)
+        merges.append({"parts": n, "wall": w, "cpu": c})
+        print(f"merge of {n} parts: {w:.2f} s wall, {c:.2f} s CPU", flush=True)
+    m["merges"] = merges
+    for p in out.glob("copy-*.exr"):
+        p.unlink()
+    (out / "measurements.json").write_text(json.dumps(m, indent=1) + "\n")
+    print(json.dumps({key: (v if key == "merges" else {"wall": v.get("wall"), "cpu": v.get("cpu")})
+                      for key, v in m.items() if isinstance(v, (dict, list))}, indent=1))
+
+
+def fit_line(xs, ys):
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    sxx = sum((x - mx) ** 2 for x in xs)
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx else 0.0
+    return my - b * mx, b
+
+
+def model(args):
+    m = json.loads(Path(args.measurements).read_text())
+    cores = args.cores
+    # Per task, one per node, all on the node's cores. CPU seconds / cores = a dedicated node's
+    # wall time when the work parallelises over its cores (rendering does; the set-up's power
+    # estimate does too; parsing and grid loading are serial, which this ignores).
+    setup_job = m["setup_uncached"]["cpu"] / cores
+    task_fixed = m["setup_cached"]["cpu"] / cores
+    sample_cpu = m["frame_samples"]["render_cpu"] / m["frame_samples"]["spp"]
+    merge0, merge_per_part = fit_line([r["parts"] for r in m["merges"]],
+                                      [r["cpu"] for r in m["merges"]])
+    dispatch = args.dispatch
+    rows = []
+    for nodes in [1, 2, 4, 8, 16, 32, 64, 128, 256]:
+        spp_per_node = -(-args.spp // nodes)  # the largest range
+        render = spp_per_node * sample_cpu / cores
+        merge = merge0 + merge_per_part * nodes if nodes > 1 else 0.0
+        wall = setup_job + dispatch + task_fixed + render + merge + (dispatch if nodes > 1 else 0)
+        rows.append({"nodes": nodes, "spp_per_node": spp_per_node, "setup_job_s": setup_job,
+                     "dispatch_s": dispatch * (2 if nodes > 1 else 1), "task_fixed_s": task_fixed,
+                     "render_s": render, "merge_s": merge, "wall_s": wall})
+    t1 = rows[0]["wall_s"]
+    for r in rows:
+        r["speedup"] = t1 / r["wall_s"]
+        r["efficiency"] = r["speedup"] / r["nodes"]
+    csv = Path(args.csv)
+    csv.parent.mkdir(parents=True, exist_ok=True)
+    keys = list(rows[0].keys())
+    csv.write_text(",".join(keys) + "\n" + "".join(
+        ",".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + "\n"
+        for r in rows))
+    under = next((r["nodes"] for r in rows if r["wall_s"] < 60), None)
+    # Finer: the smallest node count (any integer) under a minute.
+    finest = None
+    for nodes in range(1, 1025):
+        spp_per_node = -(-args.spp // nodes)
+        wall = (setup_job + 2 * dispatch + task_fixed + spp_per_node * sample_cpu / cores +
+                merge0 + merge_per_part * nodes)
+        if wall < 60:
+            finest = nodes
+            break
+    summary = {"setup_job_s": setup_job, "task_fixed_s": task_fixed,
+               "cpu_s_per_frame_sample": sample_cpu, "merge_s": [merge0, merge_per_part],
+               "first_power_of_two_under_60s": under, "fewest_nodes_under_60s": finest}
+    print(json.dumps(summary, indent=1))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = [r["nodes"] for r in rows]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    bottom = [0.0] * len(rows)
+    for key, label in [("setup_job_s", "set-up job (light power, once)"),
+                       ("dispatch_s", "Slurm dispatch"),
+                       ("task_fixed_s", "task set-up (cache read)"),
+                       ("render_s", "rendering"), ("merge_s", "merge")]:
+        vals = [r[key] for r in rows]
+        a.bar([str(x) for x in n], vals, bottom=bottom, label=label)
+        bottom = [p + v for p, v in zip(bottom, vals)]
+    a.axhline(60, color="k", ls="--", lw=1)
+    a.text(len(n) - 1, 62, "1 minute", ha="right", va="bottom")
+    a.set_yscale("log")
+    a.set_xlabel(f"nodes ({cores} cores each)")
+    a.set_ylabel("predicted wall time (s)")
+    a.set_title(f"hero frame 2880×1920 at {args.spp} spp")
+    a.legend(fontsize=8)
+    b.plot(n, [r["efficiency"] for r in rows], "o-")
+    b.set_xscale("log", base=2)
+    b.set_ylim(0, 1.05)
+    b.set_xlabel("nodes")
+    b.set_ylabel("parallel efficiency T(1) / (n·T(n))")
+    b.set_title("efficiency")
+    b.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(args.png, dpi=110)
+    print(f"wrote {csv} and {args.png}")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog=__doc__.split("\n\n", 1)[1])
+    sub = p.add_subparsers(dest="command", required=True)
+    m = sub.add_parser("measure", help="measure on this machine")
+    m.add_argument("--out", default=str(ROOT / "out" / "scaling"))
+    m.add_argument("--spp-sample", type=int, default=2, help="samples per pixel to time")
+    m.add_argument("--merge-parts", default="2,8,32", help="part counts to merge")
+    m.set_defaults(run=measure)
+    mo = sub.add_parser("model", help="model 1-256 nodes and chart it")
+    mo.add_argument("--measurements", default=str(ROOT / "out" / "scaling" / "measurements.json"))
+    mo.add_argument("--spp", type=int, default=1024)
+    mo.add_argument("--cores", type=int, default=2)
+    mo.add_argument("--dispatch", type=float, default=1.0,
+                    help="seconds from a job's eligibility to its start (default 1)")
+    mo.add_argument("--csv", default=str(ROOT / "docs" / "charts" / "scaling.csv"))
+    mo.add_argument("--png", default=str(ROOT / "docs" / "charts" / "scaling.png"))
+    mo.set_defaults(run=model)
+    args = p.parse_args()
+    args.run(args)
+
+
+if __name__ == "__main__":
+    main()
