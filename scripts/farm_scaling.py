@@ -117,6 +117,31 @@ def measure(args):
                       for key, v in m.items() if isinstance(v, (dict, list))}, indent=1))
 
 
+def tilecost(args):
+    """Adds the per-tile cost (rays traced) of a `molten-farm --tiles AxB` run to the measurements."""
+    farm = Path(args.farm_dir)
+    plan = json.loads((farm / "plan.json").read_text())
+    tx, ty = plan["tiles"]
+    rays = [[0] * tx for _ in range(ty)]
+    for k, part in enumerate(plan["parts"]):
+        stats = json.loads((farm / part["stats"]).read_text())
+        rays[(k // plan["tasks"]) // tx][(k // plan["tasks"]) % tx] += stats["rays"]["total"]
+    m = json.loads(Path(args.measurements).read_text())
+    m["tile_rays"] = {"scene": plan["scene"], "spp": plan["spp"], "tiles": [tx, ty],
+                      "rays": rays}
+    Path(args.measurements).write_text(json.dumps(m, indent=1) + "\n")
+    print(f"tile cost map {tx}x{ty} added to {args.measurements}")
+
+
+def imbalance(rays, ax, ay):
+    """Worst over mean tile cost when the measured grid of tile costs is merged into ax x ay."""
+    ty, tx = len(rays), len(rays[0])
+    fx, fy = tx // ax, ty // ay
+    costs = [sum(rays[y][x] for y in range(j * fy, (j + 1) * fy) for x in range(i * fx, (i + 1) * fx))
+             for j in range(ay) for i in range(ax)]
+    return max(costs) / (sum(costs) / len(costs))
+
+
 def fit_line(xs, ys):
     n = len(xs)
     mx, my = sum(xs) / n, sum(ys) / n
@@ -128,28 +153,67 @@ def fit_line(xs, ys):
 def model(args):
     m = json.loads(Path(args.measurements).read_text())
     cores = args.cores
-    # Per task, one per node, all on the node's cores. CPU seconds / cores = a dedicated node's
-    # wall time when the work parallelises over its cores (rendering does; the set-up's power
-    # estimate does too; parsing and grid loading are serial, which this ignores).
+    # One part per node, on all its cores. CPU seconds / cores is a dedicated node's wall time
+    # for work that runs in parallel (rendering, the power estimate of the set-up job); a
+    # task's set-up with the cache is mostly serial (PLY and grid reading), so it counts whole.
     setup_job = m["setup_uncached"]["cpu"] / cores
-    task_fixed = m["setup_cached"]["cpu"] / cores
+    task_fixed = m["setup_cached"]["cpu"]
     sample_cpu = m["frame_samples"]["render_cpu"] / m["frame_samples"]["spp"]
     merge0, merge_per_part = fit_line([r["parts"] for r in m["merges"]],
                                       [r["cpu"] for r in m["merges"]])
     dispatch = args.dispatch
-    rows = []
-    for nodes in [1, 2, 4, 8, 16, 32, 64, 128, 256]:
+
+    def predict(nodes):
+        """Wall-time parts for one frame on `nodes` nodes, one part per node."""
         spp_per_node = -(-args.spp // nodes)  # the largest range
         render = spp_per_node * sample_cpu / cores
-        merge = merge0 + merge_per_part * nodes if nodes > 1 else 0.0
-        wall = setup_job + dispatch + task_fixed + render + merge + (dispatch if nodes > 1 else 0)
-        rows.append({"nodes": nodes, "spp_per_node": spp_per_node, "setup_job_s": setup_job,
-                     "dispatch_s": dispatch * (2 if nodes > 1 else 1), "task_fixed_s": task_fixed,
-                     "render_s": render, "merge_s": merge, "wall_s": wall})
+        if nodes == 1:  # a plain molten-render run: its own set-up, no farm
+            return {"nodes": 1, "spp_per_node": spp_per_node, "setup_job_s": setup_job,
+                    "dispatch_s": 0.0, "task_fixed_s": 0.0, "render_s": render, "merge_s": 0.0}
+        return {"nodes": nodes, "spp_per_node": spp_per_node, "setup_job_s": setup_job,
+                "dispatch_s": 2 * dispatch, "task_fixed_s": task_fixed, "render_s": render,
+                "merge_s": merge0 + merge_per_part * nodes}
+
+    def wall(r):
+        return sum(r[k] for k in ("setup_job_s", "dispatch_s", "task_fixed_s", "render_s",
+                                  "merge_s"))
+
+    tile_rays = m.get("tile_rays", {}).get("rays")
+
+    def predict_tiled(nodes):
+        """The same with the frame in T tiles (up to the measured grid) x nodes/T sample ranges:
+        the merge reads nodes/T frames' worth of pixels, the slowest tile sets the pace."""
+        tx, ty = len(tile_rays[0]), len(tile_rays)
+        ax, ay = 1, 1
+        while ax * ay * 2 <= min(nodes, tx * ty):
+            if ax <= ay and ax * 2 <= tx:
+                ax *= 2
+            else:
+                ay *= 2
+        tiles = ax * ay
+        ranges = nodes // tiles
+        spp_per_part = -(-args.spp // ranges)
+        render = spp_per_part * sample_cpu * imbalance(tile_rays, ax, ay) / (tiles * cores)
+        r = predict(nodes)
+        r.update({"tiles": f"{ax}x{ay}", "ranges": ranges, "render_s": render,
+                  "merge_s": merge0 + merge_per_part * ranges if nodes > 1 else 0.0})
+        return r
+
+    rows = [predict(n) for n in [1, 2, 4, 8, 16, 32, 64, 128, 256]]
+    for r in rows:
+        r["wall_s"] = wall(r)
+    tiled = [predict_tiled(r["nodes"]) for r in rows] if tile_rays else []
+    for r, t in zip(rows, tiled):
+        t["wall_s"] = wall(t)
+        r["tiled_layout"] = f'{t["tiles"]} tiles x {t["ranges"]} ranges'
+        r["tiled_render_s"], r["tiled_merge_s"], r["tiled_wall_s"] = (
+            t["render_s"], t["merge_s"], t["wall_s"])
     t1 = rows[0]["wall_s"]
     for r in rows:
         r["speedup"] = t1 / r["wall_s"]
         r["efficiency"] = r["speedup"] / r["nodes"]
+        if tiled:
+            r["tiled_efficiency"] = t1 / r["tiled_wall_s"] / r["nodes"]
     csv = Path(args.csv)
     csv.parent.mkdir(parents=True, exist_ok=True)
     keys = list(rows[0].keys())
@@ -157,18 +221,21 @@ def model(args):
         ",".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + "\n"
         for r in rows))
     under = next((r["nodes"] for r in rows if r["wall_s"] < 60), None)
-    # Finer: the smallest node count (any integer) under a minute.
-    finest = None
-    for nodes in range(1, 1025):
-        spp_per_node = -(-args.spp // nodes)
-        wall = (setup_job + 2 * dispatch + task_fixed + spp_per_node * sample_cpu / cores +
-                merge0 + merge_per_part * nodes)
-        if wall < 60:
-            finest = nodes
-            break
+    fewest = next((n for n in range(1, 4097) if wall(predict(n)) < 60), None)
     summary = {"setup_job_s": setup_job, "task_fixed_s": task_fixed,
                "cpu_s_per_frame_sample": sample_cpu, "merge_s": [merge0, merge_per_part],
-               "first_power_of_two_under_60s": under, "fewest_nodes_under_60s": finest}
+               "dispatch_s": dispatch, "first_power_of_two_under_60s": under,
+               "fewest_nodes_under_60s": fewest,
+               "wall_at_fewest": wall(predict(fewest)) if fewest else None,
+               "best": min((wall(predict(n)), n) for n in range(1, 4097))}
+    if tiled:
+        summary["tiled_first_under_60s"] = next(
+            (r["nodes"] for r in rows if r["tiled_wall_s"] < 60), None)
+        summary["tiled_256"] = rows[-1]["tiled_wall_s"]
+        summary["imbalance_by_tiles"] = {
+            f"{ax}x{ay}": imbalance(tile_rays, ax, ay)
+            for ax, ay in [(1, 1), (2, 1), (2, 2), (4, 2), (4, 4), (8, 4), (8, 8)]
+            if ax <= len(tile_rays[0]) and ay <= len(tile_rays)}
     print(json.dumps(summary, indent=1))
     import matplotlib
     matplotlib.use("Agg")
@@ -190,7 +257,14 @@ def model(args):
     a.set_ylabel("predicted wall time (s)")
     a.set_title(f"hero frame 2880×1920 at {args.spp} spp")
     a.legend(fontsize=8)
-    b.plot(n, [r["efficiency"] for r in rows], "o-")
+    b.plot(n, [r["efficiency"] for r in rows], "o-", label="sample ranges only")
+    if tiled:
+        a.plot([str(x) for x in n], [r["tiled_wall_s"] for r in rows], "k^:",
+               label="total with tiles (see right)")
+        a.legend(fontsize=8)
+        b.plot(n, [r["tiled_efficiency"] for r in rows], "^:", color="k",
+               label="tiles (up to 8x8) x sample ranges")
+        b.legend(fontsize=8)
     b.set_xscale("log", base=2)
     b.set_ylim(0, 1.05)
     b.set_xlabel("nodes")
@@ -212,12 +286,17 @@ def main():
     m.add_argument("--spp-sample", type=int, default=2, help="samples per pixel to time")
     m.add_argument("--merge-parts", default="2,8,32", help="part counts to merge")
     m.set_defaults(run=measure)
+    t = sub.add_parser("tilecost", help="add the tile cost map of a molten-farm --tiles run")
+    t.add_argument("farm_dir")
+    t.add_argument("--measurements", default=str(ROOT / "out" / "scaling" / "measurements.json"))
+    t.set_defaults(run=tilecost)
     mo = sub.add_parser("model", help="model 1-256 nodes and chart it")
     mo.add_argument("--measurements", default=str(ROOT / "out" / "scaling" / "measurements.json"))
     mo.add_argument("--spp", type=int, default=1024)
     mo.add_argument("--cores", type=int, default=2)
-    mo.add_argument("--dispatch", type=float, default=1.0,
-                    help="seconds from a job's eligibility to its start (default 1)")
+    mo.add_argument("--dispatch", type=float, default=3.0,
+                    help="seconds from a job's dependency being met to its start (default 3, "
+                    "as on the one-node test cluster)")
     mo.add_argument("--csv", default=str(ROOT / "docs" / "charts" / "scaling.csv"))
     mo.add_argument("--png", default=str(ROOT / "docs" / "charts" / "scaling.png"))
     mo.set_defaults(run=model)
