@@ -6,6 +6,9 @@ nodes (docs/SCALING.md).
       renders the snail at the hero resolution: the per-task set-up with and without the light
       cache, K samples per pixel of the whole frame (the per-sample cost), and merges of N
       partial frames; writes DIR/measurements.json (default out/scaling)
+  farm_scaling.py tilecost FARM_DIR
+      adds the per-tile cost (rays) of a molten-farm --tiles run of DIR/tilecost.pbrt (written
+      by measure: the same scene at 720x480) to the measurements
   farm_scaling.py model [--measurements FILE] [--spp 1024] [--cores 2] [--csv F] [--png F]
       predicts wall time and efficiency for 1-256 nodes from the measurements; writes the CSV
       and the chart (default docs/charts/scaling.csv and .png)
@@ -59,6 +62,10 @@ def hero_scene(out, spp_hint):
         text = text.replace('"integer pixelsamples" 16', f'"integer pixelsamples" {spp_hint}')
     scene = out / "hero.pbrt"
     scene.write_text(text)
+    # A quarter-resolution copy for the tile cost map (molten-farm --tiles 8x8, then tilecost).
+    (out / "tilecost.pbrt").write_text(
+        text.replace('"integer xresolution" 2880 "integer yresolution" 1920',
+                     '"integer xresolution" 720 "integer yresolution" 480'))
     for f in ("snail.ply", "snail_emission.vdb"):
         if not (out / f).exists():
             src = ROOT / "out" / f
@@ -180,24 +187,34 @@ def model(args):
 
     tile_rays = m.get("tile_rays", {}).get("rays")
 
-    def predict_tiled(nodes):
-        """The same with the frame in T tiles (up to the measured grid) x nodes/T sample ranges:
-        the merge reads nodes/T frames' worth of pixels, the slowest tile sets the pace."""
+    def layouts(limit):
+        """Tilings 1x1, 2x1, 2x2, 4x2 ... up to the measured grid and `limit` tiles."""
         tx, ty = len(tile_rays[0]), len(tile_rays)
         ax, ay = 1, 1
-        while ax * ay * 2 <= min(nodes, tx * ty):
+        yield ax, ay
+        while ax * ay * 2 <= min(limit, tx * ty):
             if ax <= ay and ax * 2 <= tx:
                 ax *= 2
             else:
                 ay *= 2
-        tiles = ax * ay
-        ranges = nodes // tiles
-        spp_per_part = -(-args.spp // ranges)
-        render = spp_per_part * sample_cpu * imbalance(tile_rays, ax, ay) / (tiles * cores)
-        r = predict(nodes)
-        r.update({"tiles": f"{ax}x{ay}", "ranges": ranges, "render_s": render,
-                  "merge_s": merge0 + merge_per_part * ranges if nodes > 1 else 0.0})
-        return r
+            yield ax, ay
+
+    def predict_tiled(nodes):
+        """The best split of `nodes` parts into T tiles x nodes/T sample ranges: the merge reads
+        nodes/T frames' worth of pixels, and the slowest tile sets the pace."""
+        best = None
+        for ax, ay in layouts(nodes):
+            tiles = ax * ay
+            ranges = nodes // tiles
+            spp_per_part = -(-args.spp // ranges)
+            r = predict(nodes)
+            r.update({"tiles": f"{ax}x{ay}", "ranges": ranges,
+                      "render_s": spp_per_part * sample_cpu * imbalance(tile_rays, ax, ay) /
+                      (tiles * cores),
+                      "merge_s": merge0 + merge_per_part * ranges if nodes > 1 else 0.0})
+            if best is None or wall(r) < wall(best):
+                best = r
+        return best
 
     rows = [predict(n) for n in [1, 2, 4, 8, 16, 32, 64, 128, 256]]
     for r in rows:
@@ -253,17 +270,18 @@ def model(args):
     a.axhline(60, color="k", ls="--", lw=1)
     a.text(len(n) - 1, 62, "1 minute", ha="right", va="bottom")
     a.set_yscale("log")
+    a.set_ylim(1, None)
     a.set_xlabel(f"nodes ({cores} cores each)")
     a.set_ylabel("predicted wall time (s)")
-    a.set_title(f"hero frame 2880×1920 at {args.spp} spp")
+    a.set_title(f"hero frame 2880×1920 at {args.spp} spp (bars: sample ranges only)")
     a.legend(fontsize=8)
     b.plot(n, [r["efficiency"] for r in rows], "o-", label="sample ranges only")
     if tiled:
         a.plot([str(x) for x in n], [r["tiled_wall_s"] for r in rows], "k^:",
-               label="total with tiles (see right)")
+               label="total, best tiles x ranges")
         a.legend(fontsize=8)
         b.plot(n, [r["tiled_efficiency"] for r in rows], "^:", color="k",
-               label="tiles (up to 8x8) x sample ranges")
+               label="best of tiles (up to 8x8) x sample ranges")
         b.legend(fontsize=8)
     b.set_xscale("log", base=2)
     b.set_ylim(0, 1.05)
