@@ -49,12 +49,15 @@ def tool(name, subdir):
     sys.exit(f"farm_scaling: {name} is not built (cmake --build --preset release)")
 
 
-def hero_scene(out, spp_hint):
-    """data/scenes/snail.pbrt when it exists, else the preview scene at 2880x1920."""
+def hero_scene(out, spp_hint, given):
+    """`given`, else data/scenes/snail.pbrt when it exists, else the preview scene at 2880x1920;
+    copied into `out` with its textures and the snail of scripts/run-default.sh (out/)."""
     out.mkdir(parents=True, exist_ok=True)
-    hero = ROOT / "data" / "scenes" / "snail.pbrt"
+    hero = Path(given) if given else ROOT / "data" / "scenes" / "snail.pbrt"
     source = hero if hero.is_file() else ROOT / "data" / "scenes" / "snail-preview.pbrt"
     text = source.read_text()
+    if (source.parent / "textures").is_dir():
+        shutil.copytree(source.parent / "textures", out / "textures", dirs_exist_ok=True)
     if not hero.is_file():
         text = text.replace('"integer xresolution" 480 "integer yresolution" 320',
                             '"integer xresolution" 2880 "integer yresolution" 1920')
@@ -78,9 +81,9 @@ def hero_scene(out, spp_hint):
 def measure(args):
     out = Path(args.out).resolve()
     render, imgtool = tool("molten-render", "render"), tool("molten-imgtool", "imgtool")
-    scene, source = hero_scene(out, 1024)
+    scene, source = hero_scene(out, 1024, args.scene)
     cache = out / "light.cache"
-    m = {"scene": str(source.relative_to(ROOT)), "machine_cores": os.cpu_count(),
+    m = {"scene": str(source), "machine_cores": os.cpu_count(),
          "load_average_at_start": os.getloadavg()[0]}
 
     def stats(path):
@@ -301,6 +304,8 @@ def main():
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("measure", help="measure on this machine")
     m.add_argument("--out", default=str(ROOT / "out" / "scaling"))
+    m.add_argument("--scene", help="the hero scene (default: data/scenes/snail.pbrt, else the "
+                   "preview scene at 2880x1920 with powersamples 64)")
     m.add_argument("--spp-sample", type=int, default=2, help="samples per pixel to time")
     m.add_argument("--merge-parts", default="2,8,32", help="part counts to merge")
     m.set_defaults(run=measure)

@@ -26,6 +26,12 @@ done
 grep -q "parts: 3/3 done" "$work/status.txt" || fail "status does not count 3/3 done"
 grep -q "part 2 done" "$work/ranges/farm.log" || fail "farm.log records no part"
 
+# A lost part: collect renders only it again, then merges.
+rm "$work/ranges/parts/part-0001.exr" "$work/ranges/final.exr"
+"$farm" collect "$work/ranges" --local 2 > "$work/collect.txt"
+grep -q "1 to re-run (1)" "$work/collect.txt" || fail "collect: $(cat "$work/collect.txt")"
+same_image "$work/ranges/final.exr" "$work/single.exr"
+
 "$farm" submit "$work/scene/scene.pbrt" --tasks 2 --tiles 2x2 --out "$work/tiles" --local 2 \
   --render "$render" --imgtool "$imgtool" > /dev/null
 same_image "$work/tiles/final.exr" "$work/single.exr"
