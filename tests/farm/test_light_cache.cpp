@@ -1,4 +1,4 @@
-// The light cache file (libs/render/src/light_cache.h): values written once are read back
+// The light cache file (libs/render/src/light_cache.h): face powers written once are read back
 // without estimating again, and a file made for other content, with another number of lights,
 // truncated or of another kind is rejected with a message naming it.
 
@@ -15,6 +15,7 @@ namespace {
 using molten::FileLocation;
 using molten::InputError;
 using molten::render::ContentHash;
+using molten::render::FacePowers;
 using molten::render::LightCache;
 
 std::filesystem::path tempFile(const std::string& name) {
@@ -27,10 +28,18 @@ std::filesystem::path tempFile(const std::string& name) {
 
 const FileLocation kWhere{"scene.pbrt", 7, 3};
 
-// Writes one light with values {1, 2, 3} under `key`.
+FacePowers powers(std::vector<float> power, double relativeStandardError = 0.25) {
+  FacePowers p;
+  p.power = std::move(power);
+  for (float v : p.power) p.total += v;
+  p.relativeStandardError = relativeStandardError;
+  return p;
+}
+
+// Writes one light with powers {1, 2, 3} under `key`.
 void writeCache(const std::filesystem::path& file, std::uint64_t key) {
   LightCache cache(file, false);
-  EXPECT_EQ(cache.faceValues(0, key, 3, kWhere, [] { return std::vector<float>{1, 2, 3}; }),
+  EXPECT_EQ(cache.facePowers(0, key, 3, kWhere, [] { return powers({1, 2, 3}); }).power,
             (std::vector<float>{1, 2, 3}));
   cache.finish(1);
 }
@@ -39,7 +48,7 @@ std::string staleMessage(const std::filesystem::path& file, std::uint64_t key,
                          std::size_t lights) {
   try {
     LightCache cache(file, false);
-    cache.faceValues(0, key, 3, kWhere, [] { return std::vector<float>(3); });
+    cache.facePowers(0, key, 3, kWhere, [] { return powers({0, 0, 0}); });
     cache.finish(lights);
   } catch (const InputError& e) {
     return e.what();
@@ -52,11 +61,13 @@ TEST(LightCache, ValuesWrittenOnceAreReadWithoutEstimating) {
   writeCache(file, 42);
   LightCache cache(file, false);
   ASSERT_TRUE(cache.wasRead());
-  const auto values = cache.faceValues(0, 42, 3, kWhere, [] {
-    ADD_FAILURE() << "estimated although the cache holds the values";
-    return std::vector<float>(3);
+  const FacePowers read = cache.facePowers(0, 42, 3, kWhere, [] {
+    ADD_FAILURE() << "estimated although the cache holds the powers";
+    return powers({0, 0, 0});
   });
-  EXPECT_EQ(values, (std::vector<float>{1, 2, 3}));
+  EXPECT_EQ(read.power, (std::vector<float>{1, 2, 3}));
+  EXPECT_EQ(read.total, 6.0);
+  EXPECT_EQ(read.relativeStandardError, 0.25);
   cache.finish(1);
 }
 
@@ -65,7 +76,7 @@ TEST(LightCache, RewriteEstimatesAgain) {
   writeCache(file, 42);
   LightCache cache(file, true);
   EXPECT_FALSE(cache.wasRead());
-  EXPECT_EQ(cache.faceValues(0, 43, 3, kWhere, [] { return std::vector<float>{4, 5, 6}; }),
+  EXPECT_EQ(cache.facePowers(0, 43, 3, kWhere, [] { return powers({4, 5, 6}); }).power,
             (std::vector<float>{4, 5, 6}));
   cache.finish(1);
   EXPECT_EQ(staleMessage(file, 43, 1), "");

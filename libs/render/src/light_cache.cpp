@@ -11,9 +11,19 @@
 namespace molten::render {
 namespace {
 
-// The file: this line, the entry count, then per entry its key, its value count and the values
-// (native byte order: the nodes of one farm share one build).
-constexpr std::string_view kMagic = "molten light cache 1\n";
+// The file: this line, the entry count, then per entry its key, the face count, the total and
+// its relative standard error (doubles) and the face powers (floats), in native byte order (the
+// nodes of one farm share one build).
+constexpr std::string_view kMagic = "molten light cache 2\n";
+
+template <class T>
+bool readValue(std::istream& in, T& v) {
+  return bool(in.read(reinterpret_cast<char*>(&v), sizeof v));
+}
+template <class T>
+void writeValue(std::ostream& out, const T& v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
 
 std::string hex(std::uint64_t v) {
   char buf[24];
@@ -80,17 +90,18 @@ LightCache::LightCache(std::filesystem::path file, bool rewrite) : file_(std::mo
   std::string magic(kMagic.size(), '\0');
   std::uint64_t count = 0;
   if (!in || !in.read(magic.data(), std::streamsize(magic.size())) || magic != kMagic ||
-      !in.read(reinterpret_cast<char*>(&count), sizeof count))
+      !readValue(in, count))
     throw InputError(FileLocation{file_.string()},
                      "not a molten light cache (delete it, or give another --light-cache file)");
   for (std::uint64_t i = 0; i < count; ++i) {
     Entry e;
     std::uint64_t n = 0;
-    if (!in.read(reinterpret_cast<char*>(&e.key), sizeof e.key) ||
-        !in.read(reinterpret_cast<char*>(&n), sizeof n) || n > (std::uint64_t(1) << 32))
+    if (!readValue(in, e.key) || !readValue(in, n) || n > (std::uint64_t(1) << 32) ||
+        !readValue(in, e.powers.total) || !readValue(in, e.powers.relativeStandardError))
       throw InputError(FileLocation{file_.string()}, "truncated light cache (delete it)");
-    e.values.resize(n);
-    if (!in.read(reinterpret_cast<char*>(e.values.data()), std::streamsize(n * sizeof(float))))
+    e.powers.power.resize(n);
+    if (!in.read(reinterpret_cast<char*>(e.powers.power.data()),
+                 std::streamsize(n * sizeof(float))))
       throw InputError(FileLocation{file_.string()}, "truncated light cache (delete it)");
     entries_.push_back(std::move(e));
   }
@@ -104,24 +115,23 @@ void LightCache::stale(const std::string& why) const {
                        file_.string() + " --setup-only)");
 }
 
-std::vector<float> LightCache::faceValues(std::size_t index, std::uint64_t key, std::size_t faces,
-                                          const FileLocation& where,
-                                          const std::function<std::vector<float>()>& estimate) {
+FacePowers LightCache::facePowers(std::size_t index, std::uint64_t key, std::size_t faces,
+                                  const FileLocation& where,
+                                  const std::function<FacePowers()>& estimate) {
   if (!read_) {
     entries_.push_back({key, estimate()});
-    return entries_.back().values;
+    return entries_.back().powers;
   }
   if (index >= entries_.size())
     stale("it holds " + std::to_string(entries_.size()) +
           " VolumeLights, the scene has more (the one at " + where.str() + ")");
   const Entry& e = entries_[index];
-  if (e.key != key || e.values.size() != faces)
-    stale(
-        "it was computed for another mesh, grid, light parameters or powersamples than the "
-        "VolumeLight at " +
-        where.str() + " (content hash " + hex(e.key) + ", " + std::to_string(e.values.size()) +
-        " faces; the scene's: " + hex(key) + ", " + std::to_string(faces) + " faces)");
-  return e.values;
+  if (e.key != key || e.powers.power.size() != faces)
+    stale("it was computed for another mesh, grid, light parameters or powersamples than the "
+          "VolumeLight at " + where.str() + " (content hash " + hex(e.key) + ", " +
+          std::to_string(e.powers.power.size()) + " faces; the scene's: " + hex(key) + ", " +
+          std::to_string(faces) + " faces)");
+  return e.powers;
 }
 
 void LightCache::finish(std::size_t emitters) {
@@ -134,14 +144,15 @@ void LightCache::finish(std::size_t emitters) {
   AtomicFile out(file_);
   {
     std::ofstream f(out.tempPath(), std::ios::binary);
-    const std::uint64_t count = entries_.size();
     f.write(kMagic.data(), std::streamsize(kMagic.size()));
-    f.write(reinterpret_cast<const char*>(&count), sizeof count);
+    writeValue(f, std::uint64_t(entries_.size()));
     for (const Entry& e : entries_) {
-      const std::uint64_t n = e.values.size();
-      f.write(reinterpret_cast<const char*>(&e.key), sizeof e.key);
-      f.write(reinterpret_cast<const char*>(&n), sizeof n);
-      f.write(reinterpret_cast<const char*>(e.values.data()), std::streamsize(n * sizeof(float)));
+      writeValue(f, e.key);
+      writeValue(f, std::uint64_t(e.powers.power.size()));
+      writeValue(f, e.powers.total);
+      writeValue(f, e.powers.relativeStandardError);
+      f.write(reinterpret_cast<const char*>(e.powers.power.data()),
+              std::streamsize(e.powers.power.size() * sizeof(float)));
     }
     if (!f.flush()) throw InputError(FileLocation{file_.string()}, "cannot write the light cache");
   }

@@ -13,12 +13,11 @@
 #include <vector>
 
 #include "molten/core/error.h"
+#include "volume_light.h"
 
 namespace molten::render {
 
 class ParamList;
-class Transform;
-struct Shape;
 
 // 64-bit FNV-1a: the same value for the same bytes in every run and build.
 class ContentHash {
@@ -50,12 +49,11 @@ class LightCache {
   // otherwise starts empty, for save() to write.
   LightCache(std::filesystem::path file, bool rewrite);
 
-  // The per-face values of the scene's emitter number `index`, keyed by `key`: the file's when it
-  // was read (InputError naming the file and `where` when its entry was made for other content),
-  // else `estimate()`, kept for save().
-  std::vector<float> faceValues(std::size_t index, std::uint64_t key, std::size_t faces,
-                                const FileLocation& where,
-                                const std::function<std::vector<float>()>& estimate);
+  // The face powers of the scene's emitter number `index` (`faces` of them), keyed by `key`: the
+  // file's when it was read (InputError naming the file and `where` when its entry was made for
+  // other content), else `estimate()`, kept for finish().
+  FacePowers facePowers(std::size_t index, std::uint64_t key, std::size_t faces,
+                        const FileLocation& where, const std::function<FacePowers()>& estimate);
   // After the last emitter: writes the file atomically when it was not read; when it was,
   // rejects it if it holds entries for more emitters than the scene has.
   void finish(std::size_t emitters);
@@ -64,7 +62,7 @@ class LightCache {
  private:
   struct Entry {
     std::uint64_t key = 0;
-    std::vector<float> values;
+    FacePowers powers;
   };
   [[noreturn]] void stale(const std::string& why) const;
 

@@ -3,8 +3,10 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "light_cache.h"
@@ -514,10 +516,10 @@ class Parser {
     IntegratorSettings& s = scene_.integrator;
     s.maxDepth = params.getInt("maxdepth", 5);
     if (s.maxDepth < 0) throw InputError(params.find("maxdepth")->where, "maxdepth must be >= 0");
-    s.lightSampler = params.getString("lightsampler", "power");
-    if (s.lightSampler != "uniform" && s.lightSampler != "power")
+    s.lightSampler = params.getString("lightsampler", "bvh");
+    if (s.lightSampler != "bvh" && s.lightSampler != "uniform" && s.lightSampler != "power")
       throw InputError(params.find("lightsampler")->where,
-                       "unsupported light sampler; supported: uniform, power", s.lightSampler);
+                       "unsupported light sampler; supported: bvh, uniform, power", s.lightSampler);
     const std::string volumeMode = params.getString("volumemode", "light");
     if (volumeMode != "light" && volumeMode != "reference")
       throw InputError(params.find("volumemode")->where,
@@ -544,33 +546,47 @@ class Parser {
   FileLocation objectWhere_;
 };
 
-// The VolumeLights' per-face power: estimated, or through the cache file (light_cache.h) keyed by
-// the scene's geometry, the light's grid file and its settings.
-void attachVolumes(SceneData& scene, const std::filesystem::path& lightCache, bool rewrite) {
-  if (lightCache.empty()) {
-    for (auto& volume : scene.volumes) volume->attach(*scene.accel);
-    return;
+// The VolumeLights' face powers, estimated or through the cache file (light_cache.h) keyed by
+// the scene's geometry, the light's grid file and its settings; their total and its error.
+void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::path& lightCache,
+                          bool rewrite) {
+  std::optional<LightCache> cache;
+  std::uint64_t geometry = 0;
+  if (!lightCache.empty()) {
+    cache.emplace(lightCache, rewrite);
+    geometry = geometryKey(scene.shapes);
   }
-  LightCache cache(lightCache, rewrite);
-  const std::uint64_t geometry = geometryKey(scene.shapes);
+  double powerVariance = 0;
   for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
     VolumeEmitter& volume = *scene.volumes[i];
-    const std::uint64_t key =
-        ContentHash().value(geometry).value(volume.settingsKey).file(volume.gridFile).digest();
-    volume.attach(*scene.accel, [&](const std::function<std::vector<float>()>& estimate) {
-      return cache.faceValues(i, key, volume.shape().primitiveCount(), volume.shape().where,
-                              estimate);
-    });
+    volume.attach(*scene.accel);
+    const auto estimate = [&] { return volume.estimateFacePowers(quiet); };
+    if (cache) {
+      const std::uint64_t key =
+          ContentHash().value(geometry).value(volume.settingsKey).file(volume.gridFile).digest();
+      volume.setFacePowers(cache->facePowers(i, key, volume.shape().primitiveCount(),
+                                             volume.shape().where, estimate));
+    } else {
+      volume.setFacePowers(estimate());
+    }
+    const FacePowers& powers = volume.facePowers();
+    scene.volumePower += powers.total;
+    const double standardError = powers.relativeStandardError * powers.total;
+    powerVariance += standardError * standardError;
   }
-  cache.finish(scene.volumes.size());
-  scene.lightCacheUse = cache.wasRead() ? "read" : "written";
+  scene.volumePowerRelativeStandardError =
+      scene.volumePower > 0 ? std::sqrt(powerVariance) / scene.volumePower : 0.0;
+  if (cache) {
+    cache->finish(scene.volumes.size());
+    scene.lightCacheUse = cache->wasRead() ? "read" : "written";
+  }
 }
 
 }  // namespace
 
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn,
+                                      const WarningSink& warn, bool quiet,
                                       const std::filesystem::path& lightCache,
                                       bool rewriteLightCache) {
   using Clock = std::chrono::steady_clock;
@@ -581,15 +597,17 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   const auto parsed = Clock::now();
 
   scene->accel = std::make_unique<Accel>(scene->shapes);
-  const auto powerStart = Clock::now();
-  attachVolumes(*scene, lightCache, rewriteLightCache);
-  scene->lightPowerSeconds = std::chrono::duration<double>(Clock::now() - powerStart).count();
+  const auto built = Clock::now();
+  estimateVolumePowers(*scene, quiet, lightCache, rewriteLightCache);
+  const auto powered = Clock::now();
   for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
   std::vector<const Light*> lights;
   for (const auto& light : scene->lights) lights.push_back(light.get());
   scene->lightSampler = createLightSampler(scene->integrator.lightSampler, lights, {name});
   scene->parseSeconds = std::chrono::duration<double>(parsed - start).count();
-  scene->buildSeconds = std::chrono::duration<double>(Clock::now() - parsed).count();
+  scene->powerSeconds = std::chrono::duration<double>(powered - built).count();
+  scene->buildSeconds =
+      std::chrono::duration<double>(Clock::now() - parsed).count() - scene->powerSeconds;
   return scene;
 }
 

@@ -27,12 +27,13 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   text << in.rdbuf();
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options), options.lightCache, options.rewriteLightCache));
+                          warningSink(options), options.quiet, options.lightCache,
+                          options.rewriteLightCache));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options),
+  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet,
                           options.lightCache, options.rewriteLightCache));
 }
 
@@ -48,8 +49,11 @@ SceneSummary Scene::summary() const {
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
   s.buildSeconds = data_->buildSeconds;
+  s.powerSeconds = data_->powerSeconds;
+  s.volumeLights = data_->volumes.size();
+  s.volumePower = data_->volumePower;
+  s.volumePowerRelativeStandardError = data_->volumePowerRelativeStandardError;
   s.gridLoadSeconds = data_->gridLoadSeconds;
-  s.lightPowerSeconds = data_->lightPowerSeconds;
   s.lightCache = data_->lightCacheUse;
   return s;
 }
