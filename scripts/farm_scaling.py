@@ -174,7 +174,12 @@ def model(args):
     dispatch = args.dispatch
 
     def predict(nodes):
-        """Wall-time parts for one frame on `nodes` nodes, one part per node."""
+        """Wall-time parts for one frame on `nodes` nodes, one part per node (NaN when there are
+        more nodes than samples per pixel: molten-farm refuses empty sample ranges)."""
+        if nodes > args.spp:
+            nan = float("nan")
+            return {"nodes": nodes, "spp_per_node": 0, "setup_job_s": nan, "dispatch_s": nan,
+                    "task_fixed_s": nan, "render_s": nan, "merge_s": nan}
         spp_per_node = -(-args.spp // nodes)  # the largest range
         render = spp_per_node * sample_cpu / cores
         if nodes == 1:  # a plain molten-render run: its own set-up, no farm
@@ -209,12 +214,17 @@ def model(args):
         for ax, ay in layouts(nodes):
             tiles = ax * ay
             ranges = nodes // tiles
+            if ranges > args.spp:
+                continue
             spp_per_part = -(-args.spp // ranges)
-            r = predict(nodes)
-            r.update({"tiles": f"{ax}x{ay}", "ranges": ranges,
-                      "render_s": spp_per_part * sample_cpu * imbalance(tile_rays, ax, ay) /
-                      (tiles * cores),
-                      "merge_s": merge0 + merge_per_part * ranges if nodes > 1 else 0.0})
+            farm = nodes > 1
+            r = {"nodes": nodes, "spp_per_node": spp_per_part, "setup_job_s": setup_job,
+                 "dispatch_s": 2 * dispatch if farm else 0.0,
+                 "task_fixed_s": task_fixed if farm else 0.0, "tiles": f"{ax}x{ay}",
+                 "ranges": ranges,
+                 "render_s": spp_per_part * sample_cpu * imbalance(tile_rays, ax, ay) /
+                 (tiles * cores),
+                 "merge_s": merge0 + merge_per_part * ranges if farm else 0.0}
             if best is None or wall(r) < wall(best):
                 best = r
         return best
@@ -241,13 +251,13 @@ def model(args):
         ",".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + "\n"
         for r in rows))
     under = next((r["nodes"] for r in rows if r["wall_s"] < 60), None)
-    fewest = next((n for n in range(1, 4097) if wall(predict(n)) < 60), None)
+    fewest = next((n for n in range(1, args.spp + 1) if wall(predict(n)) < 60), None)
     summary = {"setup_job_s": setup_job, "task_fixed_s": task_fixed,
                "cpu_s_per_frame_sample": sample_cpu, "merge_s": [merge0, merge_per_part],
                "dispatch_s": dispatch, "first_power_of_two_under_60s": under,
                "fewest_nodes_under_60s": fewest,
                "wall_at_fewest": wall(predict(fewest)) if fewest else None,
-               "best": min((wall(predict(n)), n) for n in range(1, 4097))}
+               "best": min((wall(predict(n)), n) for n in range(1, args.spp + 1))}
     if tiled:
         summary["tiled_first_under_60s"] = next(
             (r["nodes"] for r in rows if r["tiled_wall_s"] < 60), None)
