@@ -6,8 +6,10 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
+#include "light_cache.h"
 #include "scene_data.h"
 #include "tokenizer.h"
 
@@ -403,7 +405,10 @@ class Parser {
     if (!state_.areaLight) return;
     std::vector<std::unique_ptr<Light>> lights;
     if (state_.areaLight->type == "volume") {
+      const auto gridStart = std::chrono::steady_clock::now();
       scene_.volumes.push_back(createVolumeEmitter(*state_.areaLight, stored, state_.ctm));
+      scene_.gridLoadSeconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - gridStart).count();
       stored.volume = scene_.volumes.back().get();
       if (!scene_.integrator.volumeReference) lights = createVolumeLights(stored, *stored.volume);
     } else {
@@ -541,11 +546,49 @@ class Parser {
   FileLocation objectWhere_;
 };
 
+// The VolumeLights' face powers, estimated or through the cache file (light_cache.h) keyed by
+// the scene's geometry, the light's grid file and its settings; their total and its error.
+void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::path& lightCache,
+                          bool rewrite) {
+  std::optional<LightCache> cache;
+  std::uint64_t geometry = 0;
+  if (!lightCache.empty()) {
+    cache.emplace(lightCache, rewrite);
+    geometry = geometryKey(scene.shapes);
+  }
+  double powerVariance = 0;
+  for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
+    VolumeEmitter& volume = *scene.volumes[i];
+    volume.attach(*scene.accel);
+    const auto estimate = [&] { return volume.estimateFacePowers(quiet); };
+    if (cache) {
+      const std::uint64_t key =
+          ContentHash().value(geometry).value(volume.settingsKey).file(volume.gridFile).digest();
+      volume.setFacePowers(cache->facePowers(i, key, volume.shape().primitiveCount(),
+                                             volume.shape().where, estimate));
+    } else {
+      volume.setFacePowers(estimate());
+    }
+    const FacePowers& powers = volume.facePowers();
+    scene.volumePower += powers.total;
+    const double standardError = powers.relativeStandardError * powers.total;
+    powerVariance += standardError * standardError;
+  }
+  scene.volumePowerRelativeStandardError =
+      scene.volumePower > 0 ? std::sqrt(powerVariance) / scene.volumePower : 0.0;
+  if (cache) {
+    cache->finish(scene.volumes.size());
+    scene.lightCacheUse = cache->wasRead() ? "read" : "written";
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn, bool quiet) {
+                                      const WarningSink& warn, bool quiet,
+                                      const std::filesystem::path& lightCache,
+                                      bool rewriteLightCache) {
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
@@ -555,17 +598,7 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
 
   scene->accel = std::make_unique<Accel>(scene->shapes);
   const auto built = Clock::now();
-  double powerVariance = 0;
-  for (auto& volume : scene->volumes) {
-    volume->attach(*scene->accel);
-    volume->setFacePowers(volume->estimateFacePowers(quiet));
-    const FacePowers& powers = volume->facePowers();
-    scene->volumePower += powers.total;
-    const double standardError = powers.relativeStandardError * powers.total;
-    powerVariance += standardError * standardError;
-  }
-  scene->volumePowerRelativeStandardError =
-      scene->volumePower > 0 ? std::sqrt(powerVariance) / scene->volumePower : 0.0;
+  estimateVolumePowers(*scene, quiet, lightCache, rewriteLightCache);
   const auto powered = Clock::now();
   for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
   std::vector<const Light*> lights;
