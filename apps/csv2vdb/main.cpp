@@ -4,6 +4,7 @@
 
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
+#include "molten/core/peak_memory.h"
 #include "molten/grid/csv_import.h"
 #include "molten/grid/grid_summary.h"
 #include "molten/grid/vdb_io.h"
@@ -115,10 +116,11 @@ int main(int argc, char** argv) {
                                     "source_layout=" + result.layout});
     if (!output.empty()) molten::writeGrids(output, {result.grid}, write);
     if (summary) {
-      std::printf("%s: %llu rows, %s, columns %s\n%s", input.c_str(),
+      std::printf("%s: %llu rows, %s, columns %s\n%speak memory %.1f MiB\n", input.c_str(),
                   (unsigned long long)result.rows, result.layout.c_str(),
                   result.columnMapping.c_str(),
-                  molten::formatSummary(molten::summarizeGrid(grid)).c_str());
+                  molten::formatSummary(molten::summarizeGrid(grid)).c_str(),
+                  molten::peakMemoryMiB());
     }
   });
 }

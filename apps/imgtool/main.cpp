@@ -4,6 +4,7 @@
 
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
+#include "molten/core/peak_memory.h"
 #include "molten/render/image.h"
 
 int main(int argc, char** argv) {
@@ -60,13 +61,17 @@ int main(int argc, char** argv) {
                     s.mean, (unsigned long long)s.nanCount, (unsigned long long)s.infCount);
       for (const auto& [key, value] : image.metadata)
         std::printf("%s: %s\n", key.c_str(), value.c_str());
+      std::printf("peak memory: %.1f MiB\n", molten::peakMemoryMiB());
     } else if (diff->parsed()) {
       const Image a = readExr(diffA), b = readExr(diffB);
       std::array<int, 4> window{};
       if (!crop.empty()) window = {crop[0], crop[1], crop[2], crop[3]};
       const ImageDifference d = diffImages(a, b, crop.empty() ? nullptr : &window);
-      std::printf("pixels %llu\nMSE %.9g\nRMSE %.9g\nrelMSE %.9g\nMAE %.9g\nmax_abs %.9g\n",
-                  (unsigned long long)d.pixels, d.mse, d.rmse, d.relMse, d.mae, d.maxAbs);
+      std::printf(
+          "pixels %llu\nMSE %.9g\nRMSE %.9g\nrelMSE %.9g\nMAE %.9g\nmax_abs %.9g\n"
+          "peak_memory_mib %.1f\n",
+          (unsigned long long)d.pixels, d.mse, d.rmse, d.relMse, d.mae, d.maxAbs,
+          molten::peakMemoryMiB());
       const double value = metric == "mse"      ? d.mse
                            : metric == "rmse"   ? d.rmse
                            : metric == "relmse" ? d.relMse
@@ -80,7 +85,11 @@ int main(int argc, char** argv) {
     } else if (merge->parsed()) {
       std::vector<Image> parts;
       for (const std::string& f : mergeInputs) parts.push_back(readExr(f));
-      writeExr(mergeImages(parts), mergeOut);
+      const Image merged = mergeImages(parts);
+      writeExr(merged, mergeOut);
+      std::printf("%s: %zu images, %s samples per pixel; peak memory %.1f MiB\n",
+                  mergeOut.c_str(), parts.size(), merged.metadata.at(kSamplesKey).c_str(),
+                  molten::peakMemoryMiB());
     } else if (topng->parsed()) {
       writePng(readExr(pngIn), pngOut, exposure);
     }

@@ -1,16 +1,18 @@
 // molten-render: renders a pbrt-v4 scene (the subset in README) to OpenEXR, with an optional PNG
 // preview and a JSON file of statistics.
 
-#include <sys/resource.h>
 #include <tbb/info.h>
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 
 #include "molten/core/atomic_file.h"
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
+#include "molten/core/interrupt.h"
+#include "molten/core/peak_memory.h"
 #include "molten/render/renderer.h"
 
 namespace {
@@ -30,11 +32,7 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
-double peakMemoryMiB() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
+constexpr double kMiB = 1024.0 * 1024.0;
 
 void writeStats(const std::string& file, const molten::render::Scene& scene,
                 const molten::render::RenderStats& s, int threads) {
@@ -51,17 +49,22 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
         "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
         "  \"mrays_per_second\": %.4f, \"mpaths_per_second\": %.4f,\n"
-        "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
-        "  \"stopped_by_time_limit\": %s\n}\n",
+        "  \"peak_memory_mib\": %.1f, \"memory_estimate_mib\": {\"grids\": %.1f, \"geometry\": "
+        "%.1f, \"film\": %.1f},\n"
+        "  \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
+        "  \"stopped_by_time_limit\": %s, \"interrupted\": %s, \"resumed_samples\": %llu, "
+        "\"checkpoints\": %d\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
         s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
         s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
         (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
         s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,
-        s.renderSeconds > 0 ? double(s.paths) / s.renderSeconds / 1e6 : 0.0, peakMemoryMiB(),
-        (unsigned long long)s.nonFiniteSamples, (unsigned long long)s.interiorEscapes,
-        s.stoppedByTimeLimit ? "true" : "false");
+        s.renderSeconds > 0 ? double(s.paths) / s.renderSeconds / 1e6 : 0.0,
+        molten::peakMemoryMiB(), summary.gridBytes / kMiB, summary.geometryBytes / kMiB,
+        s.filmMemoryBytes / kMiB, (unsigned long long)s.nonFiniteSamples,
+        (unsigned long long)s.interiorEscapes, s.stoppedByTimeLimit ? "true" : "false",
+        s.interrupted ? "true" : "false", (unsigned long long)s.resumedSamples, s.checkpoints);
     json << buf;
     if (!json) throw molten::InputError(file + ": cannot write the statistics");
   }
@@ -77,13 +80,20 @@ int main(int argc, char** argv) {
       "an OpenEXR image (float RGBA + metadata), optionally a PNG preview and statistics.\n"
       "Samples are seeded by (pixel, sample index, dimension): the same scene, seed and spp give\n"
       "the same image for any --nthreads, and --spp-range pieces merged with\n"
-      "'molten-imgtool merge' equal the whole render.",
+      "'molten-imgtool merge' equal the whole render.\n"
+      "Interruption: on SIGINT (Ctrl-C) or SIGTERM the tiles in flight finish and the image so\n"
+      "far is written (atomically) to the output with a per-pixel 'samples' channel; the exit\n"
+      "code is then 130 (SIGINT) or 143 (SIGTERM). A second signal ends the run at once without\n"
+      "writing (and without leaving a partial file). '--resume OUT.exr' continues such an image\n"
+      "to the requested spp, equal to the uninterrupted render to float round-off.\n"
+      "Exit codes: 0 done, 1 usage error, 2 bad input (or too big for --max-memory),\n"
+      "130/143 interrupted.",
       "molten-render"};
-  std::string sceneFile, outfile, pngFile, statsFile, sppRange;
+  std::string sceneFile, outfile, pngFile, statsFile, sppRange, resumeFile, maxMemory;
   int spp = 0, threads = 0;
   long long seed = -1;
   std::vector<float> crop;
-  double timeLimit = 0;
+  double timeLimit = 0, checkpointInterval = 0;
   float exposure = 0;
   bool quiet = false, lenient = false, aovs = false;
   app.add_option("scene", sceneFile, "pbrt-v4 scene file")->required()->check(CLI::ExistingFile);
@@ -91,7 +101,7 @@ int main(int argc, char** argv) {
                  "output image (.exr, or .png for an 8-bit sRGB image only); "
                  "default: the Film's filename");
   app.add_option("--spp", spp, "samples per pixel (overrides the Sampler's pixelsamples)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, std::numeric_limits<int>::max()));
   app.add_option("--seed", seed, "random seed (overrides the scene's)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--nthreads", threads, "worker threads (default: all cores)")
@@ -101,6 +111,18 @@ int main(int argc, char** argv) {
                  "render only samples A..B-1 of the spp, as A:B, for splitting a render");
   app.add_option("--time-limit", timeLimit,
                  "stop after the sample pass that exceeds this many seconds");
+  app.add_option("--checkpoint-interval", checkpointInterval,
+                 "every this many seconds, write the image so far to the output (.exr) "
+                 "atomically, resumable like an interrupted one")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--resume", resumeFile,
+                 "continue the partial render in this EXR (interrupted, checkpointed or "
+                 "time-limited) to the requested spp; refused if its scene, resolution, window, "
+                 "seed, spp or settings differ")
+      ->check(CLI::ExistingFile);
+  app.add_option("--max-memory", maxMemory,
+                 "refuse, with an estimate, a scene whose grids, geometry and film would need "
+                 "more, e.g. 8G or 512M (default: the available memory, MemAvailable)");
   app.add_option("--png", pngFile, "also write an sRGB PNG preview to this file");
   app.add_option("--exposure", exposure, "exposure in stops for PNG output (default 0)");
   app.add_option("--stats", statsFile, "write statistics (phases, rays, Mrays/s, memory) as JSON");
@@ -108,7 +130,9 @@ int main(int argc, char** argv) {
   app.add_flag("--lenient", lenient, "warn about unsupported scene parameters instead of failing");
   app.add_flag("--quiet", quiet, "no progress bar or warnings");
 
-  return molten::runTool(app, argc, argv, [&] {
+  int interruptedBy = 0;
+  const int exitCode = molten::runTool(app, argc, argv, [&] {
+    molten::installInterruptHandlers();
     RenderOptions options;
     if (spp > 0) options.samplesPerPixel = spp;
     if (seed >= 0) options.seed = std::uint64_t(seed);
@@ -129,15 +153,28 @@ int main(int argc, char** argv) {
     options.timeLimitSeconds = timeLimit;
     options.aovs = aovs;
     options.quiet = quiet;
+    options.maxMemoryBytes = molten::memoryLimit(maxMemory, "--max-memory");
+    options.stopRequested = [] { return molten::interruptSignal() != 0; };
 
     SceneLoadOptions load;
     load.lenient = lenient;
+    load.maxMemoryBytes = options.maxMemoryBytes;
     if (quiet) load.warn = [](const std::string&) {};
     Scene scene = Scene::load(sceneFile, load);
     const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
     const std::string ext = std::filesystem::path(out).extension().string();
     if (ext != ".exr" && ext != ".png")
       throw molten::UsageError("the output file must end in .exr or .png (got '" + out + "')");
+    if (ext != ".exr" && (checkpointInterval > 0 || !resumeFile.empty()))
+      throw molten::UsageError("--checkpoint-interval and --resume need an .exr output");
+    Image resumed;
+    if (!resumeFile.empty()) {
+      resumed = readExr(resumeFile);
+      checkResumable(resumed, resumeFile, scene, options);
+      options.resumeFrom = &resumed;
+    }
+    options.checkpointSeconds = checkpointInterval;
+    options.onCheckpoint = [&](const Image& partial) { writeExr(partial, out); };
 
     RenderStats stats;
     Image image = render(scene, options, &stats);
@@ -148,6 +185,14 @@ int main(int argc, char** argv) {
     if (!pngFile.empty()) writePng(image, pngFile, exposure);
     const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
     if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
+    if (stats.interrupted) {
+      interruptedBy = molten::interruptSignal();
+      std::fprintf(stderr,
+                   "molten-render: interrupted by %s: wrote the partial image %s (every pixel has "
+                   "at least %d samples)%s\n",
+                   molten::signalName(interruptedBy), out.c_str(), stats.samplesPerPixel,
+                   ext == ".exr" ? ("; continue it with --resume " + out).c_str() : "");
+    }
     if (!quiet && stats.interiorEscapes)
       std::fprintf(stderr,
                    "molten-render: warning: %llu VolumeLight interior rays escaped (an open mesh?); "
@@ -162,4 +207,5 @@ int main(int argc, char** argv) {
                                                 .c_str()
                                           : "");
   });
+  return exitCode == 0 && interruptedBy ? molten::exitCodeForSignal(interruptedBy) : exitCode;
 }

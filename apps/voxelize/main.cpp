@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   double bottomValue = 1, topValue = 0.2;
   double bottomKelvin = 1400, topKelvin = 1000, skinDepth = -1, skinDrop = 200;
   bool allowOpen = false, half = false, quiet = false, bakeRgb = false;
-  std::string blackbodyMode = "normalized";
+  std::string blackbodyMode = "normalized", maxMemory;
   double bakeScale = 1;
   std::vector<std::string> metadata;
 
@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
   app.add_option("--compression", compression, "blosc | zip | none")->capture_default_str();
   app.add_flag("--half", half, "Store values as 16-bit floats");
   app.add_option("--threads", threads, "Worker threads (default: all cores)");
+  app.add_option("--max-memory", maxMemory,
+                 "Refuse, with an estimate and before voxelizing, a voxel size that would need "
+                 "more, e.g. 8G or 512M (default: the available memory, MemAvailable)");
   app.add_flag("-q,--quiet", quiet, "No progress bar");
 
   return molten::runTool(app, argc, argv, [&] {
@@ -167,6 +170,8 @@ int main(int argc, char** argv) {
     options.exactDepth = rule == "temperature" ? skinDepth : 0.0;
     options.windingNumber = allowOpen && !report.closedManifold();
     options.quiet = quiet;
+    options.maxMemoryBytes = molten::memoryLimit(maxMemory, "--max-memory");
+    options.emissionFloats = !colour.empty() || bakeRgb ? 3 : 1;
     const auto voxelizeStart = std::chrono::steady_clock::now();
     const molten::Interior interior = molten::voxelizeInterior(mesh, options);
     const double voxelizeSeconds = secondsSince(voxelizeStart);

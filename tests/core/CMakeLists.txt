@@ -1,2 +1,2 @@
-molten_test(test_core SOURCES test_error.cpp test_atomic_file.cpp DEPS molten::core)
+molten_test(test_core SOURCES test_error.cpp test_atomic_file.cpp test_memory.cpp DEPS molten::core)
 molten_test(test_blackbody SOURCES test_blackbody.cpp DEPS molten::core)

@@ -54,3 +54,20 @@ TEST(AtomicFile, AbandonedWriteLeavesNothingBehind) {
 TEST(AtomicFile, UnwritableDirectoryIsAnInputError) {
   EXPECT_THROW(molten::AtomicFile("/nonexistent-dir/out.vdb"), molten::InputError);
 }
+
+TEST(AtomicFile, RemoveTemporariesForAbortLeavesTargetsAlone) {
+  const auto dir = std::filesystem::temp_directory_path() / "molten_atomic_abort";
+  std::filesystem::create_directories(dir);
+  const auto target = dir / "out.exr";
+  { std::ofstream(target) << "good"; }
+  molten::AtomicFile pending(target);
+  { std::ofstream(pending.tempPath()) << "half"; }
+  ASSERT_TRUE(std::filesystem::exists(pending.tempPath()));
+  molten::removeAtomicTemporaries();  // what a second SIGINT does before the process ends
+  EXPECT_FALSE(std::filesystem::exists(pending.tempPath()));
+  std::ifstream in(target);
+  std::string text;
+  in >> text;
+  EXPECT_EQ(text, "good");
+  std::filesystem::remove_all(dir);
+}

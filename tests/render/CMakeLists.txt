@@ -7,3 +7,12 @@ target_include_directories(test_volume_light PRIVATE ${MOLTEN_RENDER_INTERNAL_DI
 add_test(NAME render_cli_split_merge
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_split_merge.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-imgtool>)
+molten_test(test_interrupt SOURCES test_interrupt.cpp DEPS molten::render)
+foreach(mode sigint sigterm kill9 twice)
+  add_test(NAME render_interrupt_${mode}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_interrupt_cli.sh $<TARGET_FILE:molten-render>
+                   $<TARGET_FILE:molten-imgtool> ${mode})
+endforeach()
+add_test(NAME render_sizes_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sizes_cli.sh $<TARGET_FILE:molten-render>
+                 $<TARGET_FILE:molten-voxelize> ${CMAKE_SOURCE_DIR}/data/meshes/snail_10k.ply)

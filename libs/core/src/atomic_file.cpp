@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +14,40 @@
 #include "molten/core/error.h"
 
 namespace molten {
+namespace {
+
+// The temporaries of live AtomicFiles in fixed slots (no allocation or lock, so a signal handler
+// can read them); a slot's path is complete while its state is kReady.
+enum SlotState : int { kFree, kFilling, kReady };
+struct TempSlot {
+  std::atomic<int> state{kFree};
+  char path[4096];
+};
+TempSlot tempSlots[32];
+
+int registerTemporary(const std::string& path) {
+  if (path.size() >= sizeof(TempSlot::path)) return -1;
+  for (int i = 0; i < int(std::size(tempSlots)); ++i) {
+    int expected = kFree;
+    if (tempSlots[i].state.compare_exchange_strong(expected, kFilling)) {
+      std::memcpy(tempSlots[i].path, path.c_str(), path.size() + 1);
+      tempSlots[i].state.store(kReady);
+      return i;
+    }
+  }
+  return -1;  // more files open at once than slots: that one is not removed on abort
+}
+
+void unregisterTemporary(int slot) {
+  if (slot >= 0) tempSlots[slot].state.store(kFree);
+}
+
+}  // namespace
+
+void removeAtomicTemporaries() noexcept {
+  for (TempSlot& slot : tempSlots)
+    if (slot.state.load() == kReady) ::unlink(slot.path);
+}
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
   const std::filesystem::path dir = target_.has_parent_path() ? target_.parent_path() : ".";
@@ -29,6 +64,7 @@ AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)
   ::fchmod(fd, 0666 & ~mask);
   ::close(fd);
   temp_ = pattern;
+  slot_ = registerTemporary(pattern);
 }
 
 AtomicFile::~AtomicFile() {
@@ -36,6 +72,7 @@ AtomicFile::~AtomicFile() {
     std::error_code ignored;
     std::filesystem::remove(temp_, ignored);
   }
+  unregisterTemporary(slot_);
 }
 
 void AtomicFile::commit() {

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include "molten/core/error.h"
 
@@ -31,6 +32,10 @@ int runTool(CLI::App& app, int argc, char** argv, const std::function<void()>& r
     return 1;
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%s: out of memory (the input needs more than this machine can give)\n",
+                 tool.c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", tool.c_str(), e.what());

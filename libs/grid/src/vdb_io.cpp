@@ -48,7 +48,9 @@ std::vector<GridEntry> listGrids(const std::filesystem::path& path) {
   try {
     openvdb::GridPtrVecPtr metas = opened.file.readAllGridMetadata();
     for (const openvdb::GridBase::Ptr& g : *metas) {
-      entries.push_back({g->getName(), g->type(), g->valueType()});
+      const auto bytes = g->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_MEM_BYTES);
+      entries.push_back({g->getName(), g->type(), g->valueType(),
+                         bytes && bytes->value() > 0 ? std::uint64_t(bytes->value()) : 0});
     }
   } catch (const openvdb::Exception& e) {
     throw InputError(path.string() + ": corrupt VDB file (" + e.what() + ")");

@@ -9,8 +9,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "molten/core/error.h"
+#include "molten/core/peak_memory.h"
 #include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
 #include "molten/mesh/winding_number.h"
@@ -138,9 +140,46 @@ FloatGrid::Ptr windingNumberInterior(const TriangleMesh& mesh, const VdbMesh& m,
 
 }  // namespace
 
+double voxelizeMemoryEstimate(const TriangleMesh& mesh, const VoxelizeOptions& options) {
+  const double h = options.voxelSize;
+  const Bounds3d b = mesh.bounds();
+  const Vec3d extent = b.extent();
+  if (b.maxExtent() / h > double(1 << 30)) return std::numeric_limits<double>::infinity();
+  double area = 0, volume = 0;
+  for (const auto& t : mesh.triangles) {
+    const Vec3d p0(mesh.points[t[0]]), p1(mesh.points[t[1]]), p2(mesh.points[t[2]]);
+    area += 0.5 * length(cross(p1 - p0, p2 - p0));
+    volume += dot(p0, cross(p1, p2)) / 6;
+  }
+  const double boxVoxels = (extent.x / h + 1) * (extent.y / h + 1) * (extent.z / h + 1);
+  const double bandVoxels = std::max(2.0, std::ceil(options.exactDepth / h) + 1.0) + 1.0;
+  constexpr double kLeafVoxels = 512, kLeafBytes = 512 * 4 + 128;
+  const double leaves = area / (64 * h * h) * (std::ceil(bandVoxels / 8) + 1);
+  // distance + index + interior, and the bool mask.
+  double bytes = leaves * (kLeafBytes * 3 + kLeafVoxels / 8);
+  const double interiorVoxels =
+      options.windingNumber ? boxVoxels : std::min(boxVoxels, std::fabs(volume) / (h * h * h));
+  bytes += (interiorVoxels + leaves * kLeafVoxels) * 4.25 * options.emissionFloats;
+  if (options.windingNumber)  // a query (24 bytes) and its winding number per band voxel, block
+    bytes += (leaves * kLeafVoxels + boxVoxels / kLeafVoxels) * 40;
+  return bytes;
+}
+
 Interior voxelizeInterior(const TriangleMesh& mesh, const VoxelizeOptions& options) {
   if (!(options.voxelSize > 0) || !std::isfinite(options.voxelSize)) {
     throw UsageError("voxel size must be positive (got " + std::to_string(options.voxelSize) + ")");
+  }
+  if (options.maxMemoryBytes > 0) {
+    const double need = voxelizeMemoryEstimate(mesh, options);
+    if (need > double(options.maxMemoryBytes))
+      throw InputError("voxel size " + std::to_string(options.voxelSize) + " would need about " +
+                       (std::isfinite(need) ? formatBytes(need)
+                                            : std::string("more than 2^30 voxels across")) +
+                       " for the mesh's " + std::to_string(mesh.triangles.size()) +
+                       " triangles (bounds " + std::to_string(mesh.bounds().maxExtent()) +
+                       " across), more than the memory limit of " +
+                       formatBytes(double(options.maxMemoryBytes)) +
+                       " (--max-memory; default: the available memory): choose a coarser voxel");
   }
   initializeVdb();
   const double h = options.voxelSize;

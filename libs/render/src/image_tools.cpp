@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -112,25 +113,53 @@ ImageDifference diffImages(const Image& a, const Image& b, const std::array<int,
 
 Image mergeImages(const std::vector<Image>& parts) {
   if (parts.empty()) throw UsageError("merge needs at least one image");
+  auto withoutCounts = [](std::vector<std::string> channels) {
+    std::erase(channels, std::string(kSampleCountChannel));
+    return channels;
+  };
   const Image& first = parts.front();
-  Image out = first;
-  std::fill(out.pixels.begin(), out.pixels.end(), 0.f);
-  std::vector<double> sum(out.pixels.size(), 0.0);
+  const std::vector<std::string> channels = withoutCounts(first.channels);
+  bool perPixel = false;
+  for (const Image& p : parts) perPixel = perPixel || p.channelIndex(kSampleCountChannel) >= 0;
+  std::vector<std::string> outChannels = channels;
+  if (perPixel) outChannels.push_back(kSampleCountChannel);
+  Image out(first.width, first.height, outChannels);
+  out.fullWidth = first.fullWidth, out.fullHeight = first.fullHeight;
+  out.x0 = first.x0, out.y0 = first.y0;
+  out.metadata = first.metadata;
+  const std::size_t pixels = std::size_t(first.width) * first.height, nc = channels.size();
+  std::vector<double> sum(pixels * nc, 0.0), weight(pixels, 0.0);
   long long total = 0;
   for (const Image& p : parts) {
     if (p.width != first.width || p.height != first.height || p.x0 != first.x0 ||
-        p.y0 != first.y0 || p.channels != first.channels)
+        p.y0 != first.y0 || withoutCounts(p.channels) != channels)
       throw InputError("merge: the images differ in size, window or channels");
+    const int countChannel = p.channelIndex(kSampleCountChannel);
     auto it = p.metadata.find(kSamplesKey);
     long long n = 0;
-    if (it == p.metadata.end() || (n = std::atoll(it->second.c_str())) <= 0)
+    if (it == p.metadata.end() || (n = std::atoll(it->second.c_str())) < 0 ||
+        (n == 0 && countChannel < 0))
       throw InputError(std::string("merge: an image has no positive '") + kSamplesKey +
                        "' metadata (was it written by molten-render?)");
-    for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += double(n) * p.pixels[i];
     total += n;
+    std::vector<std::size_t> index;
+    for (const std::string& c : channels) index.push_back(std::size_t(p.channelIndex(c)));
+    const std::size_t stride = p.channels.size();
+    for (std::size_t i = 0; i < pixels; ++i) {
+      const double w = countChannel >= 0 ? p.pixels[i * stride + countChannel] : double(n);
+      weight[i] += w;
+      for (std::size_t c = 0; c < nc; ++c) sum[i * nc + c] += w * p.pixels[i * stride + index[c]];
+    }
   }
-  for (std::size_t i = 0; i < sum.size(); ++i) out.pixels[i] = float(sum[i] / double(total));
-  out.metadata[kSamplesKey] = std::to_string(total);
+  const long long fewest =
+      perPixel ? (long long)*std::min_element(weight.begin(), weight.end()) : total;
+  const std::size_t stride = outChannels.size();
+  for (std::size_t i = 0; i < pixels; ++i) {
+    for (std::size_t c = 0; c < nc; ++c)
+      out.pixels[i * stride + c] = weight[i] > 0 ? float(sum[i * nc + c] / weight[i]) : 0.f;
+    if (perPixel) out.pixels[i * stride + nc] = float(weight[i]);
+  }
+  out.metadata[kSamplesKey] = std::to_string(fewest);
   out.metadata["molten:mergedFrom"] = std::to_string(parts.size()) + " images";
   return out;
 }

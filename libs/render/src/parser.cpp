@@ -388,7 +388,8 @@ class Parser {
   void shape(const Token& t, const std::filesystem::path& dir) {
     const std::string type = expectString(t, "a shape type");
     ParamList params = withAttributes(parameters(), "shape");
-    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir);
+    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir,
+                          &scene_.memory);
     check(params, "Shape \"" + type + "\"");
     s.material = state_.material;
     if (currentObject_) {
@@ -402,7 +403,8 @@ class Parser {
     if (!state_.areaLight) return;
     std::vector<std::unique_ptr<Light>> lights;
     if (state_.areaLight->type == "volume") {
-      scene_.volumes.push_back(createVolumeEmitter(*state_.areaLight, stored, state_.ctm));
+      scene_.volumes.push_back(
+          createVolumeEmitter(*state_.areaLight, stored, state_.ctm, &scene_.memory));
       stored.volume = scene_.volumes.back().get();
       if (!scene_.integrator.volumeReference) lights = createVolumeLights(stored, *stored.volume);
     } else {
@@ -544,10 +546,13 @@ class Parser {
 
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn) {
+                                      const WarningSink& warn, std::uint64_t maxMemoryBytes) {
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
+  scene->sourceHash = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) scene->sourceHash = (scene->sourceHash ^ c) * 0x100000001b3ull;
+  scene->memory = MemoryBudget(maxMemoryBytes);
   const auto start = Clock::now();
   Parser(*scene, lenient, warn).parse(text, name, dir);
   const auto parsed = Clock::now();

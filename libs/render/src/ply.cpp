@@ -60,6 +60,16 @@ class PlyReader {
     return mesh;
   }
 
+  double memoryEstimate() {
+    readHeader();
+    std::size_t vertices = 0, faces = 0;
+    for (const Element& e : elements_) {
+      if (e.name == "vertex") vertices += e.count;
+      if (e.name == "face") faces += e.count;
+    }
+    return triangleMeshBytes(vertices, 2 * faces);  // a quad becomes two triangles
+  }
+
  private:
   [[noreturn]] void fail(const std::string& what) const {
     throw InputError(where_, "PLY file " + file_ + " " + what);
@@ -213,6 +223,10 @@ class PlyReader {
 
 TriangleMesh readPly(const std::filesystem::path& file, const FileLocation& where) {
   return PlyReader(file, where).read();
+}
+
+double plyMemoryEstimate(const std::filesystem::path& file, const FileLocation& where) {
+  return PlyReader(file, where).memoryEstimate();
 }
 
 }  // namespace molten::render

@@ -27,12 +27,13 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   text << in.rdbuf();
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options)));
+                          warningSink(options), options.maxMemoryBytes));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options)));
+  return Scene(
+      parseScene(text, name, dir, options.lenient, warningSink(options), options.maxMemoryBytes));
 }
 
 SceneSummary Scene::summary() const {
@@ -47,6 +48,8 @@ SceneSummary Scene::summary() const {
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
   s.buildSeconds = data_->buildSeconds;
+  s.gridBytes = data_->memory.gridBytes();
+  s.geometryBytes = data_->memory.geometryBytes();
   return s;
 }
 

@@ -12,6 +12,7 @@
 #include "light_sampler.h"
 #include "lights.h"
 #include "materials.h"
+#include "memory_budget.h"
 #include "sampler.h"
 #include "shapes.h"
 #include "volume_light.h"
@@ -69,6 +70,8 @@ struct SceneData {
   std::unique_ptr<LightSampler> lightSampler;
   std::unique_ptr<Accel> accel;
   double parseSeconds = 0, buildSeconds = 0;
+  std::uint64_t sourceHash = 0;  // FNV-1a of the scene text (not of included files), for --resume
+  MemoryBudget memory;           // grids and geometry, estimated before they were read
 
   // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.
   const Light* areaLight(std::uint32_t shape, std::uint32_t prim) const {
@@ -80,6 +83,6 @@ struct SceneData {
 // Parses a scene (Include/Import resolved) and builds its acceleration structure.
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn);
+                                      const WarningSink& warn, std::uint64_t maxMemoryBytes = 0);
 
 }  // namespace molten::render

@@ -141,7 +141,7 @@ Sphere makeSphere(float radius, const Transform& transform, bool reverseOrientat
 
 Shape createShape(const std::string& type, const ParamList& params, const FileLocation& where,
                   const Transform& transform, bool reverseOrientation,
-                  const std::filesystem::path& dir) {
+                  const std::filesystem::path& dir, MemoryBudget* memory) {
   Shape shape;
   shape.where = where;
   const std::string what = "Shape \"" + type + "\"";
@@ -162,6 +162,8 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
       }
     }
     validateMesh(mesh, params, where, what);
+    if (memory)
+      memory->addGeometry(triangleMeshBytes(mesh.p.size(), mesh.indices.size() / 3), where, what);
     toWorld(mesh, transform, reverseOrientation);
     shape.geometry = std::move(mesh);
   } else if (type == "plymesh") {
@@ -169,7 +171,11 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
     if (name.empty()) throw InputError(where, what + " needs \"string filename\"");
     const std::filesystem::path file =
         std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
-    TriangleMesh mesh = readPly(file, params.find("filename")->where);
+    const FileLocation& fileWhere = params.find("filename")->where;
+    if (memory)
+      memory->addGeometry(plyMemoryEstimate(file, fileWhere), fileWhere,
+                          "the PLY mesh " + file.string());
+    TriangleMesh mesh = readPly(file, fileWhere);
     toWorld(mesh, transform, reverseOrientation);
     shape.geometry = std::move(mesh);
   } else if (type == "sphere") {

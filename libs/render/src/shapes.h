@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "geometry.h"
+#include "memory_budget.h"
 #include "params.h"
 
 namespace molten::render {
@@ -62,11 +63,13 @@ struct Shape {
 // `reverseOrientation` is the graphics state's flag. Relative file names resolve against `dir`.
 Shape createShape(const std::string& type, const ParamList& params, const FileLocation& where,
                   const Transform& transform, bool reverseOrientation,
-                  const std::filesystem::path& dir);
+                  const std::filesystem::path& dir, MemoryBudget* memory = nullptr);
 // Applies an instance transform to a shape that is already in its definition's space.
 Shape transformShape(const Shape& shape, const Transform& transform, const FileLocation& where);
 
 // Reads a PLY mesh (ASCII or binary, triangles and quads) into object space.
 TriangleMesh readPly(const std::filesystem::path& file, const FileLocation& where);
+// The bytes readPly's mesh will need (triangleMeshBytes), from the header's element counts.
+double plyMemoryEstimate(const std::filesystem::path& file, const FileLocation& where);
 
 }  // namespace molten::render

@@ -44,6 +44,13 @@ struct VolumeEmission {
 };
 static_assert(sizeof(TriangleLight<VolumeEmission>) <= 64, "a face light must stay small");
 
+// What the grid will take in memory: OpenVDB's statistic, or else the file's size.
+double gridMemoryEstimate(const std::filesystem::path& file, const std::string& name) {
+  for (const GridEntry& entry : listGrids(file))
+    if (entry.name == name && entry.memoryBytes > 0) return double(entry.memoryBytes);
+  return double(std::filesystem::file_size(file));
+}
+
 }  // namespace
 
 VolumeEmitter::VolumeEmitter(const Shape& shape, EmissionField field, LineIntegrator integrator,
@@ -143,7 +150,8 @@ float VolumeEmitter::phi(std::uint32_t prim) const {
 }
 
 std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
-                                                   const Transform& worldFromObject) {
+                                                   const Transform& worldFromObject,
+                                                   MemoryBudget* memory) {
   const ParamList& params = spec.params;
   float eta = 1;  // "interface"
   if (shape.material) {
@@ -199,7 +207,13 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
     throw InputError(params.find("powersamples")->where, "volume light: powersamples must be >= 1");
 
   initializeVdb();
-  EmissionField field(readGrid(file, params.getString("grid", "emission")), emission);
+  const std::string gridName = params.getString("grid", "emission");
+  if (memory) {
+    const FileLocation& where = params.find("filename")->where;
+    memory->addGrid(gridMemoryEstimate(file, gridName), where,
+                    "the grid '" + gridName + "' of " + file.string());
+  }
+  EmissionField field(readGrid(file, gridName), emission);
   return std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
                                          worldFromObject.inverse(), eta, sigmaA,
                                          internalEmission, powerSamples);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lights.h"
+#include "memory_budget.h"
 #include "molten/grid/emission_field.h"
 
 namespace molten::render {
@@ -68,7 +69,8 @@ class VolumeEmitter {
 // AreaLightSource "volume" on `shape` (placed by `worldFromObject`): reads the grid and the
 // parameters; the shape's material must be "dielectric" or "interface".
 std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
-                                                   const Transform& worldFromObject);
+                                                   const Transform& worldFromObject,
+                                                   MemoryBudget* memory = nullptr);
 // One light per primitive of the emitter's shape.
 std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,
                                                        const VolumeEmitter& emitter);

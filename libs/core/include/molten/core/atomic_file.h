@@ -25,6 +25,11 @@ class AtomicFile {
   std::filesystem::path target_;
   std::filesystem::path temp_;
   bool committed_ = false;
+  int slot_ = -1;  // entry in the table removeAtomicTemporaries() reads
 };
+
+// Removes the temporary files of all live AtomicFiles. Async-signal-safe: for a handler that ends
+// the process at once (interrupt.h), which runs no destructors.
+void removeAtomicTemporaries() noexcept;
 
 }  // namespace molten

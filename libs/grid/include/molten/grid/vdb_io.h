@@ -2,6 +2,7 @@
 // Reading and writing .vdb files: grid selection by name with helpful errors, atomic writes,
 // compression and half-float storage, and user metadata.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@ struct GridEntry {
   std::string name;
   std::string type;  // OpenVDB's type name, e.g. "Tree_float_5_4_3"
   std::string valueType;  // e.g. "float", "vec3s"
+  std::uint64_t memoryBytes = 0;  // in memory once read (OpenVDB's file_mem_bytes); 0: unknown
 };
 
 // The grids stored in a file, in file order. Throws InputError naming the file.

@@ -19,7 +19,19 @@ struct VoxelizeOptions {
   // ambiguous).
   bool windingNumber = false;
   bool quiet = false;  // no progress bar
+  // > 0: voxelizeInterior refuses (InputError with the estimate) before it starts when
+  // voxelizeMemoryEstimate exceeds this many bytes.
+  std::uint64_t maxMemoryBytes = 0;
+  int emissionFloats = 1;  // floats a voxel of the emission grid made from the interior (1 or 3)
 };
+
+// Peak bytes of voxelizeInterior and of the emission grid made from it, from the mesh's area,
+// volume and bounds: the exact band (depth + 2 voxels thick) fills about area / (8 h)^2 leaves of
+// 8^3 voxels per 8 voxels of thickness, each held in the distance, index, mask and interior
+// grids (the deep interior is tiles there); the emission grid has a voxel for every interior
+// voxel (volume / h^3, the bounding box's for the winding-number test, which also queries
+// every 8^3 block of it). Infinite when the bounds span more than 2^30 voxels.
+double voxelizeMemoryEstimate(const TriangleMesh& mesh, const VoxelizeOptions& options);
 
 struct Interior {
   // FloatGrid "distance": active exactly at the voxels whose centres lie inside the mesh, value =

@@ -35,6 +35,9 @@ struct Image {
 
 // Metadata keys written by molten-render and read by merge.
 inline constexpr const char* kSamplesKey = "molten:samples";  // samples per pixel in this image
+// A partial render (interrupted, or a checkpoint) has its per-pixel sample counts in this channel;
+// kSamplesKey is then the smallest of them.
+inline constexpr const char* kSampleCountChannel = "samples";
 
 Image readExr(const std::filesystem::path& file);
 // An 8- or 16-bit PNG as R, G, B, A floats in [0, 1], still in its sRGB encoding.
@@ -65,7 +68,8 @@ ImageDifference diffImages(const Image& a, const Image& b,
                            const std::array<int, 4>* crop = nullptr);
 
 // Sample-count-weighted average of partial renders of one frame (from --spp-range), reading the
-// counts from kSamplesKey. The result's metadata is the first image's, with the total count.
+// counts from kSampleCountChannel per pixel where an image has it, else from kSamplesKey. The
+// result's metadata is the first image's, with the total count (and the channel when per pixel).
 Image mergeImages(const std::vector<Image>& parts);
 
 }  // namespace molten::render

@@ -15,6 +15,9 @@ struct SceneData;
 struct SceneLoadOptions {
   bool lenient = false;  // unsupported parameters become warnings instead of errors
   std::function<void(const std::string&)> warn;  // receives warnings; default: stderr
+  // > 0: a scene whose grids and meshes, estimated from their file headers before they are
+  // read, would need more bytes is refused with an InputError that shows the estimate.
+  std::uint64_t maxMemoryBytes = 0;
 };
 
 struct SceneSummary {
@@ -23,6 +26,7 @@ struct SceneSummary {
   int samplesPerPixel = 0;
   std::size_t shapes = 0, triangles = 0, lights = 0;
   double parseSeconds = 0, buildSeconds = 0;  // parsing and BVH/light-sampler construction
+  double gridBytes = 0, geometryBytes = 0;    // the memory estimates checked while loading
 };
 
 class Scene {

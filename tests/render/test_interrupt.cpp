@@ -1,0 +1,252 @@
+// Interrupted, checkpointed and resumed renders against the uninterrupted one (determinism per
+// pixel and sample index makes them equal to float round-off), resume refusals, and the up-front
+// memory checks.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+
+#include "molten/core/error.h"
+#include "molten/render/renderer.h"
+
+using namespace molten::render;
+
+namespace {
+
+// 40x24 pixels = 3x2 tiles of 16; glass, a diffuse floor and an environment light.
+std::string sceneText(int width = 40, int height = 24) {
+  return "LookAt 0 1 -4  0 0.5 0  0 1 0\n"
+         "Camera \"perspective\" \"float fov\" 50\n"
+         "Film \"rgb\" \"integer xresolution\" " +
+         std::to_string(width) + " \"integer yresolution\" " + std::to_string(height) +
+         "\n"
+         "Sampler \"paddedsobol\" \"integer pixelsamples\" 12\n"
+         "WorldBegin\n"
+         "LightSource \"infinite\" \"rgb L\" [0.5 0.6 0.7]\n"
+         "AttributeBegin\n"
+         "  Material \"dielectric\"\n"
+         "  Translate 0 0.5 0\n"
+         "  Shape \"sphere\" \"float radius\" 0.5\n"
+         "AttributeEnd\n"
+         "Shape \"trianglemesh\" \"point3 P\" [-5 0 -5  5 0 -5  5 0 5  -5 0 5]\n"
+         "  \"integer indices\" [0 1 2 0 2 3]\n";
+}
+
+RenderOptions quietOptions(bool aovs = false) {
+  RenderOptions o;
+  o.quiet = true;
+  o.aovs = aovs;
+  return o;
+}
+
+// Stops after `tiles` tiles have started.
+std::function<bool()> stopAfter(int tiles) {
+  auto started = std::make_shared<std::atomic<int>>(0);
+  return [started, tiles] { return started->fetch_add(1) >= tiles; };
+}
+
+// Largest |a - b| over the channels of `reference`, in units of the float spacing at the larger.
+double maxUlps(const Image& a, const Image& reference) {
+  double worst = 0;
+  for (std::size_t c = 0; c < reference.channels.size(); ++c) {
+    const int ca = a.channelIndex(reference.channels[c]);
+    EXPECT_GE(ca, 0) << reference.channels[c];
+    for (int y = 0; y < reference.height; ++y)
+      for (int x = 0; x < reference.width; ++x) {
+        const float va = a.at(x, y, ca), vb = reference.at(x, y, int(c));
+        const float m = std::max({std::fabs(va), std::fabs(vb), 1e-6f});
+        worst = std::max(worst, double(std::fabs(va - vb)) /
+                                    double(std::nextafter(m, INFINITY) - m));
+      }
+  }
+  return worst;
+}
+
+std::filesystem::path tempExr(const std::string& name) {
+  return std::filesystem::temp_directory_path() /
+         ("molten_interrupt_" + std::to_string(::getpid()) + "_" + name + ".exr");
+}
+
+TEST(Interrupt, ResumedRenderEqualsUninterrupted) {
+  for (bool aovs : {false, true}) {
+    const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt");
+    const Image reference = render(scene, quietOptions(aovs));
+
+    RenderOptions first = quietOptions(aovs);
+    first.stopRequested = stopAfter(16);  // mid-way through the third pass (6 tiles a pass)
+    RenderStats stats;
+    const Image partial = render(scene, first, &stats);
+    EXPECT_TRUE(stats.interrupted);
+    ASSERT_GE(partial.channelIndex(kSampleCountChannel), 0);
+    EXPECT_EQ(partial.metadata.at(kStatusKey), "partial");
+    int fewest = 1 << 30, most = 0;
+    const int n = partial.channelIndex(kSampleCountChannel);
+    for (int y = 0; y < partial.height; ++y)
+      for (int x = 0; x < partial.width; ++x) {
+        fewest = std::min(fewest, int(partial.at(x, y, n)));
+        most = std::max(most, int(partial.at(x, y, n)));
+      }
+    EXPECT_LT(fewest, most) << "the stop should fall inside a pass";
+    EXPECT_LT(most, 12);
+    EXPECT_EQ(partial.metadata.at(kSamplesKey), std::to_string(fewest));
+
+    // Through the file, with another thread count.
+    const auto file = tempExr(aovs ? "aovs" : "rgb");
+    writeExr(partial, file);
+    const Image read = readExr(file);
+    std::filesystem::remove(file);
+    RenderOptions second = quietOptions(aovs);
+    second.threads = 1;
+    checkResumable(read, file.string(), scene, second);
+    second.resumeFrom = &read;
+    RenderStats resumedStats;
+    const Image resumed = render(scene, second, &resumedStats);
+    EXPECT_FALSE(resumedStats.interrupted);
+    EXPECT_EQ(resumed.channelIndex(kSampleCountChannel), -1);
+    EXPECT_EQ(resumed.metadata.at(kStatusKey), "complete");
+    EXPECT_EQ(resumed.metadata.at(kSamplesKey), "12");
+    EXPECT_EQ(resumedStats.resumedSamples + resumedStats.paths, 40u * 24u * 12u);
+    // The taken-over means were rounded to float once: a few ulps at most.
+    EXPECT_LE(maxUlps(resumed, reference), 4.0);
+  }
+}
+
+TEST(Interrupt, CheckpointsDoNotChangeTheImage) {
+  const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt");
+  const Image reference = render(scene, quietOptions());
+  RenderOptions options = quietOptions();
+  options.checkpointSeconds = 1e-9;  // a pause before every tile
+  std::vector<Image> checkpoints;
+  options.onCheckpoint = [&](const Image& image) { checkpoints.push_back(image); };
+  RenderStats stats;
+  const Image image = render(scene, options, &stats);
+  EXPECT_GT(stats.checkpoints, 10);
+  EXPECT_EQ(int(checkpoints.size()), stats.checkpoints);
+  // The sums never pass through a float: bit for bit the same.
+  EXPECT_EQ(image.pixels, reference.pixels);
+  // Every checkpoint is a resumable partial image whose counts only grow.
+  std::vector<float> last(std::size_t(image.width) * image.height, 0.f);
+  for (const Image& c : checkpoints) {
+    const int n = c.channelIndex(kSampleCountChannel);
+    ASSERT_GE(n, 0);
+    checkResumable(c, "checkpoint.exr", scene, quietOptions());
+    for (int i = 0; i < c.width * c.height; ++i) {
+      const float count = c.pixels[std::size_t(i) * c.channels.size() + n];
+      EXPECT_GE(count, last[i]);
+      last[i] = count;
+    }
+  }
+  // Resuming the middle checkpoint also gives the reference.
+  RenderOptions resume = quietOptions();
+  resume.resumeFrom = &checkpoints[checkpoints.size() / 2];
+  EXPECT_LE(maxUlps(render(scene, resume), reference), 4.0);
+}
+
+TEST(Interrupt, StopBeforeAnyTileGivesAnEmptyPartialImage) {
+  const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt");
+  RenderOptions options = quietOptions();
+  options.stopRequested = [] { return true; };
+  RenderStats stats;
+  const Image partial = render(scene, options, &stats);
+  EXPECT_TRUE(stats.interrupted);
+  EXPECT_EQ(stats.paths, 0u);
+  EXPECT_EQ(partial.metadata.at(kSamplesKey), "0");
+  RenderOptions resume = quietOptions();
+  resume.resumeFrom = &partial;
+  EXPECT_LE(maxUlps(render(scene, resume), render(scene, quietOptions())), 0.0);
+}
+
+TEST(Interrupt, ResumeRefusesAnotherRender) {
+  const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt");
+  RenderOptions options = quietOptions();
+  options.stopRequested = stopAfter(8);
+  const Image partial = render(scene, options);
+  auto refusal = [&](const Scene& s, const RenderOptions& o) -> std::string {
+    try {
+      checkResumable(partial, "part.exr", s, o);
+    } catch (const molten::InputError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_EQ(refusal(scene, quietOptions()), "accepted");
+  RenderOptions seed = quietOptions();
+  seed.seed = 7;
+  EXPECT_NE(refusal(scene, seed).find("part.exr: cannot resume"), std::string::npos);
+  EXPECT_NE(refusal(scene, seed).find("molten:seed is '0' but this render's is '7'"),
+            std::string::npos);
+  RenderOptions spp = quietOptions();
+  spp.samplesPerPixel = 16;
+  EXPECT_NE(refusal(scene, spp).find("molten:samplesPerPixel"), std::string::npos);
+  RenderOptions range = quietOptions();
+  range.sampleRange = std::array<int, 2>{4, 12};
+  EXPECT_NE(refusal(scene, range).find("sample range start"), std::string::npos);
+  RenderOptions depth = quietOptions();
+  depth.maxDepth = 2;
+  EXPECT_NE(refusal(scene, depth).find("molten:integrator"), std::string::npos);
+  RenderOptions crop = quietOptions();
+  crop.cropWindow = std::array<float, 4>{0, 0.5f, 0, 1};
+  EXPECT_NE(refusal(scene, crop).find("molten:cropWindow"), std::string::npos);
+  RenderOptions aovs = quietOptions(true);
+  EXPECT_NE(refusal(scene, aovs).find("channel list (no albedo.R)"), std::string::npos);
+  const Scene wider = Scene::fromString(sceneText(48, 24), "interrupt.pbrt");
+  EXPECT_NE(refusal(wider, quietOptions()).find("molten:sceneHash"), std::string::npos);
+  RenderOptions resolution = quietOptions();
+  resolution.resolution = std::array<int, 2>{48, 24};
+  EXPECT_NE(refusal(scene, resolution).find("molten:resolution is '40x24' but this render's is "
+                                            "'48x24'"),
+            std::string::npos);
+}
+
+TEST(Interrupt, MergeWeighsPartialImagesPerPixel) {
+  Image a(2, 1, {"R", "G", "B", "A", kSampleCountChannel}), b(2, 1, {"R", "G", "B", "A"});
+  a.metadata[kSamplesKey] = "0";
+  b.metadata[kSamplesKey] = "3";
+  for (int c = 0; c < 4; ++c) {
+    a.at(0, 0, c) = 1, a.at(1, 0, c) = 5;
+    b.at(0, 0, c) = 3, b.at(1, 0, c) = 3;
+  }
+  a.at(0, 0, 4) = 1, a.at(1, 0, 4) = 0;  // pixel 1 has no samples in a
+  const Image m = mergeImages({a, b});
+  EXPECT_FLOAT_EQ(m.at(0, 0, 0), (1 * 1 + 3 * 3) / 4.f);
+  EXPECT_FLOAT_EQ(m.at(1, 0, 0), 3.f);
+  EXPECT_FLOAT_EQ(m.at(0, 0, m.channelIndex(kSampleCountChannel)), 4.f);
+  EXPECT_EQ(m.metadata.at(kSamplesKey), "3");
+}
+
+TEST(MemoryLimit, HugeFilmIsRefusedBeforeAllocating) {
+  const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt");
+  RenderOptions options = quietOptions();
+  options.resolution = std::array<int, 2>{100000, 100000};
+  options.maxMemoryBytes = std::uint64_t(64) << 30;
+  try {
+    render(scene, options);
+    FAIL() << "not refused";
+  } catch (const molten::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the film of 100000x100000 pixels"), std::string::npos) << m;
+    EXPECT_NE(m.find("about 969 GiB"), std::string::npos) << m;
+    EXPECT_NE(m.find("more than the memory limit of 64 GiB"), std::string::npos) << m;
+  }
+}
+
+TEST(MemoryLimit, GeometryIsRefusedWhileLoading) {
+  SceneLoadOptions load;
+  load.maxMemoryBytes = 400;  // the floor's 4 vertices and 2 triangles need about 500 bytes
+  try {
+    Scene::fromString(sceneText(), "interrupt.pbrt", ".", load);
+    FAIL() << "not refused";
+  } catch (const molten::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("interrupt.pbrt:12:1"), std::string::npos) << m;
+    EXPECT_NE(m.find("geometry 512 B"), std::string::npos) << m;
+  }
+  load.maxMemoryBytes = 1 << 20;
+  const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt", ".", load);
+  EXPECT_DOUBLE_EQ(scene.summary().geometryBytes, 4 * 48 + 2 * 160);
+}
+
+}  // namespace

@@ -1,0 +1,145 @@
+#!/usr/bin/env bash
+# End-to-end interruption tests of molten-render as a process (docs/BAD_INPUTS.md, issue 8):
+#   sigint | sigterm  the signal mid-render writes a partial image and exits 130 | 143; --resume
+#                     completes it equal to the uninterrupted render (max abs difference <= 1e-6)
+#   kill9             kill -9 at moments during a checkpointed render: the output is always
+#                     absent or a valid resumable EXR (never partial), and resuming it is exact
+#   twice             a second SIGINT ends the run at once, leaving no file behind
+# Usage: test_interrupt_cli.sh <molten-render> <molten-imgtool> <mode>
+set -euo pipefail
+render=$1
+imgtool=$2
+mode=$3
+dir=$(mktemp -d)
+pid=
+cleanup() {
+  [ -n "$pid" ] && kill -9 "$pid" 2> /dev/null || true
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+fail() {
+  echo "test_interrupt_cli $mode: $*" >&2
+  exit 1
+}
+# About 1.2 s on one idle core (more under load): glass over a floor, 256 spp.
+cat > "$dir/scene.pbrt" <<'SCENE'
+LookAt 0 1 -4  0 0.5 0  0 1 0
+Camera "perspective" "float fov" 50
+Film "rgb" "integer xresolution" 64 "integer yresolution" 48 "string filename" "film.exr"
+Sampler "paddedsobol" "integer pixelsamples" 256
+Integrator "path" "integer maxdepth" 8
+WorldBegin
+LightSource "infinite" "rgb L" [0.5 0.6 0.7]
+AttributeBegin
+  Material "dielectric"
+  Translate 0 0.5 0
+  Shape "sphere" "float radius" 0.5
+AttributeEnd
+Shape "trianglemesh" "point3 P" [-5 0 -5  5 0 -5  5 0 5  -5 0 5] "integer indices" [0 1 2 0 2 3]
+SCENE
+scene=$dir/scene.pbrt
+out=$dir/out.exr
+
+# Starts a checkpointed render in the background and waits for its first checkpoint.
+start_render() {
+  "$render" "$scene" --outfile "$out" --nthreads 1 --quiet --checkpoint-interval "$1" \
+    2> "$dir/stderr.txt" &
+  pid=$!
+  for _ in $(seq 400); do
+    [ -e "$out" ] && return 0
+    sleep 0.01
+  done
+  fail "no checkpoint appeared"
+}
+
+# The output is a partial image: status partial and a per-pixel samples channel.
+expect_partial() {
+  "$imgtool" stats "$out" > "$dir/stats.txt" || fail "$out is not a readable EXR"
+  grep -q "molten:status: partial" "$dir/stats.txt" || fail "not a partial image: $(cat "$dir/stats.txt")"
+  grep -q "^samples " "$dir/stats.txt" || fail "no samples channel"
+}
+
+resume_and_compare() {
+  "$render" "$scene" --outfile "$dir/reference.exr" --nthreads 2 --quiet
+  "$render" "$scene" --resume "$out" --outfile "$out" --nthreads 2 --quiet
+  "$imgtool" stats "$out" | grep -q "molten:status: complete" || fail "resumed image not complete"
+  "$imgtool" diff "$out" "$dir/reference.exr" --metric max --fail-above 1e-6 > "$dir/diff.txt" ||
+    fail "resumed image differs: $(cat "$dir/diff.txt")"
+  echo "$mode: resumed = uninterrupted, $(grep max_abs "$dir/diff.txt")"
+}
+
+no_leftovers() {
+  leftovers=$(find "$dir" -name '.*tmp-*' | wc -l)
+  [ "$leftovers" -eq 0 ] || fail "temporary files left: $(ls -A "$dir")"
+}
+
+case "$mode" in
+  sigint | sigterm)
+    signal=INT expected=130
+    [ "$mode" = sigterm ] && signal=TERM expected=143
+    start_render 0.1
+    sleep 0.1
+    kill -s "$signal" "$pid"
+    set +e
+    wait "$pid"
+    rc=$?
+    set -e
+    pid=
+    [ "$rc" -eq "$expected" ] || fail "exit code $rc, expected $expected: $(cat "$dir/stderr.txt")"
+    grep -q "interrupted by SIG$signal: wrote the partial image $out" "$dir/stderr.txt" ||
+      fail "message: $(cat "$dir/stderr.txt")"
+    grep -q -- "--resume $out" "$dir/stderr.txt" || fail "no resume hint"
+    expect_partial
+    no_leftovers
+    resume_and_compare
+    ;;
+  kill9)
+    # Kills at fixed moments (before or during loading, or rendering), then during checkpoints;
+    # after each, the output is absent or a valid image.
+    check_after_kill() {
+      kill -9 "$pid"
+      wait "$pid" 2> /dev/null || true
+      pid=
+      if [ -e "$out" ]; then
+        "$imgtool" stats "$out" > /dev/null || fail "after kill -9 ($1): $out is corrupt"
+      fi
+      # A temporary may remain (nothing can remove it after kill -9); it never replaced the output.
+      find "$dir" -name '.*tmp-*' -delete
+    }
+    for delay in 0.05 0.3; do
+      rm -f "$out"
+      "$render" "$scene" --outfile "$out" --nthreads 1 --quiet --checkpoint-interval 0.02 &
+      pid=$!
+      sleep "$delay"
+      check_after_kill "at ${delay}s"
+    done
+    for delay in 0.01 0.1 0.15; do
+      rm -f "$out"
+      start_render 0.02
+      sleep "$delay"
+      check_after_kill "${delay}s after the first checkpoint"
+    done
+    [ -e "$out" ] || fail "no output left by the last run"
+    expect_partial
+    resume_and_compare
+    ;;
+  twice)
+    start_render 0.1
+    kill -s INT "$pid"
+    sleep 0.01
+    kill -s INT "$pid" 2> /dev/null || true  # (unless the first already let it finish)
+    set +e
+    wait "$pid"
+    rc=$?
+    set -e
+    pid=
+    [ "$rc" -eq 130 ] || fail "exit code $rc, expected 130"
+    # The checkpoint stays valid; no temporary is left even if a write was in progress.
+    "$imgtool" stats "$out" > /dev/null || fail "$out is corrupt"
+    no_leftovers
+    echo "twice: exit 130, checkpoint valid, no temporary left"
+    ;;
+  *)
+    fail "unknown mode"
+    ;;
+esac
