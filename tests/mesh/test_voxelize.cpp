@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "molten/core/error.h"
+#include "molten/grid/grid_summary.h"
 #include "molten/mesh/emission_rules.h"
 #include "molten/mesh/mesh_check.h"
 #include "molten/mesh/mesh_io.h"
@@ -150,6 +151,33 @@ TEST(Voxelize, TooCoarseVoxelsAreAClearError) {
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no voxel centre lies inside"), std::string::npos);
+  }
+}
+
+// The up-front estimate bounds what the interior and the emission grid made from it hold, without
+// overstating it by more than a small factor (it also counts meshToVolume's transient grids).
+TEST(Voxelize, MemoryEstimateBoundsTheGridsAndRefusesUpFront) {
+  const TriangleMesh sphere = test::makeSphere(1.0, 5);
+  for (double h : {1.0 / 16, 1.0 / 32}) {
+    VoxelizeOptions options;
+    options.voxelSize = h;
+    options.quiet = true;
+    const double estimate = voxelizeMemoryEstimate(sphere, options);
+    const Interior interior = voxelizeInterior(sphere, options);
+    HeightRule rule;
+    rule.height = {1, -1, 1, Ramp::Linear};
+    const double held = double(summarizeGrid(*interior.distance).memoryBytes) +
+                        double(summarizeGrid(*applyHeightRule(*interior.distance, rule)).memoryBytes);
+    EXPECT_GT(estimate, held) << "h = " << h;
+    EXPECT_LT(estimate, 4 * held) << "h = " << h;
+    options.maxMemoryBytes = std::uint64_t(estimate / 2);
+    try {
+      voxelizeInterior(sphere, options);
+      ADD_FAILURE() << "not refused";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("would need about"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("choose a coarser voxel"), std::string::npos);
+    }
   }
 }
 

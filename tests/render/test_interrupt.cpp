@@ -58,8 +58,8 @@ double maxUlps(const Image& a, const Image& reference) {
       for (int x = 0; x < reference.width; ++x) {
         const float va = a.at(x, y, ca), vb = reference.at(x, y, int(c));
         const float m = std::max({std::fabs(va), std::fabs(vb), 1e-6f});
-        worst = std::max(worst, double(std::fabs(va - vb)) /
-                                    double(std::nextafter(m, INFINITY) - m));
+        worst =
+            std::max(worst, double(std::fabs(va - vb)) / double(std::nextafter(m, INFINITY) - m));
       }
   }
   return worst;
@@ -196,8 +196,9 @@ TEST(Interrupt, ResumeRefusesAnotherRender) {
   EXPECT_NE(refusal(wider, quietOptions()).find("molten:sceneHash"), std::string::npos);
   RenderOptions resolution = quietOptions();
   resolution.resolution = std::array<int, 2>{48, 24};
-  EXPECT_NE(refusal(scene, resolution).find("molten:resolution is '40x24' but this render's is "
-                                            "'48x24'"),
+  EXPECT_NE(refusal(scene, resolution)
+                .find("molten:resolution is '40x24' but this render's is "
+                      "'48x24'"),
             std::string::npos);
 }
 

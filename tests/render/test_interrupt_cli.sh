@@ -21,21 +21,25 @@ fail() {
   echo "test_interrupt_cli $mode: $*" >&2
   exit 1
 }
-# About 1.2 s on one idle core (more under load): glass over a floor, 256 spp.
+# About 1.2 s on one idle core (more under load): rough glass and metal on a floor, 256 spp.
 cat > "$dir/scene.pbrt" <<'SCENE'
-LookAt 0 1 -4  0 0.5 0  0 1 0
-Camera "perspective" "float fov" 50
-Film "rgb" "integer xresolution" 64 "integer yresolution" 48 "string filename" "film.exr"
+LookAt 0.3 1.2 -4  0 0.4 0  0 1 0
+Camera "perspective" "float fov" 45
+Film "rgb" "integer xresolution" 64 "integer yresolution" 48
 Sampler "paddedsobol" "integer pixelsamples" 256
 Integrator "path" "integer maxdepth" 8
 WorldBegin
 LightSource "infinite" "rgb L" [0.5 0.6 0.7]
+LightSource "distant" "point3 from" [1 3 -2] "point3 to" [0 0 0] "rgb L" [2 1.8 1.5]
+Material "dielectric" "float roughness" 0.1
+Shape "sphere" "float radius" 0.4
 AttributeBegin
-  Material "dielectric"
-  Translate 0 0.5 0
-  Shape "sphere" "float radius" 0.5
+  Material "conductor" "rgb reflectance" [0.9 0.6 0.3] "float roughness" 0.2
+  Translate 0.9 0 0.5
+  Shape "sphere" "float radius" 0.4
 AttributeEnd
-Shape "trianglemesh" "point3 P" [-5 0 -5  5 0 -5  5 0 5  -5 0 5] "integer indices" [0 1 2 0 2 3]
+Material "diffuse" "rgb reflectance" [0.6 0.6 0.5]
+Shape "bilinearmesh" "point3 P" [-4 -0.4 -4  4 -0.4 -4  -4 -0.4 4  4 -0.4 4] "integer indices" [0 1 2 3]
 SCENE
 scene=$dir/scene.pbrt
 out=$dir/out.exr

@@ -1,8 +1,8 @@
 #include "molten/core/interrupt.h"
 
-#include <atomic>
 #include <signal.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 

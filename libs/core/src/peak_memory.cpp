@@ -66,8 +66,9 @@ std::uint64_t parseMemorySize(const std::string& text, const std::string& option
   else if (!suffix.empty() && suffix != "B")
     end = 0;
   if (end == 0 || !(value > 0) || !std::isfinite(value * scale) || value * scale >= 1.8e19)
-    throw UsageError(option + " must be a positive size such as 512M, 8G or 1000000 (bytes) (got '" +
-                     text + "')");
+    throw UsageError(option +
+                     " must be a positive size such as 512M, 8G or 1000000 (bytes) (got '" + text +
+                     "')");
   return std::uint64_t(value * scale);
 }
 

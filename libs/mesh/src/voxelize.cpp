@@ -155,8 +155,17 @@ double voxelizeMemoryEstimate(const TriangleMesh& mesh, const VoxelizeOptions& o
   const double bandVoxels = std::max(2.0, std::ceil(options.exactDepth / h) + 1.0) + 1.0;
   constexpr double kLeafVoxels = 512, kLeafBytes = 512 * 4 + 128;
   const double leaves = area / (64 * h * h) * (std::ceil(bandVoxels / 8) + 1);
-  // distance + index + interior, and the bool mask.
-  double bytes = leaves * (kLeafBytes * 3 + kLeafVoxels / 8);
+  // Internal nodes: each grid has one per 4096^3 and per 128^3 block of index space it touches
+  // (32^3 and 16^3 eight-byte entries), a fixed cost that dominates coarse grids.
+  auto blocks = [&](double voxels) {
+    double n = 1;
+    for (int a = 0; a < 3; ++a)
+      n *= std::floor(b.max[a] / h / voxels) - std::floor(b.min[a] / h / voxels) + 1;
+    return n;
+  };
+  const double nodeBytes = blocks(4096) * 32768 * 8.25 + blocks(128) * 4096 * 8.25;
+  // distance + index + interior + emission nodes, leaves of the first three and the bool mask.
+  double bytes = 4 * nodeBytes + leaves * (kLeafBytes * 3 + kLeafVoxels / 8);
   const double interiorVoxels =
       options.windingNumber ? boxVoxels : std::min(boxVoxels, std::fabs(volume) / (h * h * h));
   bytes += (interiorVoxels + leaves * kLeafVoxels) * 4.25 * options.emissionFloats;

@@ -23,11 +23,11 @@ void MemoryBudget::check(const FileLocation& where, const std::string& what, dou
                          std::uint64_t limit) const {
   const double total = grids_ + geometry_ + film;
   if (limit == 0 || total <= double(limit)) return;
-  const std::string message =
-      what + " would bring the render to about " + formatBytes(total) + " (grids " +
-      formatBytes(grids_) + ", geometry " + formatBytes(geometry_) + ", film " +
-      formatBytes(film) + "), more than the memory limit of " + formatBytes(double(limit)) +
-      " (--max-memory; default: the available memory)";
+  const std::string message = what + " would bring the render to about " + formatBytes(total) +
+                              " (grids " + formatBytes(grids_) + ", geometry " +
+                              formatBytes(geometry_) + ", film " + formatBytes(film) +
+                              "), more than the memory limit of " + formatBytes(double(limit)) +
+                              " (--max-memory; default: the available memory)";
   if (where.file.empty()) throw InputError(message);
   throw InputError(where, message);
 }

@@ -86,8 +86,8 @@ FilmLayout frameOf(const SceneData& data, const RenderOptions& options) {
   f.maxDepth = options.maxDepth.value_or(data.integrator.maxDepth);
   f.channels = {"R", "G", "B", "A"};
   if (options.aovs)
-    f.channels.insert(f.channels.end(), {"albedo.R", "albedo.G", "albedo.B", "normal.X",
-                                         "normal.Y", "normal.Z", "Z"});
+    f.channels.insert(f.channels.end(), {"albedo.R", "albedo.G", "albedo.B", "normal.X", "normal.Y",
+                                         "normal.Z", "Z"});
   char hash[24];
   std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)data.sourceHash);
   f.identity = {
@@ -160,8 +160,8 @@ Image filmImage(const FilmLayout& f, const std::vector<PixelAccumulator>& accum,
 }
 
 // Takes over the samples of a partial image (checked by checkResumable): sums = mean x count.
-std::uint64_t takeOver(const Image& partial, const FilmLayout& f, std::vector<PixelAccumulator>& accum,
-                       std::vector<int>& counts) {
+std::uint64_t takeOver(const Image& partial, const FilmLayout& f,
+                       std::vector<PixelAccumulator>& accum, std::vector<int>& counts) {
   if (partial.width != f.width || partial.height != f.height)
     throw UsageError("the image to resume does not match the render (see checkResumable)");
   const int countChannel = partial.channelIndex(kSampleCountChannel);
@@ -194,8 +194,8 @@ void checkResumable(const Image& partial, const std::string& file, const Scene& 
                     const RenderOptions& options) {
   const FilmLayout f = frameOf(scene.data(), options);
   auto refuse = [&](const std::string& field, const std::string& theirs, const std::string& ours) {
-    throw InputError(file + ": cannot resume this render from it: its " + field + " is '" +
-                     theirs + "' but this render's is '" + ours + "'");
+    throw InputError(file + ": cannot resume this render from it: its " + field + " is '" + theirs +
+                     "' but this render's is '" + ours + "'");
   };
   auto meta = [&](const std::string& key) {
     auto it = partial.metadata.find(key);

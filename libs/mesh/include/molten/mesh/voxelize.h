@@ -30,7 +30,8 @@ struct VoxelizeOptions {
 // 8^3 voxels per 8 voxels of thickness, each held in the distance, index, mask and interior
 // grids (the deep interior is tiles there); the emission grid has a voxel for every interior
 // voxel (volume / h^3, the bounding box's for the winding-number test, which also queries
-// every 8^3 block of it). Infinite when the bounds span more than 2^30 voxels.
+// every 8^3 block of it), plus each grid's internal nodes over the bounds. Infinite when the
+// bounds span more than 2^30 voxels.
 double voxelizeMemoryEstimate(const TriangleMesh& mesh, const VoxelizeOptions& options);
 
 struct Interior {

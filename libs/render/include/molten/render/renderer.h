@@ -50,9 +50,9 @@ struct RenderOptions {
 // A partial image (kSampleCountChannel) holds in pixel p the samples [A, A + samples(p)) of the
 // range A:B in kRequestedRangeKey. A complete one holds in every pixel the kSamplesKey samples
 // of kSampleRangeKey.
-inline constexpr const char* kSampleRangeKey = "molten:sampleRange";  // "A:B", in every pixel
+inline constexpr const char* kSampleRangeKey = "molten:sampleRange";        // "A:B", in every pixel
 inline constexpr const char* kRequestedRangeKey = "molten:requestedRange";  // "A:B", the goal
-inline constexpr const char* kStatusKey = "molten:status";  // complete | partial
+inline constexpr const char* kStatusKey = "molten:status";                  // complete | partial
 
 struct RenderStats {
   double renderSeconds = 0;
@@ -63,15 +63,15 @@ struct RenderStats {
   std::uint64_t nonFiniteSamples = 0;  // NaN or Inf radiance samples, zeroed
   std::uint64_t interiorEscapes = 0;   // VolumeLight interior rays that left an open mesh
   bool stoppedByTimeLimit = false;
-  bool interrupted = false;               // by stopRequested: the image is partial
-  std::uint64_t resumedSamples = 0;       // pixel samples taken over from resumeFrom
-  int checkpoints = 0;                    // onCheckpoint calls
-  double filmMemoryBytes = 0;             // the estimate checked against maxMemoryBytes
+  bool interrupted = false;          // by stopRequested: the image is partial
+  std::uint64_t resumedSamples = 0;  // pixel samples taken over from resumeFrom
+  int checkpoints = 0;               // onCheckpoint calls
+  double filmMemoryBytes = 0;        // the estimate checked against maxMemoryBytes
   std::uint64_t rays() const { return cameraRays + bounceRays + shadowRays; }
 };
 
-// Returns RGBA (+ AOVs, + kSampleCountChannel when partial: interrupted or time-limited); A is 1. Metadata records scene,
-// spp, range, seed, settings, status and time.
+// Returns RGBA (+ AOVs, + kSampleCountChannel when partial: interrupted or time-limited); A is 1.
+// Metadata records scene, spp, range, seed, settings, status and time.
 Image render(const Scene& scene, const RenderOptions& options, RenderStats* stats = nullptr);
 
 // Throws InputError naming `file` and the first field in which `partial` (e.g. a checkpoint
