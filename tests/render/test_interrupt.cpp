@@ -173,6 +173,17 @@ TEST(Interrupt, ResumeRefusesAnotherRender) {
     return "accepted";
   };
   EXPECT_EQ(refusal(scene, quietOptions()), "accepted");
+  Image foreign = partial;
+  foreign.metadata.clear();
+  try {
+    checkResumable(foreign, "foreign.exr", scene, quietOptions());
+    ADD_FAILURE() << "accepted an image without metadata";
+  } catch (const molten::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("foreign.exr: cannot resume from it: it has no "
+                                         "'molten:sceneHash' metadata"),
+              std::string::npos)
+        << e.what();
+  }
   RenderOptions seed = quietOptions();
   seed.seed = 7;
   EXPECT_NE(refusal(scene, seed).find("part.exr: cannot resume"), std::string::npos);

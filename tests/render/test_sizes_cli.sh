@@ -51,6 +51,8 @@ expect 2 "the film of 100000x100000 pixels .*more than the memory limit of 100 G
   -- "$render" "$dir/huge.pbrt" --outfile "$out" --quiet --max-memory 100G
 expect 2 "small.pbrt:7:1: Shape \"trianglemesh\" would bring the render to about 512 B" "$out" \
   -- "$render" "$dir/small.pbrt" --outfile "$out" --quiet --max-memory 100
+expect 1 "checkpoint-interval and --resume need an .exr output" "$dir/out.png" \
+  -- "$render" "$dir/small.pbrt" --outfile "$dir/out.png" --quiet --checkpoint-interval 5
 expect 1 "max-memory must be a positive size" "$out" \
   -- "$render" "$dir/small.pbrt" --outfile "$out" --quiet --max-memory lots
 
