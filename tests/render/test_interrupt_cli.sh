@@ -4,7 +4,9 @@
 #                     completes it equal to the uninterrupted render (max abs difference <= 1e-6)
 #   kill9             kill -9 at moments during a checkpointed render: the output is always
 #                     absent or a valid resumable EXR (never partial), and resuming it is exact
-#   twice             a second SIGINT ends the run at once, leaving no file behind
+#   twice             two SIGINTs 10 ms apart: exit 130, a valid output, no temporary left (the
+#                     first usually finishes first; test_core's InterruptDeathTest covers the
+#                     second signal's path itself)
 # Usage: test_interrupt_cli.sh <molten-render> <molten-imgtool> <mode>
 set -euo pipefail
 render=$1
