@@ -4,6 +4,7 @@
 #include <tbb/info.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -40,11 +41,17 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
   molten::AtomicFile out(file);
   {
     std::ofstream json(out.tempPath());
-    char buf[2048];
+    char relativeError[32] = "null";  // unknown with 1 power sample
+    if (std::isfinite(summary.volumePowerRelativeStandardError))
+      std::snprintf(relativeError, sizeof relativeError, "%.6g",
+                    summary.volumePowerRelativeStandardError);
+    char buf[4096];
     std::snprintf(
         buf, sizeof buf,
         "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
-        "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"render\": %.6f},\n"
+        "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"light_power\": %.6f, "
+        "\"render\": %.6f},\n"
+        "  \"volume_light_power\": %.6g, \"volume_light_power_relative_stderr\": %s,\n"
         "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
         "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
@@ -55,7 +62,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"stopped_by_time_limit\": %s, \"interrupted\": %s, \"resumed_samples\": %llu, "
         "\"checkpoints\": %d\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
-        s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
+        summary.powerSeconds, s.renderSeconds, summary.volumePower,
+        relativeError, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
         s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
         (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
@@ -160,7 +168,17 @@ int main(int argc, char** argv) {
     load.lenient = lenient;
     load.maxMemoryBytes = options.maxMemoryBytes;
     if (quiet) load.warn = [](const std::string&) {};
+    load.quiet = quiet;
     Scene scene = Scene::load(sceneFile, load);
+    if (const auto summary = scene.summary(); !quiet && summary.volumeLights > 0) {
+      char error[48] = "unknown with powersamples 1";
+      if (std::isfinite(summary.volumePowerRelativeStandardError))
+        std::snprintf(error, sizeof error, "%.2g%%", 100 * summary.volumePowerRelativeStandardError);
+      std::fprintf(stderr,
+                   "molten-render: VolumeLight power %.4g (relative standard error %s), "
+                   "estimated in %.2f s\n",
+                   summary.volumePower, error, summary.powerSeconds);
+    }
     const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
     const std::string ext = std::filesystem::path(out).extension().string();
     if (ext != ".exr" && ext != ".png")

@@ -27,13 +27,13 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   text << in.rdbuf();
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options), options.maxMemoryBytes));
+                          warningSink(options), options.quiet, options.maxMemoryBytes));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(
-      parseScene(text, name, dir, options.lenient, warningSink(options), options.maxMemoryBytes));
+  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet,
+                          options.maxMemoryBytes));
 }
 
 SceneSummary Scene::summary() const {
@@ -48,6 +48,10 @@ SceneSummary Scene::summary() const {
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
   s.buildSeconds = data_->buildSeconds;
+  s.powerSeconds = data_->powerSeconds;
+  s.volumeLights = data_->volumes.size();
+  s.volumePower = data_->volumePower;
+  s.volumePowerRelativeStandardError = data_->volumePowerRelativeStandardError;
   s.gridBytes = data_->memory.gridBytes();
   s.geometryBytes = data_->memory.geometryBytes();
   return s;
