@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -110,60 +111,81 @@ ImageDifference diffImages(const Image& a, const Image& b, const std::array<int,
   return d;
 }
 
+namespace {
+std::vector<std::string> withoutSampleCounts(std::vector<std::string> channels) {
+  std::erase(channels, std::string(kSampleCountChannel));
+  return channels;
+}
+}  // namespace
+
 void ImageMerge::add(const Image& part) {
   if (parts_ == 0) {
     header_ = part;
     header_.pixels = {};  // keeps only the description
-    sum_.assign(std::size_t(part.fullWidth) * part.fullHeight * part.channels.size(), 0.0);
+    header_.channels = withoutSampleCounts(part.channels);
+    sum_.assign(std::size_t(part.fullWidth) * part.fullHeight * header_.channels.size(), 0.0);
     samples_.assign(std::size_t(part.fullWidth) * part.fullHeight, 0);
     x0_ = part.x0, y0_ = part.y0, x1_ = part.x0 + part.width, y1_ = part.y0 + part.height;
   } else if (part.fullWidth != header_.fullWidth || part.fullHeight != header_.fullHeight ||
-             part.channels != header_.channels) {
+             withoutSampleCounts(part.channels) != header_.channels) {
     throw InputError("merge: the images differ in display window or channels");
   }
+  const int countChannel = part.channelIndex(kSampleCountChannel);
   auto it = part.metadata.find(kSamplesKey);
   long long n = 0;
-  if (it == part.metadata.end() || (n = std::atoll(it->second.c_str())) <= 0)
+  if (it == part.metadata.end() || (n = std::atoll(it->second.c_str())) < 0 ||
+      (n == 0 && countChannel < 0))
     throw InputError(std::string("merge: an image has no positive '") + kSamplesKey +
                      "' metadata (was it written by molten-render?)");
   if (part.x0 < 0 || part.y0 < 0 || part.x0 + part.width > part.fullWidth ||
       part.y0 + part.height > part.fullHeight)
     throw InputError("merge: an image's data window lies outside its display window");
+  perPixel_ = perPixel_ || countChannel >= 0;
   x0_ = std::min(x0_, part.x0), y0_ = std::min(y0_, part.y0);
   x1_ = std::max(x1_, part.x0 + part.width), y1_ = std::max(y1_, part.y0 + part.height);
-  const std::size_t nc = part.channels.size();
+  const std::size_t nc = header_.channels.size();
+  std::vector<int> index;
+  for (const std::string& c : header_.channels) index.push_back(part.channelIndex(c));
   for (int y = 0; y < part.height; ++y)
     for (int x = 0; x < part.width; ++x) {
       const std::size_t pixel = std::size_t(part.y0 + y) * part.fullWidth + (part.x0 + x);
-      samples_[pixel] += n;
-      for (std::size_t c = 0; c < nc; ++c)
-        sum_[pixel * nc + c] += double(n) * part.at(x, y, int(c));
+      const double w = countChannel >= 0 ? part.at(x, y, countChannel) : double(n);
+      samples_[pixel] += w;
+      for (std::size_t c = 0; c < nc; ++c) sum_[pixel * nc + c] += w * part.at(x, y, index[c]);
     }
   ++parts_;
 }
 
 Image ImageMerge::result() const {
   if (parts_ == 0) throw UsageError("merge needs at least one image");
-  Image out(x1_ - x0_, y1_ - y0_, header_.channels);
+  std::vector<std::string> channels = header_.channels;
+  if (perPixel_) channels.push_back(kSampleCountChannel);
+  Image out(x1_ - x0_, y1_ - y0_, channels);
   out.fullWidth = header_.fullWidth, out.fullHeight = header_.fullHeight;
   out.x0 = x0_, out.y0 = y0_;
   out.metadata = header_.metadata;
-  const std::size_t nc = out.channels.size();
-  // Tiles (parts with different data windows, from --cropwindow) must cover the merged window
-  // evenly: a pixel with fewer samples means a missing or doubled part.
-  const long long total = samples_[std::size_t(y0_) * out.fullWidth + x0_];
+  const std::size_t nc = header_.channels.size();
+  // Without per-pixel counts, tiles (parts with different data windows, from --cropwindow) must
+  // cover the merged window evenly: a pixel with fewer samples means a missing or doubled part.
+  // Partial renders legitimately differ per pixel; their count channel says by how much.
+  const double first = samples_[std::size_t(y0_) * out.fullWidth + x0_];
+  double fewest = first;
   for (int y = y0_; y < y1_; ++y)
     for (int x = x0_; x < x1_; ++x) {
       const std::size_t pixel = std::size_t(y) * out.fullWidth + x;
-      if (samples_[pixel] != total)
+      const double n = samples_[pixel];
+      if (!perPixel_ && n != first)
         throw InputError("merge: pixel (" + std::to_string(x) + ", " + std::to_string(y) +
-                         ") has " + std::to_string(samples_[pixel]) + " samples but pixel (" +
+                         ") has " + std::to_string((long long)n) + " samples but pixel (" +
                          std::to_string(x0_) + ", " + std::to_string(y0_) + ") has " +
-                         std::to_string(total) + ": the parts do not cover the window evenly");
+                         std::to_string((long long)first) +
+                         ": the parts do not cover the window evenly");
+      fewest = std::min(fewest, n);
       for (std::size_t c = 0; c < nc; ++c)
-        out.at(x - x0_, y - y0_, int(c)) = float(sum_[pixel * nc + c] / double(total));
+        out.at(x - x0_, y - y0_, int(c)) = n > 0 ? float(sum_[pixel * nc + c] / n) : 0.f;
+      if (perPixel_) out.at(x - x0_, y - y0_, int(nc)) = float(n);
     }
-  out.metadata[kSamplesKey] = std::to_string(total);
+  out.metadata[kSamplesKey] = std::to_string((long long)fewest);
   out.metadata["molten:mergedFrom"] = std::to_string(parts_) + " images";
   if (x0_ != header_.x0 || y0_ != header_.y0 || out.width != header_.width ||
       out.height != header_.height)

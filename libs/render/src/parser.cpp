@@ -391,7 +391,8 @@ class Parser {
   void shape(const Token& t, const std::filesystem::path& dir) {
     const std::string type = expectString(t, "a shape type");
     ParamList params = withAttributes(parameters(), "shape");
-    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir);
+    Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir,
+                          &scene_.memory);
     check(params, "Shape \"" + type + "\"");
     s.material = state_.material;
     if (currentObject_) {
@@ -406,7 +407,8 @@ class Parser {
     std::vector<std::unique_ptr<Light>> lights;
     if (state_.areaLight->type == "volume") {
       const auto gridStart = std::chrono::steady_clock::now();
-      scene_.volumes.push_back(createVolumeEmitter(*state_.areaLight, stored, state_.ctm));
+      scene_.volumes.push_back(
+          createVolumeEmitter(*state_.areaLight, stored, state_.ctm, &scene_.memory));
       scene_.gridLoadSeconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - gridStart).count();
       stored.volume = scene_.volumes.back().get();
@@ -588,10 +590,13 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
                                       const std::filesystem::path& dir, bool lenient,
                                       const WarningSink& warn, bool quiet,
                                       const std::filesystem::path& lightCache,
-                                      bool rewriteLightCache) {
+                                      bool rewriteLightCache, std::uint64_t maxMemoryBytes) {
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
+  scene->sourceHash = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) scene->sourceHash = (scene->sourceHash ^ c) * 0x100000001b3ull;
+  scene->memory = MemoryBudget(maxMemoryBytes);
   const auto start = Clock::now();
   Parser(*scene, lenient, warn).parse(text, name, dir);
   const auto parsed = Clock::now();

@@ -28,13 +28,13 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
                           warningSink(options), options.quiet, options.lightCache,
-                          options.rewriteLightCache));
+                          options.rewriteLightCache, options.maxMemoryBytes));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
   return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet,
-                          options.lightCache, options.rewriteLightCache));
+                          options.lightCache, options.rewriteLightCache, options.maxMemoryBytes));
 }
 
 SceneSummary Scene::summary() const {
@@ -55,6 +55,8 @@ SceneSummary Scene::summary() const {
   s.volumePowerRelativeStandardError = data_->volumePowerRelativeStandardError;
   s.gridLoadSeconds = data_->gridLoadSeconds;
   s.lightCache = data_->lightCacheUse;
+  s.gridBytes = data_->memory.gridBytes();
+  s.geometryBytes = data_->memory.geometryBytes();
   return s;
 }
 

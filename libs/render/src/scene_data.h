@@ -12,6 +12,7 @@
 #include "light_sampler.h"
 #include "lights.h"
 #include "materials.h"
+#include "memory_budget.h"
 #include "sampler.h"
 #include "shapes.h"
 #include "volume_light.h"
@@ -74,6 +75,8 @@ struct SceneData {
   // VolumeLight has 1 power sample).
   double volumePower = 0, volumePowerRelativeStandardError = 0;
   std::string lightCacheUse = "none";  // or "read", "written" (light_cache.h)
+  std::uint64_t sourceHash = 0;  // FNV-1a of the scene text (not of included files), for --resume
+  MemoryBudget memory;           // grids and geometry, estimated before they were read
 
   // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.
   const Light* areaLight(std::uint32_t shape, std::uint32_t prim) const {
@@ -89,6 +92,7 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
                                       const std::filesystem::path& dir, bool lenient,
                                       const WarningSink& warn, bool quiet = false,
                                       const std::filesystem::path& lightCache = {},
-                                      bool rewriteLightCache = false);
+                                      bool rewriteLightCache = false,
+                                      std::uint64_t maxMemoryBytes = 0);
 
 }  // namespace molten::render

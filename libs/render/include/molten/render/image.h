@@ -35,6 +35,9 @@ struct Image {
 
 // Metadata keys written by molten-render and read by merge.
 inline constexpr const char* kSamplesKey = "molten:samples";  // samples per pixel in this image
+// A partial render (interrupted, or a checkpoint) has its per-pixel sample counts in this channel;
+// kSamplesKey is then the smallest of them.
+inline constexpr const char* kSampleCountChannel = "samples";
 
 Image readExr(const std::filesystem::path& file);
 // An 8- or 16-bit PNG as R, G, B, A floats in [0, 1], still in its sRGB encoding.
@@ -65,9 +68,11 @@ ImageDifference diffImages(const Image& a, const Image& b,
                            const std::array<int, 4>* crop = nullptr);
 
 // Sample-count-weighted average of partial renders of one frame (from --spp-range), reading the
-// counts from kSamplesKey. Parts may also be tiles (--cropwindow) of one display window: the
-// result covers their union, and every pixel of it must receive the same total sample count.
-// The result's metadata is the first image's, with the total count.
+// counts per pixel from kSampleCountChannel where a part has it (partial renders: interrupted or
+// time-limited), else from kSamplesKey. Parts may also be tiles (--cropwindow) of one display
+// window: the result covers their union, and without per-pixel counts every pixel of it must
+// receive the same total sample count. The result's metadata is the first image's, with the
+// total count (the fewest per pixel, and the channel, when counts are per pixel).
 Image mergeImages(const std::vector<Image>& parts);
 // The same one part at a time, so that a merge of many large parts holds only one of them.
 class ImageMerge {
@@ -76,9 +81,10 @@ class ImageMerge {
   Image result() const;
 
  private:
-  Image header_;                           // the first part's size, channels and metadata
+  Image header_;  // the first part's size, channels (without kSampleCountChannel) and metadata
   std::vector<double> sum_;                // sample-weighted sums over the display window
-  std::vector<long long> samples_;         // per display-window pixel
+  std::vector<double> samples_;            // per display-window pixel
+  bool perPixel_ = false;                  // some part had kSampleCountChannel
   int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0;  // the union of the parts' data windows
   std::size_t parts_ = 0;
 };

@@ -20,6 +20,9 @@ struct SceneLoadOptions {
   // was made for other content), else estimated and written to it. Empty: estimated, not kept.
   std::filesystem::path lightCache;
   bool rewriteLightCache = false;  // estimate and write it even when the file exists
+  // > 0: a scene whose grids and meshes, estimated from their file headers before they are
+  // read, would need more bytes is refused with an InputError that shows the estimate.
+  std::uint64_t maxMemoryBytes = 0;
 };
 
 struct SceneSummary {
@@ -35,6 +38,7 @@ struct SceneSummary {
   double volumePower = 0, volumePowerRelativeStandardError = 0;
   double gridLoadSeconds = 0;       // reading emission grids, part of parseSeconds
   std::string lightCache = "none";  // the power estimates: "none" (no cache), "read", "written"
+  double gridBytes = 0, geometryBytes = 0;    // the memory estimates checked while loading
 };
 
 class Scene {
