@@ -56,6 +56,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
   float pBsdf = 1, etaScale = 1, distance = 0;
   LightSampleContext previous;
   Interior interior = Interior::No;
+  const VolumeEmitter* inside = nullptr;  // the glass the current segment runs in, if any
   // Rule 3 and 4 of DESIGN §8: which interior segments add their emission β·E.
   auto addsInteriorEmission = [&](const VolumeEmitter& volume) {
     if (scene_.integrator.volumeReference) return true;
@@ -76,6 +77,10 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     const bool found =
         scene_.accel->intersect(origin, dir, std::numeric_limits<float>::infinity(), &hit);
     if (!found) {
+      // An interior ray that leaves an open mesh: its segment ends at the field's bounds, as in
+      // the VolumeLight's Le_s, so that both modes integrate the same segments.
+      if (inside && addsInteriorEmission(*inside))
+        L += beta * inside->E(origin, dir, inside->escapeLength(origin, dir), sampler.get1D());
       for (const Light* light : scene_.infiniteLights) {
         const Rgb Le = light->Le(dir);
         if (!Le.isBlack()) L += beta * Le * emissionWeight(*light, {}, {});
@@ -101,6 +106,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       if (++interfaceCrossings > kMaxInterfaceCrossings) break;
       specularBounce = true;
       interior = nextInterior(shape, si.n, wo, dir);
+      inside = interior == Interior::No ? nullptr : shape.volume;
       origin = si.spawnOrigin(dir);
       ++(depth == 0 ? rays.camera : rays.bounce);
       continue;
@@ -122,6 +128,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     if (bs->transmission) etaScale *= sqr(bs->etap);
     previous = {si.p, si.n};
     interior = nextInterior(shape, si.n, wo, bs->wi);
+    inside = interior == Interior::No ? nullptr : shape.volume;
     origin = si.spawnOrigin(bs->wi);
     dir = bs->wi;
     ++rays.bounce;

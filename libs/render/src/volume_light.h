@@ -60,6 +60,9 @@ class VolumeEmitter {
   // mean power per area times the face's area, so that a face whose estimate is 0 but that
   // emits keeps a non-zero probability (unless every face of the shape estimated 0).
   float phi(std::uint32_t prim) const;
+  // For an interior ray from p along w that leaves an open mesh without hitting it: the distance
+  // to where it leaves the field's bounds, which ends its segment in both modes. Counts it.
+  float escapeLength(const Vec3f& p, const Vec3f& w) const;
   // Interior rays that left the shape without hitting it (open meshes).
   std::uint64_t escapes() const { return escapes_.load(std::memory_order_relaxed); }
   const Shape& shape() const { return *shape_; }
