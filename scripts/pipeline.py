@@ -1,0 +1,296 @@
+#!/usr/bin/python3
+"""molten pipelines: CSV -> VDB -> render, and mesh -> voxelize -> render, into one folder.
+
+  scripts/pipeline.py mesh [options] [-- molten-voxelize rule options]
+  scripts/pipeline.py csv  [options] [-- molten-csv2vdb options]
+
+Each run copies the scene into the output folder (default out/<scene name>/) together with the
+static files it names (textures), generates the files the scene names but the repository does
+not hold (the .ply mesh of its "plymesh" shape, the .vdb of its "volume" area light) beside the
+copy, and renders the copy to <scene>.exr, <scene>.png and <scene>-stats.json. Every command,
+its output, wall and CPU time go to <out>/pipeline.log; the first failing step stops the run
+with its exit code and the end of its output.
+
+mesh: the mesh is --mesh FILE (copied), or else a procedural snail from molten-snail
+      (--triangles, default 120000). The voxel size comes from the camera of the (resolution-
+      adjusted) scene copy: molten-voxelize --camera <copy> --pixels-per-voxel K (default %(ppv)s),
+      unless --voxel-size or --voxel-resolution is given. Arguments after "--" go to
+      molten-voxelize (the emission rule); without them: the height rule, brighter at the bottom.
+csv:  the grid is --csv FILE (default data/grids/sphere_3x3x3.csv with its conversion options
+      when no "--" options are given); arguments after "--" go to molten-csv2vdb.
+
+Options common to both: --scene, --out, --resolution W H (rewrites the copy's Film), --spp,
+--seed, --threads, --exposure, --build DIR (default: build/release, else build/ci).
+Run with /usr/bin/python3 (the system Python).
+"""
+
+import argparse
+import os
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# The pixels-per-voxel the mesh pipeline uses by default: the voxel is this many pixels wide at
+# the part of the mesh nearest the camera. docs/charts/voxel_size.png (scripts/voxel_size_chart.py)
+# shows what coarser voxels cost in image error.
+DEFAULT_PIXELS_PER_VOXEL = 2.0
+
+DEFAULT_HEIGHT_RULE = ["--rule", "height", "--axis", "y", "--bottom-value", "1", "--top-value", "0.2",
+                       "--ramp", "smoothstep"]
+DEFAULT_CSV = os.path.join(ROOT, "data/grids/sphere_3x3x3.csv")
+DEFAULT_CSV_ARGS = ["--voxel-size", "0.6666667", "--origin", "-1", "-1", "-1", "--cell-centered"]
+TOOLS = ["snail", "voxelize", "csv2vdb", "render", "imgtool"]
+
+
+class StepFailed(Exception):
+    def __init__(self, message, code):
+        super().__init__(message)
+        self.code = code
+
+
+def find_build(explicit):
+    """The build folder whose apps/ holds the tools: --build, else release, else ci."""
+    candidates = [os.path.abspath(explicit)] if explicit else [os.path.join(ROOT, "build/release"),
+                                              os.path.join(ROOT, "build/ci")]
+    for build in candidates:
+        if all(os.access(tool_path(build, t), os.X_OK) for t in ["voxelize", "csv2vdb", "render"]):
+            return build
+    sys.exit("pipeline: no build with molten-voxelize, molten-csv2vdb and molten-render in "
+             + " or ".join(candidates) + "; build first, e.g. cmake --preset release && "
+             "cmake --build --preset release")
+
+
+def tool_path(build, name):
+    return os.path.join(build, "apps", name, "molten-" + name)
+
+
+class Log:
+    """Runs steps, echoing a one-line header to stdout and everything to the log file."""
+
+    def __init__(self, path):
+        self.path = path
+        self.file = open(path, "w", encoding="utf-8")
+        self.start = time.monotonic()
+        self.steps = []  # (name, wall seconds, cpu seconds)
+
+    def note(self, text):
+        print(text, flush=True)
+        self.file.write(text + "\n")
+        self.file.flush()
+
+    def run(self, name, cmd, cwd=None):
+        self.note(f"[{time.strftime('%H:%M:%S')}] {name}: {' '.join(cmd)}")
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.monotonic()
+        proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              text=True, errors="replace")
+        wall = time.monotonic() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        self.file.write(proc.stdout)
+        self.file.write(f"  -> exit {proc.returncode}, wall {wall:.2f} s, cpu {cpu:.2f} s\n")
+        self.file.flush()
+        self.steps.append((name, wall, cpu))
+        if proc.returncode != 0:
+            tail = "\n".join(proc.stdout.rstrip().splitlines()[-15:])
+            print(tail, file=sys.stderr)
+            raise StepFailed(f"pipeline: step '{name}' failed with exit code {proc.returncode} "
+                             f"(command and output in {self.path})", proc.returncode)
+        return proc.stdout
+
+    def summary(self):
+        wall = time.monotonic() - self.start
+        cpu = sum(s[2] for s in self.steps)
+        self.note(f"total: wall {wall:.1f} s, cpu {cpu:.1f} s ("
+                  + ", ".join(f"{n} {w:.1f}/{c:.1f}" for n, w, c in self.steps) + " wall/cpu s)")
+
+
+def scene_tokens(text):
+    """pbrt tokens of a scene text: quoted strings, brackets, bare words; comments dropped."""
+    text = re.sub(r'#[^\n]*', "", text)  # the project's scenes have no '#' inside strings
+    return re.findall(r'"[^"]*"|\[|\]|[^\s\[\]"]+', text)
+
+
+def scene_files(text):
+    """(directive, type, filename) for every "string filename" parameter of the scene."""
+    tokens = scene_tokens(text)
+    found, directive, kind = [], None, None
+    for i, tok in enumerate(tokens):
+        if not tok.startswith('"') and tok[:1].isupper():
+            directive = tok
+            kind = tokens[i + 1].strip('"') if i + 1 < len(tokens) and tokens[i + 1].startswith('"') else None
+        elif tok == '"string filename"':
+            j = i + 1 + (tokens[i + 1] == "[" if i + 1 < len(tokens) else 0)
+            if j < len(tokens) and tokens[j].startswith('"'):
+                found.append((directive, kind, tokens[j].strip('"')))
+    return found
+
+
+def set_resolution(text, width, height, scene):
+    """The scene text with its Film's x/y resolution replaced; fails when the Film lacks them."""
+    for axis, value in (("x", width), ("y", height)):
+        pattern = r'("integer %sresolution"\s*\[?\s*)\d+' % axis
+        text, n = re.subn(pattern, lambda m: m.group(1) + str(value), text)
+        if n != 1:
+            sys.exit(f"pipeline: {scene}: expected one \"integer {axis}resolution\" to replace, found {n}")
+    return text
+
+
+def prepare_scene(args, log):
+    """Copies the scene (with --resolution applied) and its static files into args.out.
+
+    Returns (scene copy path, [(directive, type, filename) of files the run must generate]).
+    """
+    with open(args.scene, encoding="utf-8") as f:
+        text = f.read()
+    if args.resolution:
+        text = set_resolution(text, args.resolution[0], args.resolution[1], args.scene)
+    source_dir = os.path.dirname(os.path.abspath(args.scene))
+    generated = []
+    for directive, kind, name in scene_files(text):
+        if directive == "Film":
+            continue
+        source = os.path.join(source_dir, name)
+        if os.path.isabs(name):
+            continue
+        if os.path.exists(source):
+            target = os.path.join(args.out, name)
+            os.makedirs(os.path.dirname(target), exist_ok=True)
+            shutil.copyfile(source, target)
+            log.note(f"copied {os.path.relpath(source, ROOT)} -> {target}")
+        else:
+            generated.append((directive, kind, name))
+    copy = os.path.join(args.out, os.path.basename(args.scene))
+    with open(copy, "w", encoding="utf-8") as f:
+        f.write(text)
+    log.note(f"scene: {copy}" + (f" (Film {args.resolution[0]}x{args.resolution[1]})" if args.resolution else ""))
+    return copy, generated
+
+
+def one_target(generated, directive, kind, what, scene):
+    names = [n for d, k, n in generated if d == directive and k == kind]
+    if len(names) != 1:
+        sys.exit(f"pipeline: {scene} must name exactly one {what} that the pipeline generates "
+                 f"({directive} \"{kind}\" with a \"string filename\" not in the repository); found {names}")
+    return names[0]
+
+
+def render(args, build, log, scene_copy):
+    stem = os.path.splitext(os.path.basename(scene_copy))[0]
+    exr = os.path.join(args.out, stem + ".exr")
+    png = os.path.join(args.out, stem + ".png")
+    stats = os.path.join(args.out, stem + "-stats.json")
+    cmd = [tool_path(build, "render"), scene_copy, "--outfile", exr, "--png", png, "--stats", stats,
+           "--quiet"]
+    if args.spp:
+        cmd += ["--spp", str(args.spp)]
+    if args.seed is not None:
+        cmd += ["--seed", str(args.seed)]
+    if args.threads:
+        cmd += ["--nthreads", str(args.threads)]
+    if args.exposure:
+        cmd += ["--exposure", str(args.exposure)]
+    log.run("render", cmd)
+    log.note(f"picture: {png} (float image: {exr}, statistics: {stats})")
+    return exr
+
+
+def run_mesh(args, extra, build, log):
+    scene_copy, generated = prepare_scene(args, log)
+    mesh_name = one_target(generated, "Shape", "plymesh", "mesh", args.scene)
+    grid_name = one_target(generated, "AreaLightSource", "volume", "emission grid", args.scene)
+    mesh = os.path.join(args.out, mesh_name)
+    grid = os.path.join(args.out, grid_name)
+    if args.mesh:
+        if not args.mesh.lower().endswith(".ply"):
+            sys.exit(f"pipeline: --mesh {args.mesh}: the scene's plymesh needs a .ply file")
+        shutil.copyfile(args.mesh, mesh)
+        log.note(f"mesh: copied {args.mesh} -> {mesh}")
+    else:
+        log.run("snail", [tool_path(build, "snail"), "-o", mesh, "--triangles", str(args.triangles)])
+    if args.voxel_size:
+        size = ["--voxel-size", str(args.voxel_size)]
+    elif args.voxel_resolution:
+        size = ["--resolution", str(args.voxel_resolution)]
+    else:
+        size = ["--camera", scene_copy, "--pixels-per-voxel", str(args.pixels_per_voxel)]
+    cmd = [tool_path(build, "voxelize"), mesh, "-o", grid, "--quiet"] + size + (extra or DEFAULT_HEIGHT_RULE)
+    if args.threads:
+        cmd += ["--threads", str(args.threads)]
+    log.run("voxelize", cmd)
+    return render(args, build, log, scene_copy)
+
+
+def run_csv(args, extra, build, log):
+    scene_copy, generated = prepare_scene(args, log)
+    grid_name = one_target(generated, "AreaLightSource", "volume", "emission grid", args.scene)
+    csv = args.csv or DEFAULT_CSV
+    options = extra if (extra or args.csv) else DEFAULT_CSV_ARGS
+    log.run("csv2vdb", [tool_path(build, "csv2vdb"), csv, os.path.join(args.out, grid_name),
+                        "--summary", "--quiet"] + options)
+    return render(args, build, log, scene_copy)
+
+
+def parser():
+    p = argparse.ArgumentParser(
+        prog="scripts/pipeline.py",
+        description=__doc__ % {"ppv": DEFAULT_PIXELS_PER_VOXEL},
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="pipeline", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--scene", help="pbrt scene in data/scenes/ (default: per pipeline)")
+    common.add_argument("--out", help="output folder (default: out/<scene name>)")
+    common.add_argument("--resolution", type=int, nargs=2, metavar=("W", "H"),
+                        help="render (and, in the mesh pipeline, choose voxels) at this Film size")
+    common.add_argument("--spp", type=int, help="samples per pixel (default: the scene's)")
+    common.add_argument("--seed", type=int, help="random seed (default: the scene's)")
+    common.add_argument("--threads", type=int, help="worker threads (default: all cores)")
+    common.add_argument("--exposure", type=float, help="PNG exposure in stops")
+    common.add_argument("--build", help="build folder with apps/ (default: build/release, else build/ci)")
+    mesh = sub.add_parser("mesh", parents=[common], help="mesh -> molten-voxelize -> molten-render",
+                          description="mesh -> molten-voxelize -> molten-render; arguments after "
+                          "'--' go to molten-voxelize (default: " + " ".join(DEFAULT_HEIGHT_RULE) + ")")
+    mesh.add_argument("--mesh", help="closed mesh to voxelize (default: generate the snail)")
+    mesh.add_argument("--triangles", type=int, default=120000, help="snail triangles (default 120000)")
+    mesh.add_argument("--pixels-per-voxel", type=float, default=DEFAULT_PIXELS_PER_VOXEL,
+                      help="voxel width in pixels at the mesh's nearest point (default %(default)s)")
+    mesh.add_argument("--voxel-size", type=float, help="fixed voxel size instead of the camera's")
+    mesh.add_argument("--voxel-resolution", type=int, help="voxels across the mesh instead of the camera's")
+    csv = sub.add_parser("csv", parents=[common], help="CSV -> molten-csv2vdb -> molten-render",
+                         description="CSV -> molten-csv2vdb -> molten-render; arguments after '--' "
+                         "go to molten-csv2vdb")
+    csv.add_argument("--csv", help="CSV grid (default: data/grids/sphere_3x3x3.csv)")
+    return p
+
+
+def main(argv):
+    extra = []
+    if "--" in argv:
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1:]
+    args = parser().parse_args(argv)
+    default_scene = {"mesh": "snail.pbrt", "csv": "sphere-grid.pbrt"}[args.pipeline]
+    args.scene = args.scene or os.path.join(ROOT, "data/scenes", default_scene)
+    if not os.path.isfile(args.scene):
+        sys.exit(f"pipeline: no scene {args.scene}")
+    args.out = args.out or os.path.join(ROOT, "out", os.path.splitext(os.path.basename(args.scene))[0])
+    build = find_build(args.build)
+    os.makedirs(args.out, exist_ok=True)
+    log = Log(os.path.join(args.out, "pipeline.log"))
+    log.note(f"pipeline {args.pipeline}: {' '.join(sys.argv)}\ntools: {build}/apps")
+    try:
+        (run_mesh if args.pipeline == "mesh" else run_csv)(args, extra, build, log)
+    except StepFailed as e:
+        log.note(str(e))
+        return e.code
+    log.summary()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
