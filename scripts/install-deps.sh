@@ -26,7 +26,7 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev libopenmesh-dev libembree-dev clang libclang-rt-14-dev
   libopenexr-dev libimath-dev libtbb-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
-  python3 python3-numpy python3-matplotlib python3-openvdb
+  python3 python3-numpy python3-matplotlib python3-openvdb python3-pil
 )
 
 missing=()

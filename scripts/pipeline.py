@@ -20,7 +20,7 @@ csv:  the grid is --csv FILE (default data/grids/sphere_3x3x3.csv with its conve
       when no "--" options are given); arguments after "--" go to molten-csv2vdb.
 
 Options common to both: --scene, --out, --resolution W H (rewrites the copy's Film), --spp,
---seed, --threads, --exposure, --build DIR (default: build/release, else build/ci).
+--seed, --threads, --exposure, --cropwindow, --build DIR (default: build/release, else build/ci).
 Run with /usr/bin/python3 (the system Python).
 """
 
@@ -195,6 +195,8 @@ def render(args, build, log, scene_copy):
         cmd += ["--nthreads", str(args.threads)]
     if args.exposure:
         cmd += ["--exposure", str(args.exposure)]
+    if args.cropwindow:
+        cmd += ["--cropwindow"] + [str(v) for v in args.cropwindow]
     log.run("render", cmd)
     log.note(f"picture: {png} (float image: {exr}, statistics: {stats})")
     return exr
@@ -251,6 +253,8 @@ def parser():
     common.add_argument("--seed", type=int, help="random seed (default: the scene's)")
     common.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     common.add_argument("--exposure", type=float, help="PNG exposure in stops")
+    common.add_argument("--cropwindow", type=float, nargs=4, metavar=("X0", "X1", "Y0", "Y1"),
+                        help="render only this NDC window of the frame")
     common.add_argument("--build", help="build folder with apps/ (default: build/release, else build/ci)")
     mesh = sub.add_parser("mesh", parents=[common], help="mesh -> molten-voxelize -> molten-render",
                           description="mesh -> molten-voxelize -> molten-render; arguments after "
