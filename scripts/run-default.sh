@@ -1,37 +1,36 @@
 #!/usr/bin/env bash
-# README command (1): install what is missing, build, then run the main job on the bundled data:
-# the procedural snail (120K triangles) -> molten-voxelize (height rule) -> out/snail_emission.vdb
-# -> molten-render of data/scenes/snail-preview.pbrt (the glass snail as a VolumeLight) ->
-# out/snail.exr + out/snail.png; and the bundled CSV grids in data/grids/ -> out/grids/*.vdb.
+# README command (1): install what is missing, build the tools, then run the snail pipeline at
+# preview settings: molten-snail (120K triangles) -> molten-voxelize (height rule, voxel size from
+# the camera's pixel footprint) -> molten-render of data/scenes/snail.pbrt at 480x320, 16 spp ->
+# out/snail/snail.exr + out/snail/snail.png; then the CSV pipeline on the original's 3x3x3 sphere
+# grid -> out/sphere-grid/sphere-grid.png. Each folder holds its inputs, outputs and pipeline.log.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 
 if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
-  echo "Usage: scripts/run-default.sh"
-  echo "Installs missing Debian packages, builds the release preset, generates out/snail.ply with"
-  echo "molten-snail, voxelizes it into out/snail_emission.vdb (height rule, 256 voxels across),"
-  echo "renders data/scenes/snail-preview.pbrt to out/snail.exr and out/snail.png, and converts"
-  echo "data/grids/*.csv to out/grids/*.vdb, printing every grid's summary."
+  cat <<'EOF'
+Usage: scripts/run-default.sh
+Installs missing Debian packages, builds the tools with the release preset, then runs
+  scripts/pipeline.py mesh --out out/snail --resolution 480 320 --spp 16
+(the 120K-triangle procedural snail, voxelized with the height rule at the voxel size the
+camera needs, rendered from data/scenes/snail.pbrt: out/snail/snail.png and snail.exr) and
+  scripts/pipeline.py csv --out out/sphere-grid --resolution 300 200 --spp 16
+(data/grids/sphere_3x3x3.csv -> VDB -> data/scenes/sphere-grid.pbrt). Logs: out/*/pipeline.log.
+The full-size hero frame is scripts/render-hero.sh (hours); every script has --help.
+EOF
   exit 0
 fi
 
 scripts/install-deps.sh
 export MOLTEN_COMPILER_LAUNCHER=${MOLTEN_COMPILER_LAUNCHER:-$(command -v ccache || true)}
 cmake --preset release >/dev/null
-cmake --build --preset release -j "$(nproc)" --target molten-snail molten-voxelize molten-render molten-csv2vdb
-bin=build/release/apps
+cmake --build --preset release -j "$(nproc)" \
+  --target molten-snail molten-voxelize molten-render molten-csv2vdb molten-imgtool
 
-mkdir -p out/grids
-"$bin/snail/molten-snail" -o out/snail.ply --triangles 120000
-"$bin/voxelize/molten-voxelize" out/snail.ply -o out/snail_emission.vdb --resolution 256 \
-  --rule height --axis y --bottom-value 1 --top-value 0.2 --ramp smoothstep
-cp data/scenes/snail-preview.pbrt out/
-"$bin/render/molten-render" out/snail-preview.pbrt --outfile out/snail.exr --png out/snail.png \
-  --stats out/snail-stats.json
-"$bin/csv2vdb/molten-csv2vdb" data/grids/sphere_3x3x3.csv out/grids/sphere_3x3x3.vdb \
-  --voxel-size 0.6666667 --origin -1 -1 -1 --cell-centered --summary
-"$bin/csv2vdb/molten-csv2vdb" data/grids/ember_rgb_4x3x2.csv out/grids/ember_rgb.vdb \
-  --dims 4 3 2 --order xyz --grid-name Le --summary
-echo "run-default: the picture is $here/out/snail.png (float image: out/snail.exr);"
-echo "            snail.ply, snail_emission.vdb, snail-stats.json and grids/ are beside it"
+/usr/bin/python3 scripts/pipeline.py mesh --build build/release --out out/snail \
+  --resolution 480 320 --spp 16
+/usr/bin/python3 scripts/pipeline.py csv --build build/release --out out/sphere-grid \
+  --resolution 300 200 --spp 16
+echo "run-default: the picture is $here/out/snail/snail.png (float image: out/snail/snail.exr);"
+echo "             the sphere grid is out/sphere-grid/sphere-grid.png; logs: out/*/pipeline.log"
