@@ -13,10 +13,12 @@ reference's mean square, three ways:
   - the noise of one render at this spp, MSE(ref 1, ref 2)/2, for scale.
 
 Usage (after building the tools with the preset release or ci):
-    /usr/bin/python3 scripts/voxel_size_chart.py            # 480x320, 120K snail, ~10 min
+    /usr/bin/python3 scripts/voxel_size_chart.py            # 240x160, 8 spp, 20K snail, ~15 min
+                                                            # on the loaded 2-core machine
     /usr/bin/python3 scripts/voxel_size_chart.py --quick    # toy settings, seconds
 
-Writes docs/charts/voxel_size.csv and docs/charts/voxel_size.png (or --out-dir).
+Writes docs/charts/voxel_size.csv and docs/charts/voxel_size.png (or --out-dir); with --quick
+voxel_size_quick.csv and voxel_size_quick.png, so a quick run never replaces the real chart.
 """
 
 import argparse
@@ -37,6 +39,7 @@ from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import pipeline  # noqa: E402
+from line_integrals_chart import write_atomically  # noqa: E402
 
 ROOT = pipeline.ROOT
 COLUMNS = ["pixels_per_voxel", "voxel_size", "active_voxels", "grid_mib", "voxelize_s",
@@ -126,18 +129,6 @@ def measure(args, build):
     return rows
 
 
-def write_atomically(path, write):
-    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def write_csv(rows, path):
     def write(tmp):
         with open(tmp, "w", newline="") as f:
@@ -195,10 +186,11 @@ def main():
                    help="toy settings: a 2000-triangle snail, 64x40, 2 spp, two voxel sizes (seconds)")
     p.add_argument("--out-dir", default=os.path.join(ROOT, "docs/charts"), help="where CSV and PNG go")
     p.add_argument("--work", help="folder for the renders (default: a temporary folder, removed)")
-    p.add_argument("--build", help="build folder (default: build/release, else build/ci)")
+    p.add_argument("--build-dir", "--build", dest="build",
+                   help="build folder (default: build/release, else build/ci)")
     p.add_argument("--resolution", type=int, nargs=2, metavar=("W", "H"))
     p.add_argument("--spp", type=int)
-    p.add_argument("--triangles", type=int, default=120000, help="snail triangles (default 120000)")
+    p.add_argument("--triangles", type=int, default=20000, help="snail triangles (default 20000)")
     p.add_argument("--mesh", help="use this snail .ply instead of generating one")
     p.add_argument("--ppv", type=float, nargs="+",
                    help="pixels per voxel to try; the smallest is the reference")
@@ -209,9 +201,9 @@ def main():
         args.spp = args.spp or 2
         args.ppv = args.ppv or [2, 8]
         args.triangles = 2000
-    args.resolution = args.resolution or [480, 320]
-    args.spp = args.spp or 16
-    args.ppv = args.ppv or [0.5, 1, 2, 4, 8, 16, 32]
+    args.resolution = args.resolution or [240, 160]
+    args.spp = args.spp or 8
+    args.ppv = args.ppv or [0.5, 1, 2, 4, 8, 16]
     if len(args.ppv) < 2:
         sys.exit("voxel_size_chart: --ppv needs at least two values (the smallest is the reference)")
     build = pipeline.find_build(args.build)
@@ -223,14 +215,15 @@ def main():
     finally:
         if temporary:
             shutil.rmtree(args.work, ignore_errors=True)
-    write_csv(rows, os.path.join(args.out_dir, "voxel_size.csv"))
-    plot(rows, os.path.join(args.out_dir, "voxel_size.png"), pipeline.DEFAULT_PIXELS_PER_VOXEL)
+    name = "voxel_size_quick" if args.quick else "voxel_size"
+    write_csv(rows, os.path.join(args.out_dir, name + ".csv"))
+    plot(rows, os.path.join(args.out_dir, name + ".png"), pipeline.DEFAULT_PIXELS_PER_VOXEL)
     for r in rows:
         print(f"{r['pixels_per_voxel']:6g} px/voxel  voxel {r['voxel_size']:.4g}  "
               f"{r['active_voxels']:9d} voxels  relMSE same seed {r['relmse_same_seed']:.3g}  "
               f"noise-subtracted {r['relmse_noise_subtracted']:.3g}  "
               f"(one render's noise {r['relmse_noise_one_render']:.3g})")
-    print(f"wrote {args.out_dir}/voxel_size.csv and voxel_size.png")
+    print(f"wrote {args.out_dir}/{name}.csv and {name}.png")
 
 
 if __name__ == "__main__":
