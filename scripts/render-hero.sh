@@ -113,7 +113,7 @@ per_pixel = field(f"{out}/A-vs-merged.txt", "relMSE")
 mean_square = field(f"{out}/merged-vs-black.txt", "MSE")  # mean(M^2)
 stats = [json.load(open(f"{out}/{x}-stats.json")) for x in "AB"]
 render_s = sum(s["phases_seconds"]["render"] for s in stats)
-setup_s = [s["phases_seconds"]["parse"] + s["phases_seconds"]["bvh_build"] for s in stats]
+setup_s = [sum(v for k, v in s["phases_seconds"].items() if k != "render") for s in stats]
 rel = mse / mean_square
 print(f"hero render of data/scenes/snail.pbrt, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
 print(f"command: scripts/render-hero.sh {argv}")

@@ -119,7 +119,8 @@ def measure(args, build):
         phases = r["stats"]["phases_seconds"]
         rows.append({
             "pixels_per_voxel": k, "voxel_size": size, "active_voxels": voxels, "grid_mib": mib,
-            "voxelize_s": vox_s, "setup_s": phases["bvh_build"], "render_s": phases["render"],
+            "voxelize_s": vox_s, "setup_s": phases["bvh_build"] + phases.get("light_power", 0),
+            "render_s": phases["render"],
             "mse_same_seed": same, "relmse_same_seed": same / ref_square,
             "mse_independent": independent,
             "relmse_noise_subtracted": (independent - noise) / ref_square,
