@@ -39,6 +39,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # the part of the mesh nearest the camera. docs/charts/voxel_size.png (scripts/voxel_size_chart.py)
 # shows what coarser voxels cost in image error.
 DEFAULT_PIXELS_PER_VOXEL = 2.0
+# The hero render (scripts/render-hero.sh) aims at relative MSE < 1e-3 and takes voxels half as
+# wide, whose error (about 1e-4 in the chart) stays a tenth of that budget.
+HERO_PIXELS_PER_VOXEL = 1.0
 
 DEFAULT_HEIGHT_RULE = ["--rule", "height", "--axis", "y", "--bottom-value", "1", "--top-value", "0.2",
                        "--ramp", "smoothstep"]

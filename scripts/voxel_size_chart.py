@@ -35,7 +35,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import ScalarFormatter  # noqa: E402
+from matplotlib.ticker import NullFormatter, ScalarFormatter  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import pipeline  # noqa: E402
@@ -153,6 +153,8 @@ def plot(rows, path, default_ppv):
     ax.axhline(ref["relmse_noise_one_render"], color="gray", ls=":",
                label=f"noise of one render at {ref['spp']} spp")
     ax.axvline(default_ppv, color="tab:red", lw=0.8, label=f"pipeline default ({default_ppv:g} px/voxel)")
+    ax.axvline(pipeline.HERO_PIXELS_PER_VOXEL, color="tab:purple", lw=0.8,
+               label=f"render-hero.sh ({pipeline.HERO_PIXELS_PER_VOXEL:g} px/voxel)")
     ax.set_xlabel("pixels per voxel (voxel width at the nearest mesh point)")
     ax.set_ylabel("relative MSE  (MSE / mean(ref²))")
     ax.set_title(f"snail.pbrt {ref['width']}x{ref['height']}, {ref['spp']} spp, "
@@ -175,8 +177,9 @@ def plot(rows, path, default_ppv):
     ax2.legend(lines, labels, fontsize=8)
     ax2.set_title("grid size and cost", fontsize=10)
     for a in (ax, ax2):
+        a.set_xticks(allk)
         a.xaxis.set_major_formatter(ScalarFormatter())
-        a.xaxis.set_minor_formatter(ScalarFormatter())
+        a.xaxis.set_minor_formatter(NullFormatter())
     fig.tight_layout()
     write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
 
@@ -196,7 +199,16 @@ def main():
     p.add_argument("--ppv", type=float, nargs="+",
                    help="pixels per voxel to try; the smallest is the reference")
     p.add_argument("--threads", type=int)
+    p.add_argument("--replot", action="store_true",
+                   help="only redraw the PNG from the CSV in --out-dir (no renders)")
     args = p.parse_args()
+    name = "voxel_size_quick" if args.quick else "voxel_size"
+    if args.replot:
+        with open(os.path.join(args.out_dir, name + ".csv"), newline="") as f:
+            rows = [{k: (int(v) if k in ("active_voxels", "spp", "width", "height", "triangles") else float(v))
+                     for k, v in r.items()} for r in csv.DictReader(f)]
+        plot(rows, os.path.join(args.out_dir, name + ".png"), pipeline.DEFAULT_PIXELS_PER_VOXEL)
+        return
     if args.quick:
         args.resolution = args.resolution or [64, 40]
         args.spp = args.spp or 2
@@ -216,7 +228,6 @@ def main():
     finally:
         if temporary:
             shutil.rmtree(args.work, ignore_errors=True)
-    name = "voxel_size_quick" if args.quick else "voxel_size"
     write_csv(rows, os.path.join(args.out_dir, name + ".csv"))
     plot(rows, os.path.join(args.out_dir, name + ".png"), pipeline.DEFAULT_PIXELS_PER_VOXEL)
     for r in rows:
