@@ -24,7 +24,8 @@ Options:
   --resolution W H      Film size (default: the scene's 2880 1920)
   --cropwindow X0 X1 Y0 Y1   render only this NDC window (for measuring)
   --triangles N         snail triangles (default 120000)
-  --pixels-per-voxel K  voxel size from the camera (default: scripts/pipeline.py's)
+  --pixels-per-voxel K  voxel size from the camera (default 1, HERO_PIXELS_PER_VOXEL in
+                        scripts/pipeline.py: its voxel error stays a tenth of 1e-3)
   --threads N           worker threads (default: all cores)
   --build DIR           build folder (default build/release, else build/ci)
 The tools must be built (scripts/run-default.sh or cmake --build --preset release).
@@ -56,6 +57,11 @@ if ! [[ $spp =~ ^[0-9]+$ ]] || [ "$spp" -lt 2 ] || [ $((spp % 2)) -ne 0 ]; then
   exit 1
 fi
 half=$((spp / 2))
+case " ${pipeline_args[*]} " in
+  *" --pixels-per-voxel "*) ;;
+  *) pipeline_args+=(--pixels-per-voxel "$(cd "$here/scripts" && /usr/bin/python3 -c \
+       'import pipeline; print(pipeline.HERO_PIXELS_PER_VOXEL)')") ;;
+esac
 if [ ${#crop[@]} -gt 0 ]; then
   pipeline_args+=(--cropwindow "${crop[@]}")
   render_args+=(--cropwindow "${crop[@]}")
