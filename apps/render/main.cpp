@@ -47,6 +47,7 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         buf, sizeof buf,
         "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
         "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"render\": %.6f},\n"
+        "  \"render_cpu_seconds\": %.6f,\n"
         "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
         "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
@@ -54,8 +55,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
         "  \"stopped_by_time_limit\": %s\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
-        s.renderSeconds, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
-        s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
+        s.renderSeconds, s.renderCpuSeconds, summary.shapes, summary.triangles, summary.lights,
+        s.samplesPerPixel, s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
         (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
         s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,

@@ -1,3 +1,7 @@
 add_executable(bench_line_integrals line_integrals.cpp)
 target_link_libraries(bench_line_integrals PRIVATE molten::grid benchmark::benchmark)
 molten_target_defaults(bench_line_integrals)
+
+add_executable(bench_midpoint_stability midpoint_stability.cpp)
+target_link_libraries(bench_midpoint_stability PRIVATE molten::grid)
+molten_target_defaults(bench_midpoint_stability)

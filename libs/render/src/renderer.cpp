@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <sstream>
 
 #include "camera.h"
@@ -88,6 +89,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  const std::clock_t cpuStart = std::clock();  // process CPU time, all threads
   int done = range[0];
   bool stoppedByTimeLimit = false;
   while (done < range[1]) {
@@ -157,6 +159,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
   }
   progress.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const double cpuSeconds = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
   const int samples = done - range[0];
 
   std::vector<std::string> channels{"R", "G", "B", "A"};
@@ -200,6 +203,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
 
   if (statsOut) {
     statsOut->renderSeconds = seconds;
+    statsOut->renderCpuSeconds = cpuSeconds;
     statsOut->samplesPerPixel = samples;
     statsOut->sampleRange = {range[0], done};
     statsOut->cameraRays = cameraRays;

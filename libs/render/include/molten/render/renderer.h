@@ -31,6 +31,7 @@ struct RenderOptions {
 
 struct RenderStats {
   double renderSeconds = 0;
+  double renderCpuSeconds = 0;  // CPU time of all threads while rendering (less load-sensitive)
   int samplesPerPixel = 0;               // samples each pixel received in this run
   std::array<int, 2> sampleRange{0, 0};  // the range rendered
   std::uint64_t cameraRays = 0, bounceRays = 0, shadowRays = 0;

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Regenerates every chart (PNG + the CSV behind it) with one command: the line-integral chart,
+# the speed-versus-accuracy charts, the stability charts and, when it exists, the voxel-size chart.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+
+usage() {
+  cat <<USAGE
+Usage: scripts/make_charts.sh [--quick] [--out-dir DIR] [--build-dir DIR]
+Regenerates all charts into DIR (default docs/charts/), from executables in the build directory
+(default build/release, else build/ci; build it first: cmake --preset release &&
+cmake --build --preset release):
+  scripts/line_integrals_chart.py    line-integral error versus cost   line_integrals.*
+  scripts/speed_accuracy_chart.py    RMSE versus render CPU time        speed_accuracy_{sphere,snail}.*
+  scripts/stability_charts.py all    where methods fail                 stability_{midpoint,power,grazing,openmesh}.*
+  scripts/voxel_size_chart.py        image error versus voxel size      (when the script exists)
+--quick: toy settings (tiny images, few samples; about a minute or two), files named *_quick.*;
+this is what CTest runs (test charts_quick) so that the charts cannot rot.
+The full run takes about an hour on 2 shared cores. Stops at the first failing step.
+USAGE
+}
+
+quick=() out="$here/docs/charts" build=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) quick=(--quick) ;;
+    --out-dir) out=$2; shift ;;
+    --build-dir) build=$2; shift ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "make_charts.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
+  esac
+  shift
+done
+if [ -z "$build" ]; then
+  build="$here/build/release"
+  [ -x "$build/apps/render/molten-render" ] || build="$here/build/ci"
+fi
+mkdir -p "$out"
+py=/usr/bin/python3
+step() { echo "== make_charts: $*" >&2; "$@"; }
+
+step "$py" "$here/scripts/line_integrals_chart.py" "${quick[@]}" --out-dir "$out" \
+  --bench "$build/bench/grid/bench_line_integrals"
+step "$py" "$here/scripts/speed_accuracy_chart.py" "${quick[@]}" --out-dir "$out" --build-dir "$build"
+step "$py" "$here/scripts/stability_charts.py" all "${quick[@]}" --out-dir "$out" --build-dir "$build"
+voxel="$here/scripts/voxel_size_chart.py"
+if [ -f "$voxel" ]; then
+  help=$("$py" "$voxel" --help)
+  args=()
+  case "$help" in *--quick*) args+=("${quick[@]}") ;; esac
+  case "$help" in *--out-dir*) args+=(--out-dir "$out") ;; esac
+  case "$help" in *--build-dir*) args+=(--build-dir "$build") ;; esac
+  step "$py" "$voxel" "${args[@]}"
+fi
+echo "make_charts: charts are in $out" >&2
