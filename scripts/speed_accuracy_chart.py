@@ -46,7 +46,7 @@ VOLUME = 'AreaLightSource "volume"'
 SPHERE_SCENE = """# speed_accuracy_chart.py: a glowing glass sphere over a diffuse floor
 LookAt 0 2.2 -4.2  0 0.45 0  0 1 0
 Camera "perspective" "float fov" 40
-Film "rgb" "integer xresolution" 320 "integer yresolution" 240 "string filename" "sphere.exr"
+Film "rgb" "integer xresolution" 160 "integer yresolution" 120 "string filename" "sphere.exr"
 Sampler "paddedsobol" "integer pixelsamples" 16
 Integrator "path" "integer maxdepth" 8
 WorldBegin
@@ -125,10 +125,10 @@ def snail_setup(args, work):
         if os.path.exists(os.path.join(scenes, f)))
     out = os.path.join(chartlib.ROOT, "out")
     have = all(os.path.exists(os.path.join(out, f)) for f in ("snail.ply", "snail_emission.vdb"))
-    data = out if have and not args.quick else work
+    data = out if have and not args.quick and not args.snail_triangles else work
     if data == work:
         chartlib.run([chartlib.tool(args.build_dir, "snail"), "-o", os.path.join(work, "snail.ply"),
-                      "--triangles", "3000" if args.quick else "120000"])
+                      "--triangles", str(3000 if args.quick else args.snail_triangles or 120000)])
         chartlib.run([chartlib.tool(args.build_dir, "voxelize"), os.path.join(work, "snail.ply"),
                       "-o", os.path.join(work, "snail_emission.vdb"), "--resolution",
                       "32" if args.quick else "256", "--rule", "height", "--axis", "y",
@@ -170,7 +170,7 @@ def measure(args, name, setup, work):
                                                       VOLUME, volume))
         return path
 
-    ref_spp = args.reference_spp or (16 if args.quick else {"sphere": 2048, "snail": 512}[name])
+    ref_spp = args.reference_spp or (16 if args.quick else {"sphere": 1024, "snail": 256}[name])
     ref_scene = variant("reference_image", {"string volumemode": '"light"',
                                             "string lightsampler": f'"{best}"'},
                         {"string integration": '"exact"', "bool internalemission": "true"})
@@ -196,7 +196,7 @@ def measure(args, name, setup, work):
     print(f"{name}: regions " + ", ".join(f"{r} {int(m.sum())} px" for r, m in regions.items()),
           file=sys.stderr)
 
-    levels = [1, 4] if args.quick else args.spp
+    levels = [1, 4] if args.quick else args.spp or {"sphere": [4, 16, 64], "snail": [2, 8, 32]}[name]
     rows = []
     seed = 1
     for label, integrator, volume in configs(best):
@@ -207,6 +207,7 @@ def measure(args, name, setup, work):
             seed += 1
             image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
             row = {"scene": name, "method": label, "spp": spp,
+                   "width": image.shape[1], "height": image.shape[0],
                    "cpu_seconds": round(stats["cpu_seconds"], 6),
                    "wall_seconds": round(stats["phases_seconds"]["render"], 4),
                    "nonfinite_samples": stats["nonfinite_samples"]}
@@ -308,14 +309,17 @@ def main():
     p.add_argument("--work-dir", help="keep the scene variants and reference images here "
                                       "(default: a temporary directory, removed)")
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--spp", type=int, nargs="+", default=[4, 16, 64], help="spp of each method's renders")
-    p.add_argument("--reference-spp", type=int, help="default 2048 (sphere), 512 (snail), 16 (--quick)")
+    p.add_argument("--spp", type=int, nargs="+",
+                   help="spp of each method's renders (default 4 16 64 for the sphere, 2 8 32 for the snail)")
+    p.add_argument("--reference-spp", type=int, help="default 1024 (sphere), 256 (snail), 16 (--quick)")
     p.add_argument("--light-sampler", choices=["bvh", "power", "uniform"],
                    help="the best sampler, for the reference and the integration rows (default: bvh if "
                         "molten-render has it, else power)")
     p.add_argument("--snail-scene", help="default data/scenes/snail.pbrt, else snail-preview.pbrt")
     p.add_argument("--snail-resolution", type=int, nargs=2, metavar=("W", "H"),
                    help="override the snail scene's film resolution")
+    p.add_argument("--snail-triangles", type=int,
+                   help="generate a snail of this many triangles instead of using out/snail.ply")
     args = p.parse_args()
     suffix = "_quick" if args.quick else ""
     work = args.work_dir or tempfile.mkdtemp(prefix="molten-speed-accuracy-")
@@ -328,10 +332,10 @@ def main():
             csv_path = os.path.join(args.out_dir, f"speed_accuracy_{name}{suffix}.csv")
             png_path = os.path.join(args.out_dir, f"speed_accuracy_{name}{suffix}.png")
             chartlib.write_rows(csv_path, rows, columns)
-            plot(rows, regions, png_path,
-                 f"{name}: RMSE against a {ref_spp}-spp reference versus render CPU time "
-                 f"({args.threads} threads; points at " + ", ".join(map(str, [1, 4] if args.quick else args.spp))
-                 + " spp)")
+            spps = ", ".join(str(s) for s in dict.fromkeys(r["spp"] for r in rows))
+            size = f"{rows[0]['width']}x{rows[0]['height']}"
+            plot(rows, regions, png_path, f"{name} ({size}): RMSE against a {ref_spp}-spp reference versus "
+                 f"render CPU time ({args.threads} threads; points at {spps} spp)")
             print(summary(name, rows, regions, best, ref_spp))
             print(f"wrote {csv_path} and {png_path}", file=sys.stderr)
     finally:

@@ -71,6 +71,31 @@ def mode_scene(text, mode):
     return chartlib.set_params(text, 'Integrator "path"', {"string volumemode": f'"{mode}"'})
 
 
+def finish_twin_axes(fig, ax, ax2, xlabel, title):
+    """Log–log left axis, one legend for both axes."""
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.grid(True, which="both", alpha=0.3)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=7)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+
+
+def render_both_modes(args, work, text, spp, ref_spp, aovs=False):
+    """VolumeLight mode at `spp` and reference mode at `ref_spp`: {mode: (image, names, stats)}."""
+    out = {}
+    for mode, n, seed in (("light", spp, 1), ("reference", ref_spp, 2)):
+        path = os.path.join(work, f"{mode}.pbrt")
+        chartlib.write_text(path, mode_scene(text, mode))
+        exr = os.path.join(work, f"{mode}.exr")
+        stats = chartlib.render(args.build_dir, path, exr, n, seed, args.threads, aovs=aovs)
+        out[mode] = chartlib.read_exr(args.build_dir, exr) + (stats,)
+    return out
+
+
 # --- midpoint ---------------------------------------------------------------------------------
 
 def midpoint(args, work):
@@ -91,7 +116,7 @@ def midpoint(args, work):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"Midpoint line integrals on fields of rising frequency "
-                 f"({rows[0]['cells_per_segment']} cells per chord)", fontsize=10)
+                 f"({float(rows[0]['cells_per_segment']):.0f} dual cells per chord)", fontsize=10)
     fig.tight_layout()
     columns = list(rows[0].keys())
     return rows, columns, fig, midpoint_summary(rows)
@@ -112,12 +137,12 @@ def midpoint_summary(rows):
 # --- power ------------------------------------------------------------------------------------
 
 def power(args, work):
-    contrasts = [0, 1, 2, 3] if args.quick else [0, 0.5, 1, 1.5, 2, 2.5, 3]
-    samples = [1, 4, 16] if args.quick else [1, 2, 4, 8, 16, 32, 64, 128, 256]
-    truth_samples = 64 if args.quick else 2048
-    size = (32, 24) if args.quick else (160, 120)
-    spp, ref_spp = (2, 8) if args.quick else (16, 256)
-    v, f = chartlib.uv_sphere(200 if args.quick else 2000)
+    contrasts = [0, 1, 2, 3] if args.quick else [0, 1, 2, 3, 4]
+    samples = [1, 4, 16] if args.quick else [1, 4, 16, 64, 256]
+    truth_samples = 64 if args.quick else 1024
+    size = (32, 24) if args.quick else (80, 60)
+    spp, ref_spp = (2, 8) if args.quick else (16, 128)
+    v, f = chartlib.uv_sphere(200 if args.quick else 1000)
     shape = chartlib.trianglemesh(v, f)
     rng = np.random.default_rng(5)
     rows = []
@@ -186,9 +211,9 @@ def power(args, work):
 # --- grazing ----------------------------------------------------------------------------------
 
 def grazing(args, work):
-    angles = [45, 10, 2, 0.5] if args.quick else [60, 30, 15, 8, 4, 2, 1, 0.5, 0.25, 0.1]
-    size = (32, 24) if args.quick else (160, 120)
-    spp, ref_spp = (4, 16) if args.quick else (16, 256)
+    angles = [45, 10, 2, 0.5] if args.quick else [60, 20, 8, 3, 1, 0.3, 0.1]
+    size = (32, 24) if args.quick else (96, 72)
+    spp, ref_spp = (4, 16) if args.quick else (16, 128)
     vdb = os.path.join(work, "uniform.vdb")
     chartlib.emission_vdb(vdb, 4 if args.quick else 16, lambda x, y, z: np.ones_like(x))
     rows = []
@@ -198,17 +223,11 @@ def grazing(args, work):
         # (through the top face at y = 0.25 so that low angles graze it, not its rim).
         eye = (0, 0.25 + 4 * np.sin(a), -4 * np.cos(a))
         text = scene_text(eye, 30, size, vdb, SLAB, target=(0, 0.25, 0))
-        counts, images = 0, {}
-        for mode, n, seed in (("light", spp, 1), ("reference", ref_spp, 2)):
-            path = os.path.join(work, f"grazing_{mode}.pbrt")
-            chartlib.write_text(path, mode_scene(text, mode))
-            exr = os.path.join(work, f"grazing_{mode}.exr")
-            stats = chartlib.render(args.build_dir, path, exr, n, seed, args.threads, aovs=True)
-            counts += stats["nonfinite_samples"]
-            images[mode] = chartlib.read_exr(args.build_dir, exr)
-        glass = np.all(np.abs(np.stack([chartlib.channel(*images["reference"], f"albedo.{c}")
+        images = render_both_modes(args, work, text, spp, ref_spp, aovs=True)
+        counts = images["light"][2]["nonfinite_samples"] + images["reference"][2]["nonfinite_samples"]
+        glass = np.all(np.abs(np.stack([chartlib.channel(*images["reference"][:2], f"albedo.{c}")
                                         for c in "RGB"], -1) - 1) < 0.02, -1)
-        light, ref = chartlib.rgb(*images["light"]), chartlib.rgb(*images["reference"])
+        light, ref = chartlib.rgb(*images["light"][:2]), chartlib.rgb(*images["reference"][:2])
         rows.append({"view_angle_degrees": angle, "glass_pixels": int(glass.sum()),
                      "nonfinite_samples": counts, "spp_light": spp, "spp_reference": ref_spp,
                      "rel_rmse_light_vs_reference": relative_rmse(light, ref, glass) if glass.any() else 0,
@@ -227,15 +246,8 @@ def grazing(args, work):
             label="NaN/Inf samples (right axis)")
     ax2.set_ylim(0, max(1, max(r["nonfinite_samples"] for r in rows)) * 1.2)
     ax2.set_ylabel("NaN/Inf samples (both renders)")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("view angle above the slab's top face [degrees]")
-    ax.grid(True, which="both", alpha=0.3)
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7)
-    ax.set_title("Grazing views of a glowing glass slab", fontsize=10)
-    fig.tight_layout()
+    finish_twin_axes(fig, ax, ax2, "view angle above the slab's top face [degrees]",
+                     "Grazing views of a glowing glass slab")
     summary = (f"- NaN/Inf samples over all angles: {sum(r['nonfinite_samples'] for r in rows)}; "
                "relRMSE by angle: " + ", ".join(f"{r['view_angle_degrees']}°: {r['rel_rmse_light_vs_reference']:.3f}"
                                                for r in rows))
@@ -245,12 +257,12 @@ def grazing(args, work):
 # --- openmesh ---------------------------------------------------------------------------------
 
 def openmesh(args, work):
-    holes = [0, 20, 60] if args.quick else [0, 5, 10, 20, 40, 60, 90]
-    size = (32, 24) if args.quick else (160, 120)
-    spp, ref_spp = (4, 16) if args.quick else (16, 256)
+    holes = [0, 20, 60] if args.quick else [0, 10, 20, 40, 60, 90]
+    size = (32, 24) if args.quick else (96, 72)
+    spp, ref_spp = (4, 16) if args.quick else (16, 128)
     vdb = os.path.join(work, "uniform.vdb")
     chartlib.emission_vdb(vdb, 4 if args.quick else 16, lambda x, y, z: np.ones_like(x))
-    v, f = chartlib.uv_sphere(200 if args.quick else 2000)
+    v, f = chartlib.uv_sphere(200 if args.quick else 1000)
     rows = []
     for hole in holes:
         # Remove the faces within `hole` degrees of the +z pole, the far side from the camera:
@@ -258,21 +270,15 @@ def openmesh(args, work):
         centre_z = v[f].mean(axis=1)[:, 2]
         keep = centre_z < np.cos(np.radians(hole)) if hole > 0 else np.ones(len(f), bool)
         text = scene_text((0, 0.8, -3.6), 40, size, vdb, chartlib.trianglemesh(v, f[keep]))
-        result = {}
-        for mode, n, seed in (("light", spp, 1), ("reference", ref_spp, 2)):
-            path = os.path.join(work, f"open_{mode}.pbrt")
-            chartlib.write_text(path, mode_scene(text, mode))
-            exr = os.path.join(work, f"open_{mode}.exr")
-            stats = chartlib.render(args.build_dir, path, exr, n, seed, args.threads)
-            result[mode] = (chartlib.rgb(*chartlib.read_exr(args.build_dir, exr)), stats)
-        light, ref = result["light"][0], result["reference"][0]
+        result = render_both_modes(args, work, text, spp, ref_spp)
+        light, ref = chartlib.rgb(*result["light"][:2]), chartlib.rgb(*result["reference"][:2])
         everything = np.ones(light.shape[:2], bool)
-        stats = result["light"][1]
+        stats = result["light"][2]
         rows.append({"hole_degrees": hole, "faces_removed": int((~keep).sum()), "faces": len(f),
                      "interior_escapes_light": stats["interior_escapes"],
-                     "interior_escapes_reference": result["reference"][1]["interior_escapes"],
+                     "interior_escapes_reference": result["reference"][2]["interior_escapes"],
                      "rays_light": stats["rays"]["total"],
-                     "nonfinite_samples": stats["nonfinite_samples"] + result["reference"][1]["nonfinite_samples"],
+                     "nonfinite_samples": stats["nonfinite_samples"] + result["reference"][2]["nonfinite_samples"],
                      "rel_rmse_light_vs_reference": relative_rmse(light, ref, everything),
                      "mean_ratio_light_over_reference": float(light.mean() / max(ref.mean(), 1e-30))})
         print(f"openmesh: hole {hole}°: {rows[-1]['interior_escapes_light']} escapes, "
@@ -287,15 +293,8 @@ def openmesh(args, work):
     ax2.plot(x, [r["interior_escapes_light"] / r["rays_light"] for r in rows], "r^:",
              label="interior escapes per ray, VolumeLight mode (right axis)")
     ax2.set_ylabel("interior escapes per ray")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("hole around the far pole [degrees] (1 = closed)")
-    ax.grid(True, which="both", alpha=0.3)
-    h1, l1 = ax.get_legend_handles_labels()
-    h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7)
-    ax.set_title("An open glass mesh: escaping interior rays and the error they cause", fontsize=10)
-    fig.tight_layout()
+    finish_twin_axes(fig, ax, ax2, "hole around the far pole [degrees] (1 = closed)",
+                     "An open glass mesh: escaping interior rays and the error they cause")
     summary = "- " + "; ".join(f"hole {r['hole_degrees']}°: {r['interior_escapes_light']} escapes, relRMSE "
                                f"{r['rel_rmse_light_vs_reference']:.3f}, mean ratio "
                                f"{r['mean_ratio_light_over_reference']:.3f}" for r in rows)
