@@ -23,7 +23,6 @@ EXECUTABLES = {
     "snail": "apps/snail/molten-snail",
     "voxelize": "apps/voxelize/molten-voxelize",
     "exr2npy": "bench/charts/molten-exr2npy",
-    "volume_power": "bench/charts/molten-volume-power",
     "midpoint_stability": "bench/grid/bench_midpoint_stability",
 }
 

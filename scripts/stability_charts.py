@@ -160,25 +160,21 @@ def power(args, work):
                                                           {"integer powersamples": f"[{n}]"}))
             return path
 
-        def total(path):
-            return json.loads(chartlib.run([chartlib.tool(args.build_dir, "volume_power"), path]))
-
         truth_scene = with_samples(truth_samples)
-        truth = total(truth_scene)["total_power"]
         ref_exr = os.path.join(work, "power_ref.exr")
-        chartlib.render(args.build_dir, truth_scene, ref_exr, ref_spp, 999, args.threads)
+        truth = chartlib.render(args.build_dir, truth_scene, ref_exr, ref_spp, 999, args.threads)
+        truth = truth["volume_light_power"]
         reference = chartlib.rgb(*chartlib.read_exr(args.build_dir, ref_exr))
         for n in samples:
-            path = with_samples(n)
-            p = total(path)
             exr = os.path.join(work, "power.exr")
-            stats = chartlib.render(args.build_dir, path, exr, spp, 1 + n, args.threads)
+            stats = chartlib.render(args.build_dir, with_samples(n), exr, spp, 1 + n, args.threads)
             image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
             everything = np.ones(image.shape[:2], bool)
-            rows.append({"contrast_sigma": sigma, "powersamples": n, "total_power": p["total_power"],
-                         "reference_total_power": truth,
-                         "power_rel_error": abs(p["total_power"] - truth) / truth,
-                         "zero_faces": p["zero_faces"], "faces": p["faces"], "spp": spp,
+            rows.append({"contrast_sigma": sigma, "powersamples": n,
+                         "total_power": stats["volume_light_power"], "reference_total_power": truth,
+                         "power_rel_error": abs(stats["volume_light_power"] - truth) / truth,
+                         "reported_rel_stderr": stats["volume_light_power_relative_stderr"],
+                         "faces": len(f), "spp": spp,
                          "image_rel_rmse": relative_rmse(image, reference, everything),
                          "nonfinite_samples": stats["nonfinite_samples"]})
             print(f"power: σ {sigma}, {n} samples: power error {rows[-1]['power_rel_error']:.2e}, "
@@ -187,9 +183,11 @@ def power(args, work):
     for sigma in contrasts:
         sel = [r for r in rows if r["contrast_sigma"] == sigma]
         x = [r["powersamples"] for r in sel]
-        axes[0].plot(x, [max(r["power_rel_error"], 1e-7) for r in sel], "o-", label=f"σ = {sigma}")
+        line, = axes[0].plot(x, [max(r["power_rel_error"], 1e-7) for r in sel], "o-", label=f"σ = {sigma}")
+        axes[0].plot(x, [r["reported_rel_stderr"] or np.nan for r in sel], ":", color=line.get_color())
         axes[1].plot(x, [r["image_rel_rmse"] for r in sel], "o-", label=f"σ = {sigma}")
-    axes[0].set_ylabel(f"relative error of the total power (vs {truth_samples} samples)")
+    axes[0].set_ylabel(f"relative error of the total power (vs {truth_samples} samples);\n"
+                       "dotted: the standard error molten-render reports")
     axes[1].set_ylabel(f"image RMSE / mean, {spp} spp, vs {ref_spp} spp at {truth_samples} samples")
     for ax in axes:
         ax.set_xscale("log", base=2)
