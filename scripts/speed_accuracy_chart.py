@@ -56,8 +56,8 @@ Shape "trianglemesh" "point3 P" [-6 0 -6  6 0 -6  6 0 6  -6 0 6] "integer indice
 AttributeBegin
   Material "dielectric" "float eta" 1.5
   AreaLightSource "volume" "string filename" "sphere_emission.vdb" "rgb L" [1 0.45 0.12] "float scale" 3
-  Translate 0 0.62 0
-  Scale 0.6 0.6 0.6
+  Translate 0 @HEIGHT@ 0
+  Scale @RADIUS@ @RADIUS@ @RADIUS@
   @SPHERE@AttributeEnd
 """
 
@@ -109,7 +109,8 @@ def regions_from_albedo(image, names, floor_albedo=None):
 def sphere_setup(args, work):
     chartlib.emission_vdb(os.path.join(work, "sphere_emission.vdb"), 8 if args.quick else 24,
                           lambda x, y, z: 0.25 + 0.75 * np.clip((1 - y) / 2, 0, 1))
-    text = SPHERE_SCENE.replace("@SPHERE@", chartlib.trianglemesh(*chartlib.uv_sphere(400 if args.quick else 4000)))
+    text = (SPHERE_SCENE.replace("@SPHERE@", chartlib.trianglemesh(*chartlib.uv_sphere(400 if args.quick else 4000)))
+            .replace("@HEIGHT@", f"{args.sphere_height:g}").replace("@RADIUS@", f"{args.sphere_radius:g}"))
     if args.quick:
         text = chartlib.set_resolution(text, 48, 36)
     return text, [work]
@@ -200,6 +201,8 @@ def measure(args, name, setup, work):
     rows = []
     seed = 1
     for label, integrator, volume in configs(best):
+        if args.methods and label not in args.methods:
+            continue
         scene = variant(label, integrator, volume)
         for spp in levels:
             exr = os.path.join(work, f"{name}_variant.exr")
@@ -279,23 +282,20 @@ def summary(name, rows, regions, best, ref_spp):
         b, c = efficiency(rows, method, "image")
         lines.append(f"| {method} | {c:.3e} | {np.sqrt(b):.2e} |")
     lines.append("")
-    if name == "sphere":
-        ratio = equal_time_ratio(rows, "reference mode", f"{best}, exact", "lit floor")
-        lines.append(f"- equal-time MSE ratio, reference mode / {best} on the lit floor: **{ratio:.1f}×** "
-                     "(target ≥ 10×)")
-        ratio = equal_time_ratio(rows, "reference mode", f"{best}, exact", "glass")
-        lines.append(f"- the same on the glass: {ratio:.2f}×")
-    if "power, exact" in {r["method"] for r in rows}:
-        for other in ("power", "uniform"):
-            if other != best:
-                ratio = equal_time_ratio(rows, f"{other}, exact", f"{best}, exact", "image")
-                lines.append(f"- equal-time MSE ratio, {other} / {best}, whole image: **{ratio:.2f}×**"
-                             + (" (target ≥ 2× on the snail)" if other == "power" and name == "snail" else ""))
+    methods = {r["method"] for r in rows}
+    exact = f"{best}, exact"
+    others = [m for m in ("reference mode", "power, exact", "uniform, exact") if m in methods and m != exact]
+    for region in [r for r in ("lit floor", "glass", "image") if r in regions]:
+        lines.append(f"- equal-time MSE ratios against {best} ({region}): " + ", ".join(
+            f"{m} / {best} **{equal_time_ratio(rows, m, exact, region):.2f}×**" for m in others))
+    lines.append("  (targets: reference mode / bvh ≥ 10× on the sphere's lit floor, power / bvh ≥ 2× on the snail)")
     region = "lit floor" if name == "sphere" else "image"
-    budget, table = integration_winner(rows, best, region)
-    lines.append(f"- integration at equal time ({budget:.2f} CPU s, {region}): " + "; ".join(
-        f"{m.split(', ', 1)[1]} MSE {v:.3e}" for m, v, _ in table) +
-        f" — lowest: **{min(table, key=lambda e: e[1])[0].split(', ', 1)[1]}**")
+    if all(f"{best}, {m}" in methods for m in ("exact", "midpoint 16", "midpoint 64", "stratified 4",
+                                                "stratified 16")):
+        budget, table = integration_winner(rows, best, region)
+        lines.append(f"- integration at equal time ({budget:.2f} CPU s, {region}): " + "; ".join(
+            f"{m.split(', ', 1)[1]} MSE {v:.3e}" for m, v, _ in table) +
+            f" — lowest: **{min(table, key=lambda e: e[1])[0].split(', ', 1)[1]}**")
     return "\n".join(lines)
 
 
@@ -315,13 +315,18 @@ def main():
     p.add_argument("--light-sampler", choices=["bvh", "power", "uniform"],
                    help="the best sampler, for the reference and the integration rows (default: bvh if "
                         "molten-render has it, else power)")
+    p.add_argument("--sphere-radius", type=float, default=0.6, help="of the glass sphere (default 0.6)")
+    p.add_argument("--sphere-height", type=float, default=0.62,
+                   help="of the sphere's centre above the floor (default 0.62: 0.02 above it)")
+    p.add_argument("--methods", nargs="+", help="only these methods (names as in the CSV)")
+    p.add_argument("--suffix", default="", help="appended to the output file names")
     p.add_argument("--snail-scene", help="default data/scenes/snail.pbrt, else snail-preview.pbrt")
     p.add_argument("--snail-resolution", type=int, nargs=2, metavar=("W", "H"),
                    help="override the snail scene's film resolution")
     p.add_argument("--snail-triangles", type=int,
                    help="generate a snail of this many triangles instead of using out/snail.ply")
     args = p.parse_args()
-    suffix = "_quick" if args.quick else ""
+    suffix = ("_quick" if args.quick else "") + args.suffix
     work = args.work_dir or tempfile.mkdtemp(prefix="molten-speed-accuracy-")
     os.makedirs(work, exist_ok=True)
     try:
