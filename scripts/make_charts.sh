@@ -11,7 +11,7 @@ Regenerates all charts into DIR (default docs/charts/), from executables in the 
 (default build/release, else build/ci; build it first: cmake --preset release &&
 cmake --build --preset release):
   scripts/line_integrals_chart.py    line-integral error versus cost   line_integrals.*
-  scripts/speed_accuracy_chart.py    RMSE versus render CPU time        speed_accuracy_{sphere,snail}.*
+  scripts/speed_accuracy_chart.py    RMSE versus render CPU time        speed_accuracy_{sphere,snail,sphere_small}.*
   scripts/stability_charts.py all    where methods fail                 stability_{midpoint,power,grazing,openmesh}.*
   scripts/voxel_size_chart.py        image error versus voxel size      (when the script exists)
 --quick: toy settings (tiny images, few samples; about a minute or two), files named *_quick.*;
@@ -41,7 +41,16 @@ step() { echo "== make_charts: $*" >&2; "$@"; }
 
 step "$py" "$here/scripts/line_integrals_chart.py" "${quick[@]}" --out-dir "$out" \
   --bench "$build/bench/grid/bench_line_integrals"
-step "$py" "$here/scripts/speed_accuracy_chart.py" "${quick[@]}" --out-dir "$out" --build-dir "$build"
+speed=("$py" "$here/scripts/speed_accuracy_chart.py" --out-dir "$out" --build-dir "$build")
+if [ ${#quick[@]} -gt 0 ]; then
+  step "${speed[@]}" --quick
+else
+  # The settings of the committed charts (docs/BENCHMARKS.md says why the snail is smaller).
+  step "${speed[@]}" --scenes sphere
+  step "${speed[@]}" --scenes snail --snail-triangles 30000 --snail-resolution 240 160
+  step "${speed[@]}" --scenes sphere --sphere-radius 0.2 --sphere-height 1.2 --suffix _small \
+    --methods "reference mode" "power, exact" "bvh, exact" --reference-spp 512
+fi
 step "$py" "$here/scripts/stability_charts.py" all "${quick[@]}" --out-dir "$out" --build-dir "$build"
 voxel="$here/scripts/voxel_size_chart.py"
 if [ -f "$voxel" ]; then
