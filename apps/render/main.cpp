@@ -52,7 +52,7 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         buf, sizeof buf,
         "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
         "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"light_power\": %.6f, "
-        "\"render\": %.6f},\n"
+        "\"render\": %.6f,\n    \"grid_load\": %.6f}, \"light_cache\": \"%s\",\n"
         "  \"render_cpu_seconds\": %.6f,\n"
         "  \"volume_light_power\": %.6g, \"volume_light_power_relative_stderr\": %s,\n"
         "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
@@ -62,9 +62,10 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "  \"peak_memory_mib\": %.1f, \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
         "  \"stopped_by_time_limit\": %s\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
-        summary.powerSeconds, s.renderSeconds, s.renderCpuSeconds, summary.volumePower,
-        relativeError, summary.shapes, summary.triangles, summary.lights, s.samplesPerPixel,
-        s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
+        summary.powerSeconds, s.renderSeconds, summary.gridLoadSeconds, summary.lightCache.c_str(),
+        s.renderCpuSeconds, summary.volumePower, relativeError, summary.shapes, summary.triangles,
+        summary.lights, s.samplesPerPixel, s.sampleRange[0], s.sampleRange[1],
+        (unsigned long long)s.paths,
         (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
         s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,
@@ -88,13 +89,13 @@ int main(int argc, char** argv) {
       "the same image for any --nthreads, and --spp-range pieces merged with\n"
       "'molten-imgtool merge' equal the whole render.",
       "molten-render"};
-  std::string sceneFile, outfile, pngFile, statsFile, sppRange;
+  std::string sceneFile, outfile, pngFile, statsFile, sppRange, lightCache;
   int spp = 0, threads = 0;
   long long seed = -1;
   std::vector<float> crop;
   double timeLimit = 0;
   float exposure = 0;
-  bool quiet = false, lenient = false, aovs = false;
+  bool quiet = false, lenient = false, aovs = false, setupOnly = false;
   app.add_option("scene", sceneFile, "pbrt-v4 scene file")->required()->check(CLI::ExistingFile);
   app.add_option("--outfile", outfile,
                  "output image (.exr, or .png for an 8-bit sRGB image only); "
@@ -116,6 +117,12 @@ int main(int argc, char** argv) {
   app.add_flag("--aovs", aovs, "add albedo, normal and depth (Z) channels to the EXR");
   app.add_flag("--lenient", lenient, "warn about unsupported scene parameters instead of failing");
   app.add_flag("--quiet", quiet, "no progress bar or warnings");
+  app.add_option("--light-cache", lightCache,
+                 "read the VolumeLights' per-face power from FILE, or estimate and write it there "
+                 "when FILE is absent; a FILE made for another mesh, grid or light is an error");
+  app.add_flag("--setup-only", setupOnly,
+               "only set up the scene (parse, grids, BVH, light power: --light-cache FILE is "
+               "rewritten), write --stats and exit without rendering");
 
   return molten::runTool(app, argc, argv, [&] {
     RenderOptions options;
@@ -143,13 +150,25 @@ int main(int argc, char** argv) {
     load.lenient = lenient;
     if (quiet) load.warn = [](const std::string&) {};
     load.quiet = quiet;
+    load.lightCache = lightCache;
+    load.rewriteLightCache = setupOnly;
     Scene scene = Scene::load(sceneFile, load);
-    if (const auto summary = scene.summary(); !quiet && summary.volumeLights > 0)
+    if (const auto summary = scene.summary(); !quiet && summary.volumeLights > 0) {
+      char error[48] = "unknown with powersamples 1";
+      if (std::isfinite(summary.volumePowerRelativeStandardError))
+        std::snprintf(error, sizeof error, "%.2g%%", 100 * summary.volumePowerRelativeStandardError);
       std::fprintf(stderr,
-                   "molten-render: VolumeLight power %.4g, relative standard error %.2g%%, "
-                   "estimated in %.2f s\n",
-                   summary.volumePower, 100 * summary.volumePowerRelativeStandardError,
+                   "molten-render: VolumeLight power %.4g (relative standard error %s), "
+                   "%s in %.2f s\n",
+                   summary.volumePower, error,
+                   summary.lightCache == "read" ? "read from the light cache" : "estimated",
                    summary.powerSeconds);
+    }
+    const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
+    if (setupOnly) {
+      if (!statsFile.empty()) writeStats(statsFile, scene, RenderStats{}, usedThreads);
+      return;
+    }
     const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
     const std::string ext = std::filesystem::path(out).extension().string();
     if (ext != ".exr" && ext != ".png")
@@ -162,7 +181,6 @@ int main(int argc, char** argv) {
     else
       writePng(image, out, exposure);
     if (!pngFile.empty()) writePng(image, pngFile, exposure);
-    const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
     if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
     if (!quiet && stats.interiorEscapes)
       std::fprintf(stderr,

@@ -27,12 +27,14 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   text << in.rdbuf();
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options), options.quiet));
+                          warningSink(options), options.quiet, options.lightCache,
+                          options.rewriteLightCache));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet));
+  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet,
+                          options.lightCache, options.rewriteLightCache));
 }
 
 SceneSummary Scene::summary() const {
@@ -51,6 +53,8 @@ SceneSummary Scene::summary() const {
   s.volumeLights = data_->volumes.size();
   s.volumePower = data_->volumePower;
   s.volumePowerRelativeStandardError = data_->volumePowerRelativeStandardError;
+  s.gridLoadSeconds = data_->gridLoadSeconds;
+  s.lightCache = data_->lightCacheUse;
   return s;
 }
 

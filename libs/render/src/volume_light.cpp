@@ -11,6 +11,7 @@
 
 #include "accel.h"
 #include "area_lights.h"
+#include "light_cache.h"
 #include "materials.h"
 #include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
@@ -228,9 +229,12 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
 
   initializeVdb();
   EmissionField field(readGrid(file, params.getString("grid", "emission")), emission);
-  return std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
-                                         worldFromObject.inverse(), eta, sigmaA,
-                                         internalEmission, powerSamples);
+  auto emitter = std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
+                                                 worldFromObject.inverse(), eta, sigmaA,
+                                                 internalEmission, powerSamples);
+  emitter->gridFile = file;
+  emitter->settingsKey = volumeLightKey(params, eta, worldFromObject);
+  return emitter;
 }
 
 std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -60,6 +61,12 @@ class VolumeEmitter {
   float phi(std::uint32_t prim) const;
   // Interior rays that left the shape without hitting it (open meshes).
   std::uint64_t escapes() const { return escapes_.load(std::memory_order_relaxed); }
+  const Shape& shape() const { return *shape_; }
+
+  // What the per-face power depends on besides the geometry (light_cache.h), from
+  // createVolumeEmitter: the grid file and a hash of the light's settings.
+  std::filesystem::path gridFile;
+  std::uint64_t settingsKey = 0;
 
  private:
   float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;

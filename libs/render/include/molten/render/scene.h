@@ -16,6 +16,10 @@ struct SceneLoadOptions {
   bool lenient = false;  // unsupported parameters become warnings instead of errors
   std::function<void(const std::string&)> warn;  // receives warnings; default: stderr
   bool quiet = false;  // no progress bar (for the VolumeLights' power estimation)
+  // The VolumeLights' per-face power: read from this file when it exists (an InputError when it
+  // was made for other content), else estimated and written to it. Empty: estimated, not kept.
+  std::filesystem::path lightCache;
+  bool rewriteLightCache = false;  // estimate and write it even when the file exists
 };
 
 struct SceneSummary {
@@ -29,6 +33,8 @@ struct SceneSummary {
   // Σ of their face power estimates (luminance) and its relative standard error (NaN: unknown,
   // with "integer powersamples" 1).
   double volumePower = 0, volumePowerRelativeStandardError = 0;
+  double gridLoadSeconds = 0;       // reading emission grids, part of parseSeconds
+  std::string lightCache = "none";  // the power estimates: "none" (no cache), "read", "written"
 };
 
 class Scene {
