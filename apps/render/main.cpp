@@ -51,6 +51,7 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
         "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"light_power\": %.6f, "
         "\"render\": %.6f,\n    \"grid_load\": %.6f}, \"light_cache\": \"%s\",\n"
+        "  \"render_cpu_seconds\": %.6f,\n"
         "  \"volume_light_power\": %.6g, \"volume_light_power_relative_stderr\": %s,\n"
         "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
         "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
@@ -63,8 +64,9 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "\"checkpoints\": %d\n}\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
         summary.powerSeconds, s.renderSeconds, summary.gridLoadSeconds, summary.lightCache.c_str(),
-        summary.volumePower, relativeError, summary.shapes, summary.triangles, summary.lights,
-        s.samplesPerPixel, s.sampleRange[0], s.sampleRange[1], (unsigned long long)s.paths,
+        s.renderCpuSeconds, summary.volumePower, relativeError, summary.shapes, summary.triangles,
+        summary.lights, s.samplesPerPixel, s.sampleRange[0], s.sampleRange[1],
+        (unsigned long long)s.paths,
         (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
         (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
         s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,

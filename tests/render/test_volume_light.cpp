@@ -63,11 +63,14 @@ std::unique_ptr<SceneData> sceneFrom(const std::string& text) {
   return parseScene(text, "test.pbrt", ".", false, [](const std::string&) {});
 }
 
+// `exact` unless lightParams names the integration: the analytic checks need it.
 std::string sphereScene(const std::string& integrator, const std::string& lightParams) {
+  const bool named = lightParams.find("integration") != std::string::npos;
   return "Integrator \"path\" " + integrator +
          "\nCamera \"perspective\"\nWorldBegin\n"
          "Material \"dielectric\" \"float eta\" 1.5\n" +
-         volumeLightLine(lightParams) + "Shape \"sphere\" \"float radius\" 1\n";
+         volumeLightLine((named ? "" : "\"string integration\" \"exact\" ") + lightParams) +
+         "Shape \"sphere\" \"float radius\" 1\n";
 }
 
 struct Estimate {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <sstream>
 
 #include "camera.h"
@@ -273,6 +274,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
 
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  const std::clock_t cpuStart = std::clock();  // process CPU time, all threads
   auto lastCheckpoint = start;
   int done = *std::min_element(counts.begin(), counts.end());
   const int firstDone = done;
@@ -385,12 +387,14 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
   }
   progress.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const double cpuSeconds = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
   const int samples = done - range[0];
 
   Image image = filmImage(f, accum, counts, options.aovs, data.sourceName, seconds);
 
   if (statsOut) {
     statsOut->renderSeconds = seconds;
+    statsOut->renderCpuSeconds = cpuSeconds;
     statsOut->samplesPerPixel = samples;
     statsOut->sampleRange = {range[0], done};
     statsOut->cameraRays = cameraRays;

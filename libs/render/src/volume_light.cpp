@@ -239,8 +239,10 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
   LineIntegrator integrator;
   const Param* integration = params.find("integration");
   try {
-    integrator = parseLineIntegrator(params.getString("integration", "exact"),
-                                     params.getInt("steps", 64));
+    // stratified 4 is the default: at equal render time it beat exact 1.7-2.1x in MSE on the
+    // speed charts (docs/BENCHMARKS.md), and stays unbiased; midpoint keeps the original's 64.
+    const std::string method = params.getString("integration", "stratified");
+    integrator = parseLineIntegrator(method, params.getInt("steps", method == "midpoint" ? 64 : 4));
   } catch (const UsageError& e) {
     throw InputError(integration ? integration->where : spec.where, e.what());
   }
