@@ -1,6 +1,8 @@
 #include "params.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace molten::render {
 
@@ -44,6 +46,14 @@ void requireCount(const Param& p, std::size_t count, std::size_t multiple = 1) {
                      p.type + " " + p.name);
   }
 }
+// An "integer" value: whole and within int's range (a cast of 1e20 to int is undefined).
+int toInt(const Param& p, double d) {
+  if (d != std::floor(d) || !(d >= double(std::numeric_limits<int>::min()) &&
+                              d <= double(std::numeric_limits<int>::max())))
+    throw InputError(p.where, "parameter '" + p.name + "' must be an integer in int's range",
+                     std::to_string(d));
+  return int(d);
+}
 void requireNumbers(const Param& p) {
   if (!p.strings.empty() || !p.bools.empty())
     throw InputError(p.where, "parameter '" + p.name + "' needs numeric values",
@@ -64,10 +74,7 @@ int ParamList::getInt(const std::string& name, int fallback) const {
   if (!p) return fallback;
   requireNumbers(*p);
   requireCount(*p, 1);
-  if (p->numbers[0] != std::floor(p->numbers[0]))
-    throw InputError(p->where, "parameter '" + name + "' must be an integer",
-                     std::to_string(p->numbers[0]));
-  return int(p->numbers[0]);
+  return toInt(*p, p->numbers[0]);
 }
 
 bool ParamList::getBool(const std::string& name, bool fallback) const {
@@ -102,7 +109,7 @@ std::vector<int> ParamList::getInts(const std::string& name) const {
   if (!p) return {};
   requireNumbers(*p);
   std::vector<int> v;
-  for (double d : p->numbers) v.push_back(int(d));
+  for (double d : p->numbers) v.push_back(toInt(*p, d));
   return v;
 }
 

@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -31,6 +32,7 @@ struct GraphicsState {
 struct Source {
   Tokenizer tokenizer;
   std::filesystem::path dir;
+  std::filesystem::path canonical;  // of the file being read, to refuse a recursive Include
 };
 
 class Parser {
@@ -42,7 +44,10 @@ class Parser {
   }
 
   void parse(const std::string& text, const std::string& name, const std::filesystem::path& dir) {
-    sources_.push_back({Tokenizer(text, name), dir});
+    std::error_code ec;
+    const std::filesystem::path self =
+        std::filesystem::is_regular_file(name, ec) ? std::filesystem::canonical(name, ec) : "";
+    sources_.push_back({Tokenizer(text, name), dir, ec ? "" : self});
     while (auto token = next()) directive(*token);
     if (!stack_.empty())
       throw InputError(stack_.back().where, "AttributeBegin without a matching AttributeEnd");
@@ -95,6 +100,7 @@ class Parser {
     auto [ptr, ec] = std::from_chars(b, e, v);
     if (t.quoted || ec != std::errc() || ptr != e)
       throw InputError(t.where, "expected a number", t.text);
+    if (!std::isfinite(v)) throw InputError(t.where, "expected a finite number", t.text);
     return v;
   }
   double expectNumber(const Token& after) { return toNumber(expect(after, "a number")); }
@@ -194,11 +200,20 @@ class Parser {
       const std::string name = expectString(t, "a file name");
       const std::filesystem::path file =
           std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+      std::error_code ec;
+      // Not a device or a pipe: "/dev/zero" or "/dev/stdin" would never end.
+      if (!std::filesystem::is_regular_file(file, ec))
+        throw InputError(t.where, "cannot open the included file", file.string());
+      const std::filesystem::path canonical = std::filesystem::canonical(file, ec);
+      for (const Source& s : sources_)
+        if (!ec && s.canonical == canonical)
+          throw InputError(t.where, "recursive " + d + ": the file is already being read",
+                           file.string());
       std::ifstream in(file, std::ios::binary);
       if (!in) throw InputError(t.where, "cannot open the included file", file.string());
       std::stringstream ss;
       ss << in.rdbuf();
-      sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path()});
+      sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path(), canonical});
     } else if (d == "Translate") {
       auto v = expectNumbers(t, 3);
       concat(Transform::translate({v[0], v[1], v[2]}));
@@ -402,7 +417,7 @@ class Parser {
     if (!state_.areaLight) return;
     std::vector<std::unique_ptr<Light>> lights;
     if (state_.areaLight->type == "volume") {
-      scene_.volumes.push_back(createVolumeEmitter(*state_.areaLight, stored, state_.ctm));
+      scene_.volumes.push_back(volumeEmitter(*state_.areaLight, stored));
       stored.volume = scene_.volumes.back().get();
       if (!scene_.integrator.volumeReference) lights = createVolumeLights(stored, *stored.volume);
     } else {
@@ -412,6 +427,17 @@ class Parser {
     if (lights.empty()) return;
     stored.firstLight = std::int64_t(scene_.lights.size());
     for (auto& light : lights) addLight(std::move(light));
+  }
+
+  // The grid readers' errors name the .vdb file but not the scene line that asked for it.
+  std::unique_ptr<VolumeEmitter> volumeEmitter(const AreaLightSpec& spec, const Shape& shape) {
+    try {
+      return createVolumeEmitter(spec, shape, state_.ctm);
+    } catch (const InputError& e) {
+      if (!e.where().file.empty()) throw;
+      const Param* file = spec.params.find("filename");
+      throw InputError(file ? file->where : spec.where, e.what());
+    }
   }
 
   void camera(const Token& t) {

@@ -3,6 +3,8 @@
 // which keeps their orientation).
 
 #include <bit>
+#include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -38,8 +40,11 @@ std::size_t typeSize(const std::string& t) {
 class PlyReader {
  public:
   PlyReader(const std::filesystem::path& file, const FileLocation& where)
-      : in_(file, std::ios::binary), file_(file.string()), where_(where) {
-    if (!in_) throw InputError(where, "cannot open PLY file", file.string());
+      : file_(file.string()), where_(where) {
+    std::error_code ec;
+    // Not a device or a pipe: "/dev/zero" would never end.
+    if (std::filesystem::is_regular_file(file, ec)) in_.open(file, std::ios::binary);
+    if (!in_.is_open() || !in_) throw InputError(where, "cannot open PLY file", file.string());
   }
 
   TriangleMesh read() {
@@ -54,6 +59,7 @@ class PlyReader {
         skipElement(e);
     }
     if (mesh.p.empty()) fail("has no vertices");
+    if (mesh.indices.empty()) fail("has no faces");
     for (std::uint32_t i : mesh.indices)
       if (i >= mesh.p.size())
         fail("has a face with vertex index " + std::to_string(i) + " out of range");
@@ -87,7 +93,11 @@ class PlyReader {
           fail("has an unknown format '" + f + "'");
       } else if (keyword == "element") {
         Element e;
-        words >> e.name >> e.count;
+        std::string count;
+        words >> e.name >> count;
+        const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), e.count);
+        if (e.name.empty() || ec != std::errc() || end != count.data() + count.size())
+          fail("has a malformed element line '" + line + "'");
         elements_.push_back(e);
       } else if (keyword == "property") {
         if (elements_.empty()) fail("has a property before any element");
@@ -104,6 +114,9 @@ class PlyReader {
           fail("has a property of unknown type: '" + line + "'");
         elements_.back().properties.push_back(p);
       } else if (keyword == "end_header") {
+        for (const Element& e : elements_)
+          if (e.count > 0 && e.properties.empty())  // nothing to read: its count bounds no work
+            fail("has an element '" + e.name + "' without properties");
         return;
       } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
         fail("has an unknown header line '" + line + "'");
@@ -137,6 +150,16 @@ class PlyReader {
     return as(double());
   }
 
+  // A list length or a vertex index: a whole number in [0, limit].
+  std::size_t whole(const std::string& type, double limit, const char* what) {
+    const double v = value(type);
+    if (!(v >= 0 && v <= limit) || v != std::floor(v))
+      fail("has a " + std::string(what) + " that is not a whole number in [0, " +
+           std::to_string(std::uint64_t(limit)) + "]: " + std::to_string(v));
+    return std::size_t(v);
+  }
+  std::size_t listLength(const std::string& type) { return whole(type, 1 << 20, "list length"); }
+
   void readVertices(const Element& e, TriangleMesh& mesh) {
     auto index = [&](std::initializer_list<const char*> names) -> int {
       for (std::size_t i = 0; i < e.properties.size(); ++i)
@@ -155,14 +178,17 @@ class PlyReader {
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
         const Property& p = e.properties[k];
         if (!p.countType.empty()) {
-          const auto n = std::size_t(value(p.countType));
+          const std::size_t n = listLength(p.countType);
           for (std::size_t j = 0; j < n; ++j) value(p.type);
           values[k] = 0;
         } else {
           values[k] = value(p.type);
         }
       }
-      mesh.p.push_back({float(values[x]), float(values[y]), float(values[z])});
+      const Vec3f position{float(values[x]), float(values[y]), float(values[z])};
+      if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
+        fail("has vertex " + std::to_string(i) + " with a non-finite coordinate");
+      mesh.p.push_back(position);
       if (normals) mesh.n.push_back({float(values[nx]), float(values[ny]), float(values[nz])});
       if (uvs) mesh.uv.push_back({float(values[u]), float(values[v])});
     }
@@ -176,19 +202,22 @@ class PlyReader {
           value(p.type);
           continue;
         }
-        const auto n = std::size_t(value(p.countType));
-        std::vector<std::uint32_t> face(n);
-        for (std::size_t j = 0; j < n; ++j) face[j] = std::uint32_t(value(p.type));
-        if (p.name != "vertex_indices" && p.name != "vertex_index") continue;
+        const std::size_t n = listLength(p.countType);
+        if (p.name != "vertex_indices" && p.name != "vertex_index") {
+          for (std::size_t j = 0; j < n; ++j) value(p.type);
+          continue;
+        }
+        if (n != 3 && n != 4)
+          fail("has a face with " + std::to_string(n) + " vertices (supported: 3 or 4)");
+        std::uint32_t face[4];
+        for (std::size_t j = 0; j < n; ++j)
+          face[j] = std::uint32_t(whole(p.type, 4294967295.0, "vertex index"));
         haveIndices = true;
-        if (n == 3) {
-          mesh.indices.insert(mesh.indices.end(), face.begin(), face.end());
-        } else if (n == 4) {
+        if (n == 3)
+          mesh.indices.insert(mesh.indices.end(), face, face + 3);
+        else
           mesh.indices.insert(mesh.indices.end(),
                               {face[0], face[1], face[2], face[0], face[2], face[3]});
-        } else {
-          fail("has a face with " + std::to_string(n) + " vertices (supported: 3 or 4)");
-        }
       }
       if (!haveIndices) fail("has faces without 'vertex_indices'");
     }
@@ -197,7 +226,7 @@ class PlyReader {
   void skipElement(const Element& e) {
     for (std::size_t i = 0; i < e.count; ++i)
       for (const Property& p : e.properties) {
-        const std::size_t n = p.countType.empty() ? 1 : std::size_t(value(p.countType));
+        const std::size_t n = p.countType.empty() ? 1 : listLength(p.countType);
         for (std::size_t j = 0; j < n; ++j) value(p.type);
       }
   }
