@@ -29,10 +29,10 @@ corpus() {
   cp fuzz/corpus/"$1"/* "$dir/"
   cp fuzz/regressions/"$1"/* "$dir/" 2>/dev/null || true
 }
-# seed DIR SELECTOR FILE: FILE's first 64 KiB, behind an option byte (csv and mesh targets).
+# seed DIR SELECTOR FILE: FILE's first 16 KiB (-max_len) behind an option byte (csv, mesh).
 seed() {
   [ -f "$3" ] || return 0
-  { printf "\\$(printf '%03o' "$2")"; head -c 65536 "$3"; } > "$1/seed-$(basename "$3")"
+  { printf "\\$(printf '%03o' "$2")"; head -c 16384 "$3"; } > "$1/seed-$(basename "$3")"
 }
 
 corpus csv

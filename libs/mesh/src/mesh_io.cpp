@@ -1,5 +1,9 @@
 #include "molten/mesh/mesh_io.h"
 
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
@@ -100,6 +104,42 @@ std::string lowerExtension(const std::filesystem::path& file) {
   return ext;
 }
 
+// OpenMesh's OFF reader loops over the face count of the header even past the end of the file,
+// so "OFF 3 100000000 0" would hang it. An ASCII vertex takes at least 6 bytes ("0 0 0\n"), a
+// face 8 ("3 0 1 2\n").
+void checkOffCounts(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string keyword, word;
+  in >> keyword;
+  if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return;
+  const std::size_t wanted = keyword.find('n') != std::string::npos ? 3 : 2;  // nOFF: dimension
+  std::vector<double> counts;
+  while (counts.size() < wanted && in >> word) {
+    if (word == "BINARY") return;  // binary counts: OpenMesh reads them itself
+    if (word[0] == '#') {
+      std::getline(in, word);
+      continue;
+    }
+    char* end = nullptr;
+    const double v = std::strtod(word.c_str(), &end);
+    if (*end != '\0') return;  // not counts: OpenMesh reports the malformed header
+    counts.push_back(v);
+  }
+  if (counts.size() < wanted) return;
+  const double vertices = counts[wanted - 2], faces = counts[wanted - 1];
+  const auto bytes = double(std::filesystem::file_size(file));
+  if (!(vertices >= 0 && faces >= 0 && 6 * vertices + 8 * faces <= bytes + 8)) {
+    auto count = [](double c) {
+      std::ostringstream s;
+      s << c;
+      return s.str();
+    };
+    throw InputError(file.string() + ": the OFF header counts " + count(vertices) +
+                     " vertices and " + count(faces) + " faces; a file of " +
+                     std::to_string(std::uint64_t(bytes)) + " bytes cannot hold that many");
+  }
+}
+
 }  // namespace
 
 TriangleMesh readMesh(const std::filesystem::path& file) {
@@ -113,6 +153,7 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
                      "' (readable: .ply, .obj, .off, .stl)");
   }
   if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
+  if (ext == "off") checkOffCounts(file);
   TriangleMesh mesh;
   RawImporter importer(mesh);
   OM::IO::Options options;
