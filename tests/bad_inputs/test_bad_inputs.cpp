@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdint>
@@ -16,21 +15,20 @@
 #include <sstream>
 
 #include "molten/grid/vdb_io.h"
+#include "../tool_test.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int exitCode = -1;  // -1: killed by a signal (a crash)
-  std::string output;  // stdout and stderr together
-};
+using Outcome = molten::test::ToolRun;
 
 // "line:column" of the first `needle` in `text` (1-based), for expected error locations.
 std::string locationOf(const std::string& text, const std::string& needle) {
   const std::size_t at = text.find(needle);
   if (at == std::string::npos) return "(" + needle + " not in the text)";
-  const std::size_t lineStart = text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
+  const std::size_t newline = text.rfind('\n', at);
+  const std::size_t lineStart = newline == std::string::npos ? 0 : newline + 1;
   const auto line = 1 + std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n');
   return std::to_string(line) + ":" + std::to_string(at - lineStart + 1);
 }
@@ -39,34 +37,15 @@ fs::path sharedData(const std::string& relative) {
   return fs::path(MOLTEN_SHARED_DATA_DIR) / relative;
 }
 
-class BadInput : public ::testing::Test {
+class BadInput : public molten::test::ToolTest {
  protected:
   void SetUp() override {
     molten::initializeVdb();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / "molten-test-bad-inputs" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-
-  fs::path write(const std::string& name, const std::string& bytes) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << bytes;
-    return p;
+    ToolTest::SetUp();
   }
 
   Outcome run(const std::string& tool, const std::string& args) {
-    const fs::path log = dir_ / "run.log";
-    const std::string cmd = "cd " + dir_.string() + " && timeout 60 " + tool + " " + args +
-                            " > " + log.string() + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
+    return runCommand(tool + " " + args);
   }
 
   // A refusal: the exit code, every expected message fragment, and nothing written: neither
@@ -101,8 +80,6 @@ class BadInput : public ::testing::Test {
   Outcome voxelize(const fs::path& mesh) {
     return run(MOLTEN_VOXELIZE, mesh.string() + " -o out.vdb --resolution 8 --quiet");
   }
-
-  fs::path dir_;
 };
 
 constexpr const char* kHeader =
@@ -406,15 +383,10 @@ TEST_F(SharedVdb, NonUniformVoxelsRender) {
       render(volumeScene(sharedData("vdb/openusd_densityAndHeat.vdb").string(), "heat")));
 }
 
-TEST_F(SharedVdb, HalfFloatVectorGridIsRefusedAsScalar) {
-  const std::string file = sharedData("vdb/c42-blender-mantaflow_fluid_data_0010.vdb").string();
-  const std::string scene = volumeScene(file, "velocity");
-  const Outcome r = render(scene);
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  EXPECT_NE(r.output.find("s.pbrt:" + locationOf(scene, "\"string filename\"") + ": "),
-            std::string::npos)
-      << r.output;
-  EXPECT_FALSE(fs::exists(dir_ / "out.exr"));
+TEST_F(SharedVdb, HalfFloatVectorGridRendersAsRgb) {
+  // Blender's mantaflow cache stores `velocity` as half-float vec3s: read as an RGB field.
+  expectRendered(render(
+      volumeScene(sharedData("vdb/c42-blender-mantaflow_fluid_data_0010.vdb").string(), "velocity")));
 }
 
 // ---------------------------------------------------------------- molten-voxelize: meshes
@@ -463,6 +435,22 @@ TEST_F(BadInput, VoxelizeTruncatedBinaryPly) {
   expectRefused(voxelize(mesh), 2, {"cut.ply: "}, dir_ / "out.vdb");
 }
 
+TEST_F(BadInput, VoxelizePlyWithoutEndHeader) {
+  const fs::path mesh =
+      write("hang.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  expectRefused(voxelize(mesh), 2,
+                {"hang.ply: not a readable .ply mesh (its header has no 'end_header')"},
+                dir_ / "out.vdb");
+}
+
+TEST_F(BadInput, VoxelizeOffWithImpossibleCounts) {
+  const fs::path mesh = write("huge.off", "OFF\n3 100000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  expectRefused(voxelize(mesh), 2,
+                {"huge.off: the OFF header counts 3 vertices and 1e+08 faces; a file of 44 bytes "
+                 "cannot hold that many"},
+                dir_ / "out.vdb");
+}
+
 TEST_F(BadInput, VoxelizeEmptyAndUnknownFiles) {
   expectRefused(voxelize(write("empty.obj", "")), 2, {"empty.obj: the file is empty"},
                 dir_ / "out.vdb");
@@ -499,7 +487,8 @@ TEST_F(BadInput, ImgtoolTextFileAsImage) {
 TEST_F(BadInput, ImgtoolMergeOfDifferentSizes) {
   write("a.pbrt", std::string(kHeader) + "Shape \"sphere\"\n");
   std::string other = std::string(kHeader) + "Shape \"sphere\"\n";
-  other.replace(other.find("yresolution\" 4"), 15, "yresolution\" 3");
+  const std::string four = "\"integer yresolution\" 4";
+  other.replace(other.find(four), four.size(), "\"integer yresolution\" 3");
   write("b.pbrt", other);
   ASSERT_EQ(run(MOLTEN_RENDER, "a.pbrt --outfile a.exr --quiet").exitCode, 0);
   ASSERT_EQ(run(MOLTEN_RENDER, "b.pbrt --outfile b.exr --quiet").exitCode, 0);

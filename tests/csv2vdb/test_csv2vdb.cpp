@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
-#include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,44 +10,23 @@
 #include <sstream>
 
 #include "molten/grid/vdb_io.h"
+#include "../tool_test.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct ToolRun {
-  int exitCode = -1;
-  std::string output;  // stdout and stderr together
-};
+using molten::test::ToolRun;
 
-class Csv2Vdb : public ::testing::Test {
+class Csv2Vdb : public molten::test::ToolTest {
  protected:
   void SetUp() override {
     molten::initializeVdb();
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / "molten-test-csv2vdb" / info->name();
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
+    ToolTest::SetUp();
   }
 
   ToolRun run(const std::string& args) {
-    const fs::path log = dir_ / "run.log";
-    const std::string cmd = std::string(MOLTEN_CSV2VDB) + " --quiet " + args + " > " +
-                            log.string() + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    ToolRun r;
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.output = ss.str();
-    return r;
+    return runCommand(std::string(MOLTEN_CSV2VDB) + " --quiet " + args);
   }
 
   // Converts and reads the grid back; fails the test when the tool fails.

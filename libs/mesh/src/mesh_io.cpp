@@ -140,6 +140,16 @@ void checkOffCounts(const std::filesystem::path& file) {
   }
 }
 
+// OpenMesh's PLY reader reads header keywords until "end_header" and loops for ever at the end
+// of a file that has none.
+void checkPlyHeaderEnds(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string word;
+  while (in >> word)
+    if (word == "end_header") return;
+  throw InputError(file.string() + ": not a readable .ply mesh (its header has no 'end_header')");
+}
+
 }  // namespace
 
 TriangleMesh readMesh(const std::filesystem::path& file) {
@@ -154,6 +164,7 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
   }
   if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
   if (ext == "off") checkOffCounts(file);
+  if (ext == "ply") checkPlyHeaderEnds(file);
   TriangleMesh mesh;
   RawImporter importer(mesh);
   OM::IO::Options options;
