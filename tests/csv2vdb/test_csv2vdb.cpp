@@ -55,8 +55,6 @@ class Csv2Vdb : public molten::test::ToolTest {
       EXPECT_EQ(entry.path().filename().string().find(".bad.tmp"), std::string::npos);
     }
   }
-
-  fs::path dir_;
 };
 
 float valueAt(const openvdb::GridBase::Ptr& g, int i, int j, int k) {

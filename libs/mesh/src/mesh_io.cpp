@@ -141,13 +141,30 @@ void checkOffCounts(const std::filesystem::path& file) {
 }
 
 // OpenMesh's PLY reader reads header keywords until "end_header" and loops for ever at the end
-// of a file that has none.
-void checkPlyHeaderEnds(const std::filesystem::path& file) {
+// of a file that has none, or once a count or version that is not a number has put its stream
+// into a failed state: both are checked before it reads the file.
+void checkPlyHeader(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  std::string word;
-  while (in >> word)
-    if (word == "end_header") return;
-  throw InputError(file.string() + ": not a readable .ply mesh (its header has no 'end_header')");
+  auto isNumber = [](const std::string& w, bool integer) {
+    if (w.empty()) return false;
+    char* end = nullptr;
+    if (integer) return w.find_first_not_of("0123456789") == std::string::npos;
+    std::strtod(w.c_str(), &end);
+    return *end == '\0';
+  };
+  const std::string bad = file.string() + ": not a readable .ply mesh ";
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string keyword, a, b;
+    words >> keyword >> a >> b;
+    if (keyword == "end_header") return;
+    if (keyword == "element" && !isNumber(b, true))
+      throw InputError(bad + "(an element line without a count: '" + line + "')");
+    if (keyword == "format" && !isNumber(b, false))
+      throw InputError(bad + "(a format line without a version: '" + line + "')");
+  }
+  throw InputError(bad + "(its header has no 'end_header')");
 }
 
 }  // namespace
@@ -164,7 +181,7 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
   }
   if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
   if (ext == "off") checkOffCounts(file);
-  if (ext == "ply") checkPlyHeaderEnds(file);
+  if (ext == "ply") checkPlyHeader(file);
   TriangleMesh mesh;
   RawImporter importer(mesh);
   OM::IO::Options options;
