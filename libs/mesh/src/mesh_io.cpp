@@ -142,7 +142,8 @@ void checkOffCounts(const std::filesystem::path& file) {
 
 // OpenMesh's PLY reader reads header keywords until "end_header" and loops for ever at the end
 // of a file that has none, or once a count or version that is not a number has put its stream
-// into a failed state: both are checked before it reads the file.
+// into a failed state; a property before any element makes it index an empty list. These are
+// checked before it reads the file.
 void checkPlyHeader(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   auto isNumber = [](const std::string& w, bool integer) {
@@ -153,6 +154,7 @@ void checkPlyHeader(const std::filesystem::path& file) {
     return *end == '\0';
   };
   const std::string bad = file.string() + ": not a readable .ply mesh ";
+  bool element = false;
   for (std::string line; std::getline(in, line);) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
@@ -161,6 +163,9 @@ void checkPlyHeader(const std::filesystem::path& file) {
     if (keyword == "end_header") return;
     if (keyword == "element" && !isNumber(b, true))
       throw InputError(bad + "(an element line without a count: '" + line + "')");
+    if (keyword == "property" && !element)
+      throw InputError(bad + "(a property before any element: '" + line + "')");
+    element = element || keyword == "element";
     if (keyword == "format" && !isNumber(b, false))
       throw InputError(bad + "(a format line without a version: '" + line + "')");
   }
