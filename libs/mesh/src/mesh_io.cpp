@@ -111,8 +111,9 @@ void checkOffCounts(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::string keyword, word;
   in >> keyword;
-  if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) return;
-  const std::size_t wanted = keyword.find('n') != std::string::npos ? 3 : 2;  // nOFF: dimension
+  const std::size_t off = keyword.find("OFF");  // OpenMesh accepts "OFF" with anything after it
+  if (off == std::string::npos) return;
+  const std::size_t wanted = keyword.find('n') < off ? 3 : 2;  // nOFF: a dimension first
   std::vector<double> counts;
   while (counts.size() < wanted && in >> word) {
     if (word == "BINARY") return;  // binary counts: OpenMesh reads them itself
