@@ -123,7 +123,8 @@ void checkOffCounts(const std::filesystem::path& file) {
     }
     char* end = nullptr;
     const double v = std::strtod(word.c_str(), &end);
-    if (*end != '\0') return;  // not counts: OpenMesh reports the malformed header
+    if (end == word.c_str()) return;  // not counts: OpenMesh reports the malformed header
+    // Like OpenMesh's stream, the number stops at the first byte that cannot continue it.
     counts.push_back(v);
   }
   if (counts.size() < wanted) return;
