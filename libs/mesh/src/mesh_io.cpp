@@ -114,6 +114,7 @@ void checkOffCounts(const std::filesystem::path& file) {
   const std::size_t off = keyword.find("OFF");  // OpenMesh accepts "OFF" with anything after it
   if (off == std::string::npos) return;
   const std::size_t wanted = keyword.find('n') < off ? 3 : 2;  // nOFF: a dimension first
+  std::getline(in, word);  // OpenMesh reads the counts from the lines after the header line
   std::vector<double> counts;
   while (counts.size() < wanted && in >> word) {
     if (word == "BINARY") return;  // binary counts: OpenMesh reads them itself
