@@ -1,5 +1,6 @@
 #include "molten/mesh/mesh_io.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -147,6 +148,23 @@ void checkOffCounts(const std::filesystem::path& file) {
 // of a file that has none, or once a count or version that is not a number has put its stream
 // into a failed state; a property before any element makes it index an empty list. These are
 // checked before it reads the file.
+bool isPlyType(const std::string& t) {
+  static const char* const types[] = {"char",  "uchar",  "short",   "ushort",  "int",
+                                      "uint",  "float",  "double",  "int8",    "uint8",
+                                      "int16", "uint16", "int32",   "uint32",  "float32",
+                                      "float64"};
+  return std::find(std::begin(types), std::end(types), t) != std::end(types);
+}
+
+// OpenMesh's reader loops for ever on a property line that is missing its type or name.
+bool isProperty(const std::string& line) {
+  std::istringstream words(line);
+  std::string keyword, type, a, b, extra;
+  words >> keyword >> type >> a >> b >> extra;
+  if (type == "list") return isPlyType(a) && isPlyType(b) && !extra.empty();
+  return isPlyType(type) && !a.empty();
+}
+
 void checkPlyHeader(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   auto isNumber = [](const std::string& w, bool integer) {
@@ -168,6 +186,9 @@ void checkPlyHeader(const std::filesystem::path& file) {
       throw InputError(bad + "(an element line without a count: '" + line + "')");
     if (keyword == "property" && !element)
       throw InputError(bad + "(a property before any element: '" + line + "')");
+    if (keyword == "property" && !isProperty(line))
+      throw InputError(bad + "(a property line that is not 'property TYPE NAME' or 'property list "
+                             "COUNT_TYPE TYPE NAME': '" + line + "')");
     element = element || keyword == "element";
     if (keyword == "format" && !isNumber(b, false))
       throw InputError(bad + "(a format line without a version: '" + line + "')");
