@@ -167,6 +167,7 @@ bool isProperty(const std::string& line) {
 
 void checkPlyHeader(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
+  const std::uintmax_t bytes = std::filesystem::file_size(file);
   auto isNumber = [](const std::string& w, bool integer) {
     if (w.empty()) return false;
     char* end = nullptr;
@@ -184,6 +185,11 @@ void checkPlyHeader(const std::filesystem::path& file) {
     if (keyword == "end_header") return;
     if (keyword == "element" && !isNumber(b, true))
       throw InputError(bad + "(an element line without a count: '" + line + "')");
+    // OpenMesh steps through every element, even of a type it skips: a count beyond the
+    // file's size (each element takes at least one byte) would run for ever.
+    if (keyword == "element" && (b.size() > 19 || std::stoull(b) > bytes))
+      throw InputError(bad + "(an element count the file of " + std::to_string(bytes) +
+                       " bytes cannot hold: '" + line + "')");
     if (keyword == "property" && !element)
       throw InputError(bad + "(a property before any element: '" + line + "')");
     if (keyword == "property" && !isProperty(line))
