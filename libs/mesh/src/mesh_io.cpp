@@ -1,6 +1,7 @@
 #include "molten/mesh/mesh_io.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -116,9 +117,14 @@ void checkOffCounts(const std::filesystem::path& file) {
   if (off == std::string::npos) return;
   const std::size_t wanted = keyword.find('n') < off ? 3 : 2;  // nOFF: a dimension first
   std::getline(in, word);  // OpenMesh reads the counts from the lines after the header line
+  // OpenMesh's binary OFF reader (BINARY anywhere on the header line) trusts its binary counts
+  // (2^31 faces on a tiny file hang it); nothing here needs binary OFF, so it is refused.
+  if ((keyword + word).find("BINARY") != std::string::npos)
+    throw InputError(file.string() + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
   std::vector<double> counts;
   while (counts.size() < wanted && in >> word) {
-    if (word == "BINARY") return;  // binary counts: OpenMesh reads them itself
+    if (word == "BINARY")
+      throw InputError(file.string() + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
     if (word[0] == '#') {
       std::getline(in, word);
       continue;
@@ -144,62 +150,90 @@ void checkOffCounts(const std::filesystem::path& file) {
   }
 }
 
-// OpenMesh's PLY reader reads header keywords until "end_header" and loops for ever at the end
-// of a file that has none, or once a count or version that is not a number has put its stream
-// into a failed state; a property before any element makes it index an empty list. These are
-// checked before it reads the file.
 bool isPlyType(const std::string& t) {
-  static const char* const types[] = {"char",  "uchar",  "short",   "ushort",  "int",
-                                      "uint",  "float",  "double",  "int8",    "uint8",
-                                      "int16", "uint16", "int32",   "uint32",  "float32",
+  static const char* const types[] = {"char",  "uchar",  "short", "ushort",  "int",
+                                      "uint",  "float",  "double", "int8",   "uint8",
+                                      "int16", "uint16", "int32", "uint32",  "float32",
                                       "float64"};
   return std::find(std::begin(types), std::end(types), t) != std::end(types);
 }
 
-// OpenMesh's reader loops for ever on a property line that is missing its type or name.
-bool isProperty(const std::string& line) {
-  std::istringstream words(line);
-  std::string keyword, type, a, b, extra;
-  words >> keyword >> type >> a >> b >> extra;
-  if (type == "list") return isPlyType(a) && isPlyType(b) && !extra.empty();
-  return isPlyType(type) && !a.empty();
-}
-
+// OpenMesh's PLY header reader loops for ever on many malformed headers (no end_header, a
+// count or version that is not a number, a property without type or name, an unknown
+// keyword after its stream failed, an element count of 2^64), and a property before any
+// element makes it index an empty list. So the header must be exactly the PLY grammar before
+// OpenMesh sees the file: "ply", one "format", then comment/obj_info, "element NAME COUNT"
+// (a count the file's bytes can hold: each element takes at least one) and "property TYPE
+// NAME" / "property list COUNT_TYPE TYPE NAME" lines, then "end_header".
 void checkPlyHeader(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   const std::uintmax_t bytes = std::filesystem::file_size(file);
-  auto isNumber = [](const std::string& w, bool integer) {
-    if (w.empty()) return false;
-    char* end = nullptr;
-    if (integer) return w.find_first_not_of("0123456789") == std::string::npos;
-    std::strtod(w.c_str(), &end);
-    return *end == '\0';
-  };
   const std::string bad = file.string() + ": not a readable .ply mesh ";
-  bool element = false;
+  auto refuse = [&](int lineNumber, const std::string& why, const std::string& line) {
+    throw InputError(bad + "(header line " + std::to_string(lineNumber) + ": " + why + ": '" +
+                     line + "')");
+  };
+  bool format = false, element = false;
+  int lineNumber = 0;
   for (std::string line; std::getline(in, line);) {
+    ++lineNumber;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
-    std::string keyword, a, b;
-    words >> keyword >> a >> b;
-    if (keyword == "end_header") return;
-    if (keyword == "element" && !isNumber(b, true))
-      throw InputError(bad + "(an element line without a count: '" + line + "')");
-    // OpenMesh steps through every element, even of a type it skips: a count beyond the
-    // file's size (each element takes at least one byte) would run for ever.
-    if (keyword == "element" && (b.size() > 19 || std::stoull(b) > bytes))
-      throw InputError(bad + "(an element count the file of " + std::to_string(bytes) +
-                       " bytes cannot hold: '" + line + "')");
-    if (keyword == "property" && !element)
-      throw InputError(bad + "(a property before any element: '" + line + "')");
-    if (keyword == "property" && !isProperty(line))
-      throw InputError(bad + "(a property line that is not 'property TYPE NAME' or 'property list "
-                             "COUNT_TYPE TYPE NAME': '" + line + "')");
-    element = element || keyword == "element";
-    if (keyword == "format" && !isNumber(b, false))
-      throw InputError(bad + "(a format line without a version: '" + line + "')");
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) w.push_back(word);
+    const std::string keyword = w.empty() ? "" : w[0];
+    if (lineNumber == 1) {
+      if (line != "ply") refuse(lineNumber, "the first line must be 'ply'", line);
+    } else if (keyword == "end_header" && w.size() == 1) {
+      if (!format) refuse(lineNumber, "no format line before it", line);
+      return;
+    } else if (keyword == "comment" || keyword == "obj_info") {
+    } else if (keyword == "format") {
+      const bool known = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" ||
+                                           w[1] == "binary_big_endian");
+      if (format || !known || w[2] != "1.0")
+        refuse(lineNumber, "expected one 'format ascii|binary_little_endian|binary_big_endian 1.0'",
+               line);
+      format = true;
+    } else if (keyword == "element") {
+      if (w.size() != 3 || w[2].size() > 19 ||
+          w[2].find_first_not_of("0123456789") != std::string::npos)
+        refuse(lineNumber, "expected 'element NAME COUNT'", line);
+      if (std::stoull(w[2]) > bytes)
+        refuse(lineNumber, "a count the file of " + std::to_string(bytes) + " bytes cannot hold",
+               line);
+      element = true;
+    } else if (keyword == "property") {
+      if (!element) refuse(lineNumber, "a property before any element", line);
+      const bool scalar = w.size() == 3 && isPlyType(w[1]);
+      const bool list = w.size() == 5 && w[1] == "list" && isPlyType(w[2]) && isPlyType(w[3]);
+      if (!scalar && !list)
+        refuse(lineNumber, "expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'",
+               line);
+    } else {
+      refuse(lineNumber, "not a PLY header line", line);
+    }
   }
   throw InputError(bad + "(its header has no 'end_header')");
+}
+
+// OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /2/3 ..."):
+// every corner of an "f" line must start with a vertex index.
+void checkObjFaces(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  int lineNumber = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++lineNumber;
+    std::istringstream words(line);
+    std::string keyword, corner;
+    if (!(words >> keyword) || keyword != "f") continue;
+    while (words >> corner) {
+      const std::size_t digit = corner[0] == '-' ? 1 : 0;
+      if (digit >= corner.size() || !std::isdigit(static_cast<unsigned char>(corner[digit])))
+        throw InputError(FileLocation{file.string(), lineNumber},
+                         "a face corner without a vertex index", corner);
+    }
+  }
 }
 
 }  // namespace
@@ -217,6 +251,7 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
   if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
   if (ext == "off") checkOffCounts(file);
   if (ext == "ply") checkPlyHeader(file);
+  if (ext == "obj") checkObjFaces(file);
   TriangleMesh mesh;
   RawImporter importer(mesh);
   OM::IO::Options options;
