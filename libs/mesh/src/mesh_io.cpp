@@ -129,11 +129,15 @@ void checkOffCounts(const std::filesystem::path& file) {
       std::getline(in, word);
       continue;
     }
-    char* end = nullptr;
-    const double v = std::strtod(word.c_str(), &end);
-    if (end == word.c_str()) return;  // not counts: OpenMesh reports the malformed header
-    // Like OpenMesh's stream, the number stops at the first byte that cannot continue it.
-    counts.push_back(v);
+    // Like OpenMesh's stream, a number stops at the first byte that cannot continue it, and
+    // the next one starts there ("3-100000000" is 3 and −10⁸).
+    for (const char* p = word.c_str(); *p && counts.size() < wanted;) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p) return;  // not counts: OpenMesh reports the malformed header
+      counts.push_back(v);
+      p = end;
+    }
   }
   if (counts.size() < wanted) return;
   const double vertices = counts[wanted - 2], faces = counts[wanted - 1];
