@@ -1,5 +1,11 @@
 #include "molten/mesh/mesh_io.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
 #include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
@@ -100,6 +106,140 @@ std::string lowerExtension(const std::filesystem::path& file) {
   return ext;
 }
 
+// OpenMesh's OFF reader loops over the face count of the header even past the end of the file,
+// so "OFF 3 100000000 0" would hang it. An ASCII vertex takes at least 6 bytes ("0 0 0\n"), a
+// face 8 ("3 0 1 2\n").
+void checkOffCounts(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string keyword, word;
+  in >> keyword;
+  const std::size_t off = keyword.find("OFF");  // OpenMesh accepts "OFF" with anything after it
+  if (off == std::string::npos) return;
+  const std::size_t wanted = keyword.find('n') < off ? 3 : 2;  // nOFF: a dimension first
+  std::getline(in, word);  // OpenMesh reads the counts from the lines after the header line
+  // OpenMesh's binary OFF reader (BINARY anywhere on the header line) trusts its binary counts
+  // (2^31 faces on a tiny file hang it); nothing here needs binary OFF, so it is refused.
+  if ((keyword + word).find("BINARY") != std::string::npos)
+    throw InputError(file.string() + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
+  std::vector<double> counts;
+  while (counts.size() < wanted && in >> word) {
+    if (word == "BINARY")
+      throw InputError(file.string() + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
+    if (word[0] == '#') {
+      std::getline(in, word);
+      continue;
+    }
+    // Like OpenMesh's stream, a number stops at the first byte that cannot continue it, and
+    // the next one starts there ("3-100000000" is 3 and −10⁸).
+    for (const char* p = word.c_str(); *p && counts.size() < wanted;) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p) return;  // not counts: OpenMesh reports the malformed header
+      counts.push_back(v);
+      p = end;
+    }
+  }
+  if (counts.size() < wanted) return;
+  const double vertices = counts[wanted - 2], faces = counts[wanted - 1];
+  const auto bytes = double(std::filesystem::file_size(file));
+  if (!(vertices >= 0 && faces >= 0 && 6 * vertices + 8 * faces <= bytes + 8)) {
+    auto count = [](double c) {
+      std::ostringstream s;
+      s << c;
+      return s.str();
+    };
+    throw InputError(file.string() + ": the OFF header counts " + count(vertices) +
+                     " vertices and " + count(faces) + " faces; a file of " +
+                     std::to_string(std::uint64_t(bytes)) + " bytes cannot hold that many");
+  }
+}
+
+bool isPlyType(const std::string& t) {
+  static const char* const types[] = {"char",  "uchar",  "short", "ushort",  "int",
+                                      "uint",  "float",  "double", "int8",   "uint8",
+                                      "int16", "uint16", "int32", "uint32",  "float32",
+                                      "float64"};
+  return std::find(std::begin(types), std::end(types), t) != std::end(types);
+}
+
+// OpenMesh's PLY header reader loops for ever on many malformed headers (no end_header, a
+// count or version that is not a number, a property without type or name, an unknown
+// keyword after its stream failed, an element count of 2^64), and a property before any
+// element makes it index an empty list. So the header must be exactly the PLY grammar before
+// OpenMesh sees the file: "ply", one "format", then comment/obj_info, "element NAME COUNT"
+// (a count the file's bytes can hold: each element takes at least one) and "property TYPE
+// NAME" / "property list COUNT_TYPE TYPE NAME" lines, then "end_header".
+void checkPlyHeader(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::uintmax_t bytes = std::filesystem::file_size(file);
+  const std::string bad = file.string() + ": not a readable .ply mesh ";
+  auto refuse = [&](int lineNumber, const std::string& why, const std::string& line) {
+    throw InputError(bad + "(header line " + std::to_string(lineNumber) + ": " + why + ": '" +
+                     line + "')");
+  };
+  bool format = false, element = false;
+  int lineNumber = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++lineNumber;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) w.push_back(word);
+    const std::string keyword = w.empty() ? "" : w[0];
+    if (lineNumber == 1) {
+      if (line != "ply") refuse(lineNumber, "the first line must be 'ply'", line);
+    } else if (keyword == "end_header" && w.size() == 1) {
+      if (!format) refuse(lineNumber, "no format line before it", line);
+      return;
+    } else if (keyword == "comment" || keyword == "obj_info") {
+    } else if (keyword == "format") {
+      const bool known = w.size() == 3 && (w[1] == "ascii" || w[1] == "binary_little_endian" ||
+                                           w[1] == "binary_big_endian");
+      if (format || !known || w[2] != "1.0")
+        refuse(lineNumber, "expected one 'format ascii|binary_little_endian|binary_big_endian 1.0'",
+               line);
+      format = true;
+    } else if (keyword == "element") {
+      if (w.size() != 3 || w[2].size() > 19 ||
+          w[2].find_first_not_of("0123456789") != std::string::npos)
+        refuse(lineNumber, "expected 'element NAME COUNT'", line);
+      if (std::stoull(w[2]) > bytes)
+        refuse(lineNumber, "a count the file of " + std::to_string(bytes) + " bytes cannot hold",
+               line);
+      element = true;
+    } else if (keyword == "property") {
+      if (!element) refuse(lineNumber, "a property before any element", line);
+      const bool scalar = w.size() == 3 && isPlyType(w[1]);
+      const bool list = w.size() == 5 && w[1] == "list" && isPlyType(w[2]) && isPlyType(w[3]);
+      if (!scalar && !list)
+        refuse(lineNumber, "expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'",
+               line);
+    } else {
+      refuse(lineNumber, "not a PLY header line", line);
+    }
+  }
+  throw InputError(bad + "(its header has no 'end_header')");
+}
+
+// OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /2/3 ..."):
+// every corner of an "f" line must start with a vertex index.
+void checkObjFaces(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  int lineNumber = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++lineNumber;
+    std::istringstream words(line);
+    std::string keyword, corner;
+    if (!(words >> keyword) || keyword != "f") continue;
+    while (words >> corner) {
+      const std::size_t digit = corner[0] == '-' ? 1 : 0;
+      if (digit >= corner.size() || !std::isdigit(static_cast<unsigned char>(corner[digit])))
+        throw InputError(FileLocation{file.string(), lineNumber},
+                         "a face corner without a vertex index", corner);
+    }
+  }
+}
+
 }  // namespace
 
 TriangleMesh readMesh(const std::filesystem::path& file) {
@@ -113,6 +253,9 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
                      "' (readable: .ply, .obj, .off, .stl)");
   }
   if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
+  if (ext == "off") checkOffCounts(file);
+  if (ext == "ply") checkPlyHeader(file);
+  if (ext == "obj") checkObjFaces(file);
   TriangleMesh mesh;
   RawImporter importer(mesh);
   OM::IO::Options options;
