@@ -493,7 +493,7 @@ TEST_F(BadInput, ImgtoolMergeOfDifferentSizes) {
   ASSERT_EQ(run(MOLTEN_RENDER, "a.pbrt --outfile a.exr --quiet").exitCode, 0);
   ASSERT_EQ(run(MOLTEN_RENDER, "b.pbrt --outfile b.exr --quiet").exitCode, 0);
   expectRefused(run(MOLTEN_IMGTOOL, "merge -o out.exr a.exr b.exr"), 2,
-                {"merge: the images differ in size, window or channels"}, dir_ / "out.exr");
+                {"merge: the images differ in display window or channels"}, dir_ / "out.exr");
 }
 
 TEST_F(BadInput, ImgtoolMissingImageIsAUsageError) {

@@ -54,23 +54,27 @@ std::filesystem::path uniformFieldFile() {
   return fieldFile("uniform", [](double, double, double) { return kEmission; });
 }
 
+// `exact` unless `extra` names the integration: the analytic checks compare with closed forms
+// (the default, stratified, is unbiased but noisy).
+std::string withExact(const std::string& extra) {
+  if (extra.find("integration") != std::string::npos) return extra;
+  return "\"string integration\" \"exact\" " + extra;
+}
+
 std::string volumeLightLine(const std::string& extra = "") {
   return "AreaLightSource \"volume\" \"string filename\" \"" + uniformFieldFile().string() +
-         "\" " + extra + "\n";
+         "\" " + withExact(extra) + "\n";
 }
 
 std::unique_ptr<SceneData> sceneFrom(const std::string& text) {
   return parseScene(text, "test.pbrt", ".", false, [](const std::string&) {});
 }
 
-// `exact` unless lightParams names the integration: the analytic checks need it.
 std::string sphereScene(const std::string& integrator, const std::string& lightParams) {
-  const bool named = lightParams.find("integration") != std::string::npos;
   return "Integrator \"path\" " + integrator +
          "\nCamera \"perspective\"\nWorldBegin\n"
          "Material \"dielectric\" \"float eta\" 1.5\n" +
-         volumeLightLine((named ? "" : "\"string integration\" \"exact\" ") + lightParams) +
-         "Shape \"sphere\" \"float radius\" 1\n";
+         volumeLightLine(lightParams) + "Shape \"sphere\" \"float radius\" 1\n";
 }
 
 struct Estimate {
@@ -178,7 +182,7 @@ TEST(VolumeLight, OpenTriangleMeshHasOneLightPerFaceAndCountsEscapes) {
       "WorldBegin\nTranslate 0 0 3\nMaterial \"interface\"\n"
       "AreaLightSource \"volume\" \"string filename\" \"" +
       uniformFieldFile().filename().string() +
-      "\" \"bool internalemission\" false\n"
+      "\" \"string integration\" \"exact\" \"bool internalemission\" false\n"
       "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
       "\"integer indices\" [0 2 1  0 3 2]\n";
   const auto scene = parseScene(text, "open.pbrt", uniformFieldFile().parent_path(), false,
@@ -439,7 +443,7 @@ TEST(VolumeLight, MidpointConvergesToExactWithMoreSteps) {
   });
   auto line = [&](const std::string& integration) {
     return "AreaLightSource \"volume\" \"string filename\" \"" + wavy.string() + "\" " +
-           integration + "\n";
+           withExact(integration) + "\n";
   };
   const Image exact =
       renderFloorScene({.lightSampler = "uniform", .volumeLight = line("")}, 5);
@@ -469,7 +473,8 @@ TEST(VolumeLight, AFaceEstimatedAtZeroPowerStillContributes) {
   });
   auto line = [&](int powerSamples) {
     return "AreaLightSource \"volume\" \"string filename\" \"" + slab.string() +
-           "\" \"integer powersamples\" " + std::to_string(powerSamples) + "\n";
+           "\" \"string integration\" \"exact\" \"integer powersamples\" " +
+           std::to_string(powerSamples) + "\n";
   };
   auto cubeScene = [&](const std::string& sampler, int powerSamples) {
     return sceneFrom("Integrator \"path\" \"string lightsampler\" \"" + sampler +
