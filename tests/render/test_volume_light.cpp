@@ -340,6 +340,32 @@ TEST(VolumeLight, VolumeLightModeAndReferenceModeAgree) {
   expectAgreement(light, reference, regions, "sphere");
 }
 
+// The default integration (stratified, its jitter a hash of the surface point so that NEE and
+// BSDF hits see the same Le_s) against reference mode with exact integrals, on a field that no
+// step rule integrates exactly: bright under the surface, dark at the centre, so that one
+// midpoint step per chord (which this test must and does catch) would be far too dark.
+TEST(VolumeLight, DefaultStratifiedIntegrationAgreesWithReferenceMode) {
+  const auto shell = fieldFile("shell", [](double x, double y, double z) {
+    const double r2 = x * x + y * y + z * z;
+    return float(4 * r2 * r2);
+  });
+  const std::string line =
+      "AreaLightSource \"volume\" \"string filename\" \"" + shell.string() + "\" ";
+  const std::vector<Region> regions = {
+      {"glass", 9, 15, 7, 13}, {"lit floor", 17, 23, 15, 21}, {"shadow", 1, 5, 13, 18}};
+  const auto light = regionEstimates(
+      [&](std::uint64_t seed) { return renderFloorScene({.volumeLight = line + "\n"}, seed); },
+      regions, 12);
+  const auto reference = regionEstimates(
+      [&](std::uint64_t seed) {
+        return renderFloorScene(
+            {.mode = "reference", .volumeLight = line + "\"string integration\" \"exact\"\n"},
+            seed);
+      },
+      regions, 12);
+  expectAgreement(light, reference, regions, "stratified (default) vs reference");
+}
+
 TEST(VolumeLight, ClosedMeshAgreesWithReferenceForEveryLightSampler) {
   const std::vector<Region> regions = {
       {"glass", 9, 15, 8, 14}, {"lit floor", 17, 23, 15, 21}, {"floor left", 1, 6, 14, 19}};
