@@ -200,6 +200,10 @@ def render(args, build, log, scene_copy):
         cmd += ["--exposure", str(args.exposure)]
     if args.cropwindow:
         cmd += ["--cropwindow"] + [str(v) for v in args.cropwindow]
+    if args.light_cache:
+        cmd += ["--light-cache", args.light_cache]
+    if args.checkpoint_interval:
+        cmd += ["--checkpoint-interval", str(args.checkpoint_interval)]
     log.run("render", cmd)
     log.note(f"picture: {png} (float image: {exr}, statistics: {stats})")
     return exr
@@ -258,6 +262,10 @@ def parser():
     common.add_argument("--exposure", type=float, help="PNG exposure in stops")
     common.add_argument("--cropwindow", type=float, nargs=4, metavar=("X0", "X1", "Y0", "Y1"),
                         help="render only this NDC window of the frame")
+    common.add_argument("--light-cache", metavar="FILE",
+                        help="molten-render's per-face power cache: written if absent, else read")
+    common.add_argument("--checkpoint-interval", type=float, metavar="SECONDS",
+                        help="molten-render writes the image so far this often (for --resume)")
     common.add_argument("--build", help="build folder with apps/ (default: build/release, else build/ci)")
     mesh = sub.add_parser("mesh", parents=[common], help="mesh -> molten-voxelize -> molten-render",
                           description="mesh -> molten-voxelize -> molten-render; arguments after "

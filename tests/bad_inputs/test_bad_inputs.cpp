@@ -446,9 +446,50 @@ TEST_F(BadInput, VoxelizePlyWithoutEndHeader) {
 TEST_F(BadInput, VoxelizeOffWithImpossibleCounts) {
   const fs::path mesh = write("huge.off", "OFF\n3 100000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expectRefused(voxelize(mesh), 2,
-                {"huge.off: the OFF header counts 3 vertices and 1e+08 faces; a file of 44 bytes "
-                 "cannot hold that many"},
+                {"huge.off: the OFF header counts 3 vertices and 100000000 faces; a file of 44 "
+                 "bytes cannot hold that many"},
                 dir_ / "out.vdb");
+}
+
+// OpenMesh's OFF reader loops over its counts on a failed stream, so every departure from plain
+// OFF is refused before it reads the file, with the line at fault.
+TEST_F(BadInput, VoxelizeOffOutsidePlainGrammar) {
+  const std::string tetraBody = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+  const std::string tetraFaces = "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  struct Case {
+    const char* name;
+    std::string text;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"negative.off", "OFF\n-8 l\n", "negative.off:2: expected the counts 'VERTICES FACES EDGES'"},
+      {"variant.off", "COFF\n4 4 0\n" + tetraBody + tetraFaces,
+       "variant.off:1: expected 'OFF' alone on the first line"},
+      {"inline.off", "OFF 4 4 0\n" + tetraBody + tetraFaces,
+       "inline.off:1: expected 'OFF' alone on the first line"},
+      {"comment.off", "OFF\n# a tetrahedron\n4 4 0\n" + tetraBody + tetraFaces,
+       "comment.off:2: comments are not supported in OFF files"},
+      {"nan.off", "OFF\n4 4 0\n0 0 0\nnan 0 0\n0 1 0\n0 0 1\n" + tetraFaces,
+       "nan.off:4: expected a vertex 'X Y Z' of three decimal numbers (got 'nan 0 0')"},
+      {"range.off", "OFF\n4 4 0\n0 0 0\n1e39 0 0\n0 1 0\n0 0 1\n" + tetraFaces,
+       "range.off:4: a vertex coordinate beyond float range"},
+      {"index.off", "OFF\n4 4 0\n" + tetraBody + "3 0 2 1\n3 0 1 4\n3 0 3 2\n3 1 2 3\n",
+       "index.off:8: a face vertex index that is not one of the 4 vertices (got '3 0 1 4')"},
+      {"face.off", "OFF\n4 4 0\n" + tetraBody + "3 0 2 1 3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       "face.off:7: expected a face 'K i1 .. iK' with K >= 3 vertex indices"},
+      {"short.off", "OFF\n4 4 0\n" + tetraBody + "3 0 2 1\n3 0 1 3\n3 0 3 2\n",
+       "short.off: the file ends after 3 of 4 faces"},
+      {"extra.off", "OFF\n4 4 0\n" + tetraBody + tetraFaces + "3 0 1 2\n",
+       "extra.off:11: more lines after the last face than the header counts"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    expectRefused(voxelize(write(c.name, c.text)), 2, {c.message}, dir_ / "out.vdb");
+  }
+  // The same tetrahedron in plain OFF (blank lines and CRLF allowed) is read.
+  const fs::path good = write("good.off", "OFF\r\n4 4 0\r\n\n" + tetraBody + tetraFaces + "\n");
+  const Outcome r = voxelize(good);
+  EXPECT_EQ(r.exitCode, 0) << r.output;
 }
 
 TEST_F(BadInput, VoxelizeEmptyAndUnknownFiles) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -106,52 +107,95 @@ std::string lowerExtension(const std::filesystem::path& file) {
   return ext;
 }
 
-// OpenMesh's OFF reader loops over the face count of the header even past the end of the file,
-// so "OFF 3 100000000 0" would hang it. An ASCII vertex takes at least 6 bytes ("0 0 0\n"), a
-// face 8 ("3 0 1 2\n").
-void checkOffCounts(const std::filesystem::path& file) {
+// A decimal number as std::istream reads one: OpenMesh's OFF reader uses operator>>, which stops
+// silently at "nan", "inf" or hexadecimal and leaves the stream failed.
+bool isDecimal(const std::string& t) {
+  std::size_t i = t.size() > 0 && (t[0] == '+' || t[0] == '-') ? 1 : 0;
+  auto digits = [&] {
+    const std::size_t first = i;
+    while (i < t.size() && std::isdigit(static_cast<unsigned char>(t[i]))) ++i;
+    return i - first;
+  };
+  std::size_t mantissa = digits();
+  if (i < t.size() && t[i] == '.') {
+    ++i;
+    mantissa += digits();
+  }
+  if (mantissa == 0) return false;
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == t.size();
+}
+
+bool isCount(const std::string& t) {
+  return !t.empty() && t.size() <= 9 && t.find_first_not_of("0123456789") == std::string::npos;
+}
+
+// OpenMesh's ASCII OFF reader trusts the file: it loops over the header's counts on a failed
+// stream (a count of "-8" reads as 2^32 - 8 vertices and runs for minutes), reads counts placed on
+// the header line as the first vertex, and cannot skip comments. So the whole file must be plain
+// OFF before OpenMesh sees it: "OFF" alone, "V F E", V lines of three finite decimal numbers and
+// F lines "K i1 .. iK" with K >= 3 indices below V (blank lines anywhere).
+void checkOffFile(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  std::string keyword, word;
-  in >> keyword;
-  const std::size_t off = keyword.find("OFF");  // OpenMesh accepts "OFF" with anything after it
-  if (off == std::string::npos) return;
-  const std::size_t wanted = keyword.find('n') < off ? 3 : 2;  // nOFF: a dimension first
-  std::getline(in, word);  // OpenMesh reads the counts from the lines after the header line
-  // OpenMesh's binary OFF reader (BINARY anywhere on the header line) trusts its binary counts
-  // (2^31 faces on a tiny file hang it); nothing here needs binary OFF, so it is refused.
-  if ((keyword + word).find("BINARY") != std::string::npos)
-    throw InputError(file.string() + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
-  std::vector<double> counts;
-  while (counts.size() < wanted && in >> word) {
-    if (word == "BINARY")
+  int lineNumber = 0;
+  std::string line;
+  std::vector<std::string> w;
+  auto nextLine = [&] {  // the next non-blank line, split into words
+    while (std::getline(in, line)) {
+      ++lineNumber;
+      std::istringstream words(line);
+      w.clear();
+      for (std::string word; words >> word;) w.push_back(word);
+      if (!w.empty()) return true;
+    }
+    return false;
+  };
+  auto refuse = [&](std::string_view why) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    throw InputError(FileLocation{file.string(), lineNumber}, why, quoteForMessage(line));
+  };
+  if (!nextLine() || lineNumber != 1 || w.size() != 1 || w[0] != "OFF") {
+    if (line.find("BINARY") != std::string::npos)
       throw InputError(file.string() + ": binary OFF is not supported (use ASCII OFF, PLY or OBJ)");
-    if (word[0] == '#') {
-      std::getline(in, word);
-      continue;
-    }
-    // Like OpenMesh's stream, a number stops at the first byte that cannot continue it, and
-    // the next one starts there ("3-100000000" is 3 and −10⁸).
-    for (const char* p = word.c_str(); *p && counts.size() < wanted;) {
-      char* end = nullptr;
-      const double v = std::strtod(p, &end);
-      if (end == p) return;  // not counts: OpenMesh reports the malformed header
-      counts.push_back(v);
-      p = end;
-    }
+    refuse("expected 'OFF' alone on the first line (plain ASCII OFF, no ST/C/N/4/n variants)");
   }
-  if (counts.size() < wanted) return;
-  const double vertices = counts[wanted - 2], faces = counts[wanted - 1];
-  const auto bytes = double(std::filesystem::file_size(file));
-  if (!(vertices >= 0 && faces >= 0 && 6 * vertices + 8 * faces <= bytes + 8)) {
-    auto count = [](double c) {
-      std::ostringstream s;
-      s << c;
-      return s.str();
-    };
-    throw InputError(file.string() + ": the OFF header counts " + count(vertices) +
-                     " vertices and " + count(faces) + " faces; a file of " +
-                     std::to_string(std::uint64_t(bytes)) + " bytes cannot hold that many");
+  if (!nextLine()) refuse("the file ends before the 'VERTICES FACES EDGES' counts");
+  if (w[0][0] == '#') refuse("comments are not supported in OFF files");
+  if (w.size() != 3 || !isCount(w[0]) || !isCount(w[1]) || !isCount(w[2]))
+    refuse("expected the counts 'VERTICES FACES EDGES' (three integers below 10^9)");
+  const std::uint64_t vertices = std::stoull(w[0]), faces = std::stoull(w[1]);
+  // An ASCII vertex takes at least 6 bytes ("0 0 0\n"), a face 8 ("3 0 1 2\n").
+  const std::uint64_t bytes = std::filesystem::file_size(file);
+  if (6 * vertices + 8 * faces > bytes + 8) {
+    throw InputError(file.string() + ": the OFF header counts " + w[0] + " vertices and " + w[1] +
+                     " faces; a file of " + std::to_string(bytes) + " bytes cannot hold that many");
   }
+  for (std::uint64_t v = 0; v < vertices; ++v) {
+    if (!nextLine())
+      throw InputError(file.string() + ": the file ends after " + std::to_string(v) + " of " +
+                       std::to_string(vertices) + " vertices");
+    if (w.size() != 3 || !isDecimal(w[0]) || !isDecimal(w[1]) || !isDecimal(w[2]))
+      refuse("expected a vertex 'X Y Z' of three decimal numbers");
+    for (const std::string& c : w)
+      if (!std::isfinite(std::strtof(c.c_str(), nullptr)))
+        refuse("a vertex coordinate beyond float range");
+  }
+  for (std::uint64_t f = 0; f < faces; ++f) {
+    if (!nextLine())
+      throw InputError(file.string() + ": the file ends after " + std::to_string(f) + " of " +
+                       std::to_string(faces) + " faces");
+    if (!isCount(w[0]) || std::stoull(w[0]) < 3 || std::stoull(w[0]) + 1 != w.size())
+      refuse("expected a face 'K i1 .. iK' with K >= 3 vertex indices");
+    for (std::size_t i = 1; i < w.size(); ++i)
+      if (!isCount(w[i]) || std::stoull(w[i]) >= vertices)
+        refuse("a face vertex index that is not one of the " + std::to_string(vertices) +
+               " vertices");
+  }
+  if (nextLine()) refuse("more lines after the last face than the header counts");
 }
 
 bool isPlyType(const std::string& t) {
@@ -253,7 +297,7 @@ TriangleMesh readMesh(const std::filesystem::path& file) {
                      "' (readable: .ply, .obj, .off, .stl)");
   }
   if (std::filesystem::file_size(file) == 0) throw InputError(name + ": the file is empty");
-  if (ext == "off") checkOffCounts(file);
+  if (ext == "off") checkOffFile(file);
   if (ext == "ply") checkPlyHeader(file);
   if (ext == "obj") checkObjFaces(file);
   TriangleMesh mesh;
