@@ -17,7 +17,8 @@ Installs missing Debian packages, builds the tools with the release preset, then
 camera needs, rendered from data/scenes/snail.pbrt: out/snail/snail.png and snail.exr) and
   scripts/pipeline.py csv --out out/sphere-grid --resolution 300 200 --spp 16
 (data/grids/sphere_3x3x3.csv -> VDB -> data/scenes/sphere-grid.pbrt). Logs: out/*/pipeline.log.
-The full-size hero frame is scripts/render-hero.sh (hours); every script has --help.
+The full-size hero frame is scripts/render-hero.sh (2880x1920, 128 spp: about 40 minutes on
+2 cores); every script has --help.
 EOF
   exit 0
 fi

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "molten/core/error.h"
 #include "molten/render/renderer.h"
@@ -211,6 +212,45 @@ TEST(Interrupt, ResumeRefusesAnotherRender) {
                 .find("molten:resolution is '40x24' but this render's is "
                       "'48x24'"),
             std::string::npos);
+}
+
+// The scene hash covers the files the scene reads, not only its own text: a partial render is
+// refused once an included file or a mesh it names has changed.
+TEST(Interrupt, ResumeRefusesChangedInputFiles) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("molten_interrupt_inputs_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+  };
+  const std::string world = sceneText().substr(sceneText().find("LightSource"));
+  const std::string floor = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                            "property float y\nproperty float z\nelement face 1\n"
+                            "property list uchar int vertex_indices\nend_header\n";
+  write("main.pbrt", sceneText().substr(0, sceneText().find("LightSource")) +
+                         "Include \"world.pbrt\"\nShape \"plymesh\" \"string filename\" "
+                         "\"floor.ply\"\n");
+  write("world.pbrt", world);
+  write("floor.ply", floor + "-5 0 -5\n5 0 -5\n5 0 5\n3 0 1 2\n");
+  RenderOptions options = quietOptions();
+  options.stopRequested = stopAfter(2);
+  const Image partial = render(Scene::load(dir / "main.pbrt"), options);
+  auto refusal = [&] {
+    try {
+      checkResumable(partial, "part.exr", Scene::load(dir / "main.pbrt"), quietOptions());
+    } catch (const molten::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal(), "accepted");
+  write("world.pbrt", world + "Shape \"sphere\" \"float radius\" 0.1\n");
+  EXPECT_NE(refusal().find("molten:sceneHash"), std::string::npos);
+  write("world.pbrt", world);
+  EXPECT_EQ(refusal(), "accepted");
+  write("floor.ply", floor + "-5 0 -5\n5 0 -5\n5 0 6\n3 0 1 2\n");
+  EXPECT_NE(refusal().find("molten:sceneHash"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Interrupt, MergeWeighsPartialImagesPerPixel) {

@@ -186,8 +186,7 @@ std::unique_ptr<Light> createLight(const std::string& type, const ParamList& par
     const Param* file = params.find("filename");
     if (params.find("L"))
       throw InputError(file->where, "infinite light: give either \"L\" or \"filename\", not both");
-    const std::filesystem::path path =
-        std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    const std::filesystem::path path = sceneFilePath(name, dir);
     return createEnvironmentLight(path, params.getFloat("scale", 1), transform, file->where);
   }
   throw InputError(where, "unsupported light type; supported: point, spot, distant, infinite",

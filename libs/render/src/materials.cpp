@@ -88,8 +88,7 @@ std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params,
                                                      const std::filesystem::path& dir) {
   const std::string name = params.getString("filename", "");
   if (name.empty()) throw InputError(where, "imagemap needs \"string filename\"");
-  const std::filesystem::path file =
-      std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+  const std::filesystem::path file = sceneFilePath(name, dir);
   const FileLocation at = params.find("filename")->where;
   const std::string encoding =
       params.getString("encoding", file.extension() == ".png" ? "sRGB" : "linear");

@@ -3,6 +3,7 @@
 // asked for, so that a parameter nobody asked for is reported as unsupported, with the list of
 // the ones that are.
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -24,6 +25,12 @@ struct Param {
 };
 
 using WarningSink = std::function<void(const std::string&)>;
+
+// A file named in a scene: absolute, or relative to the directory of the scene file naming it.
+inline std::filesystem::path sceneFilePath(const std::string& name,
+                                           const std::filesystem::path& dir) {
+  return std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+}
 
 class ParamList {
  public:

@@ -200,8 +200,7 @@ class Parser {
     const std::filesystem::path dir = sources_.empty() ? "." : sources_.back().dir;
     if (d == "Include" || d == "Import") {
       const std::string name = expectString(t, "a file name");
-      const std::filesystem::path file =
-          std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+      const std::filesystem::path file = sceneFilePath(name, dir);
       std::error_code ec;
       // Not a device or a pipe: "/dev/zero" or "/dev/stdin" would never end.
       if (!std::filesystem::is_regular_file(file, ec))
@@ -216,6 +215,7 @@ class Parser {
       std::stringstream ss;
       ss << in.rdbuf();
       sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path(), canonical});
+      scene_.inputFiles.push_back(file);
     } else if (d == "Translate") {
       auto v = expectNumbers(t, 3);
       concat(Transform::translate({v[0], v[1], v[2]}));
@@ -343,6 +343,7 @@ class Parser {
       ParamList params = withAttributes(parameters(), "texture");
       textures_[name] = createTexture(className, params, t.where, textures_, dir);
       check(params, "Texture \"" + className + "\"");
+      noteInputFile(params, dir);
     } else if (d == "AreaLightSource") {
       requireWorld(t);
       const std::string type = expectString(t, "an area light type");
@@ -357,6 +358,7 @@ class Parser {
         throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
       addLight(createLight(type, params, t.where, state_.ctm, dir));
       check(params, "LightSource \"" + type + "\"");
+      noteInputFile(params, dir);
     } else if (d == "Shape") {
       requireWorld(t);
       shape(t, dir);
@@ -396,6 +398,14 @@ class Parser {
     return scene_.materials.back().get();
   }
 
+  // A directive's "string filename" (a PLY mesh, an image, an emission grid) is an input of
+  // the image: its content goes into the scene hash that --resume checks.
+  void noteInputFile(const ParamList& params, const std::filesystem::path& dir) {
+    const Param* file = params.find("filename");
+    if (file && file->type == "string" && file->strings.size() == 1)
+      scene_.inputFiles.push_back(sceneFilePath(file->strings[0], dir));
+  }
+
   void addLight(std::unique_ptr<Light> light) {
     light->index = std::uint32_t(scene_.lights.size());
     if (light->type() == LightType::Infinite) scene_.infiniteLights.push_back(light.get());
@@ -408,6 +418,7 @@ class Parser {
     Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir,
                           &scene_.memory);
     check(params, "Shape \"" + type + "\"");
+    noteInputFile(params, dir);
     s.material = state_.material;
     if (currentObject_) {
       if (state_.areaLight)
@@ -430,6 +441,7 @@ class Parser {
       lights = createAreaLights(*state_.areaLight, stored);
     }
     check(state_.areaLight->params, "AreaLightSource \"" + state_.areaLight->type + "\"");
+    noteInputFile(state_.areaLight->params, state_.areaLight->dir);
     if (lights.empty()) return;
     stored.firstLight = std::int64_t(scene_.lights.size());
     for (auto& light : lights) addLight(std::move(light));
@@ -618,11 +630,13 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
-  scene->sourceHash = 0xcbf29ce484222325ull;
-  for (unsigned char c : text) scene->sourceHash = (scene->sourceHash ^ c) * 0x100000001b3ull;
   scene->memory = MemoryBudget(maxMemoryBytes);
   const auto start = Clock::now();
   Parser(*scene, lenient, warn).parse(text, name, dir);
+  ContentHash source;
+  source.text(text);
+  for (const std::filesystem::path& file : scene->inputFiles) source.file(file);
+  scene->sourceHash = source.digest();
   const auto parsed = Clock::now();
 
   scene->accel = std::make_unique<Accel>(scene->shapes);

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <deque>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -75,7 +76,10 @@ struct SceneData {
   // VolumeLight has 1 power sample).
   double volumePower = 0, volumePowerRelativeStandardError = 0;
   std::string lightCacheUse = "none";  // or "read", "written" (light_cache.h)
-  std::uint64_t sourceHash = 0;  // FNV-1a of the scene text (not of included files), for --resume
+  // Files the scene read besides its own text (Include, PLY meshes, images, emission grids) and
+  // the hash of all of their contents with the text, which --resume checks.
+  std::vector<std::filesystem::path> inputFiles;
+  std::uint64_t sourceHash = 0;
   MemoryBudget memory;           // grids and geometry, estimated before they were read
 
   // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.

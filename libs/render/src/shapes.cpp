@@ -169,8 +169,7 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
   } else if (type == "plymesh") {
     const std::string name = params.getString("filename", "");
     if (name.empty()) throw InputError(where, what + " needs \"string filename\"");
-    const std::filesystem::path file =
-        std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+    const std::filesystem::path file = sceneFilePath(name, dir);
     const FileLocation& fileWhere = params.find("filename")->where;
     if (memory)
       memory->addGeometry(plyMemoryEstimate(file, fileWhere), fileWhere,

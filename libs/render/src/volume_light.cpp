@@ -197,8 +197,7 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
   }
   const std::string name = params.getString("filename", "");
   if (name.empty()) throw InputError(spec.where, "volume light: needs \"string filename\"");
-  const std::filesystem::path file =
-      std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : spec.dir / name;
+  const std::filesystem::path file = sceneFilePath(name, spec.dir);
 
   EmissionParams emission;
   emission.L = params.getRgb("L").value_or(Rgb(1));
