@@ -68,7 +68,7 @@ for entry in "${pids[@]}"; do
   pid=${entry%%:*}
   target=${entry#*:}
   if wait "$pid"; then
-    echo "fuzz: $target passed: $(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$out/$target.log" || true)"
+    echo "fuzz: $target passed: $(grep -a -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$out/$target.log" || true)"
   else
     status=1
     echo "fuzz: $target FAILED; its log (build/fuzz/$target.log) ends:"

@@ -491,9 +491,15 @@ TEST(VolumeLight, MidpointConvergesToExactWithMoreSteps) {
 TEST(VolumeLight, AFaceEstimatedAtZeroPowerStillContributes) {
   // Emission only in a thin slab near the cube's top; with one power sample per face some
   // faces' single interior ray misses the slab (estimate 0) although other rays from the same
-  // face cross it. The defensive share keeps those faces selectable by power and bvh, so
-  // light sampling alone (no BSDF-sampled hits to make up for a missing light) still agrees
-  // with uniform selection, which ignores the powers.
+  // face cross it. The defensive share keeps those faces selectable by power and bvh (pmf > 0,
+  // checked below; with the sampler tests' pmf consistency that is what unbiasedness needs), so
+  // light sampling alone (no BSDF-sampled hits to make up for a missing light) with bvh still
+  // agrees with uniform selection, which ignores the powers. `power` is left out of the render
+  // comparison: its selection ignores distance and orientation, so a zero-estimate face (1/11 of
+  // the mean face's share) that lights a floor block is picked and hits the slab a few times per
+  // render, and the block means are heavy-tailed (mostly low, now and then far high: over 128
+  // renders the block z-scores still ranged from -3.4 to +1.9), which a variance estimated from
+  // a few renders cannot bound.
   const auto slab = fieldFile("slab", [](double, double y, double) {
     return y >= 0.5 && y <= 0.7 ? 3.f : 0.f;
   });
@@ -537,11 +543,9 @@ TEST(VolumeLight, AFaceEstimatedAtZeroPowerStillContributes) {
   ASSERT_GE(regions.size(), 6u);
   const auto uniform = regionEstimates([&](std::uint64_t seed) { return render("uniform", seed); },
                                        regions, 8);
-  for (const char* sampler : {"power", "bvh"}) {
-    const auto estimate = regionEstimates(
-        [&](std::uint64_t seed) { return render(sampler, 100 + seed); }, regions, 8);
-    expectAgreement(estimate, uniform, regions, sampler, 4);
-  }
+  const auto bvhEstimate =
+      regionEstimates([&](std::uint64_t seed) { return render("bvh", 100 + seed); }, regions, 8);
+  expectAgreement(bvhEstimate, uniform, regions, "bvh", 4);
 }
 
 TEST(VolumeLight, BvhGivesPositivePmfWhereverAFaceEmitsTowardThePoint) {

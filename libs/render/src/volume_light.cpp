@@ -15,6 +15,7 @@
 #include "materials.h"
 #include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
+#include "sampler.h"
 
 namespace molten::render {
 namespace {
@@ -117,10 +118,21 @@ float VolumeEmitter::escapeLength(const Vec3f& p, const Vec3f& w) const {
 
 std::pair<double, double> VolumeEmitter::luminanceMoments(std::uint32_t prim) const {
   double sum = 0, sum2 = 0;
+  // Each face's Halton points get their own random shift (Cranley-Patterson rotation): with the
+  // same points on every face the faces' errors would be correlated, and the total's standard
+  // error, which sums the faces' variances, would be far too small.
+  const std::uint64_t h = mixBits(prim + 0x9e3779b97f4a7c15ull);
+  const float shift[4] = {float(h & 0xffff) / 65536.f, float((h >> 16) & 0xffff) / 65536.f,
+                          float((h >> 32) & 0xffff) / 65536.f, float(h >> 48) / 65536.f};
+  auto rotate = [](float u, float by) {
+    return std::min(u + by - std::floor(u + by), kOneMinusEpsilon);
+  };
   for (int s = 0; s < powerSamples_; ++s) {
     const std::uint32_t k = std::uint32_t(s) + 1;  // Halton index 0 is the corner (0, 0)
-    const Vec2f uPoint{radicalInverse(k, 2), radicalInverse(k, 3)};
-    const Vec2f uDir{radicalInverse(k, 5), radicalInverse(k, 7)};
+    const Vec2f uPoint{rotate(radicalInverse(k, 2), shift[0]),
+                       rotate(radicalInverse(k, 3), shift[1])};
+    const Vec2f uDir{rotate(radicalInverse(k, 5), shift[2]),
+                     rotate(radicalInverse(k, 7), shift[3])};
     SurfaceInteraction si;
     if (std::holds_alternative<TriangleMesh>(shape_->geometry)) {
       const auto b = sampleUniformTriangle(uPoint);
