@@ -19,6 +19,7 @@ Writes docs/charts/stability_<name>.{csv,png} (or --out-dir; "_quick" names with
 import argparse
 import csv
 import io
+import itertools
 import json
 import os
 import shutil
@@ -154,10 +155,13 @@ def power(args, work):
         base = scene_text((0, 1.6, -3.6), 40, size, vdb, shape, floor=True)
         base = chartlib.set_params(base, 'Integrator "path"', {"string lightsampler": f'"{args.light_sampler}"'})
 
-        def with_samples(n):
-            path = os.path.join(work, f"power_{sigma}_{n}.pbrt")
-            chartlib.write_text(path, chartlib.set_params(base, 'AreaLightSource "volume"',
-                                                          {"integer powersamples": f"[{n}]"}))
+        # The power estimate integrates exactly whatever the light's integration; the renders
+        # use exact integrals, and the default (stratified 4) beside them for the image panel.
+        def with_samples(n, integration="exact"):
+            path = os.path.join(work, f"power_{sigma}_{n}_{integration}.pbrt")
+            chartlib.write_text(path, chartlib.set_params(
+                base, 'AreaLightSource "volume"',
+                {"integer powersamples": f"[{n}]", "string integration": f'"{integration}"'}))
             return path
 
         truth_scene = with_samples(truth_samples)
@@ -165,30 +169,36 @@ def power(args, work):
         truth = chartlib.render(args.build_dir, truth_scene, ref_exr, ref_spp, 999, args.threads)
         truth = truth["volume_light_power"]
         reference = chartlib.rgb(*chartlib.read_exr(args.build_dir, ref_exr))
-        for n in samples:
+        for n, integration in itertools.product(samples, ["exact", "stratified"]):
             exr = os.path.join(work, "power.exr")
-            stats = chartlib.render(args.build_dir, with_samples(n), exr, spp, 1 + n, args.threads)
+            stats = chartlib.render(args.build_dir, with_samples(n, integration), exr, spp, 1 + n,
+                                    args.threads)
             image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
             everything = np.ones(image.shape[:2], bool)
-            rows.append({"contrast_sigma": sigma, "powersamples": n,
+            rows.append({"contrast_sigma": sigma, "powersamples": n, "integration": integration,
                          "total_power": stats["volume_light_power"], "reference_total_power": truth,
                          "power_rel_error": abs(stats["volume_light_power"] - truth) / truth,
                          "reported_rel_stderr": stats["volume_light_power_relative_stderr"],
                          "faces": len(f), "spp": spp,
                          "image_rel_rmse": relative_rmse(image, reference, everything),
                          "nonfinite_samples": stats["nonfinite_samples"]})
-            print(f"power: σ {sigma}, {n} samples: power error {rows[-1]['power_rel_error']:.2e}, "
-                  f"image relRMSE {rows[-1]['image_rel_rmse']:.3f}", file=sys.stderr)
+            print(f"power: σ {sigma}, {n} samples, {integration}: power error "
+                  f"{rows[-1]['power_rel_error']:.2e}, image relRMSE {rows[-1]['image_rel_rmse']:.3f}",
+                  file=sys.stderr)
     fig, axes = plt.subplots(1, 2, figsize=(12.5, 5))
     for sigma in contrasts:
-        sel = [r for r in rows if r["contrast_sigma"] == sigma]
+        sel = [r for r in rows if r["contrast_sigma"] == sigma and r["integration"] == "exact"]
+        strat = [r for r in rows if r["contrast_sigma"] == sigma and r["integration"] == "stratified"]
         x = [r["powersamples"] for r in sel]
         line, = axes[0].plot(x, [max(r["power_rel_error"], 1e-7) for r in sel], "o-", label=f"σ = {sigma}")
         axes[0].plot(x, [r["reported_rel_stderr"] or np.nan for r in sel], ":", color=line.get_color())
-        axes[1].plot(x, [r["image_rel_rmse"] for r in sel], "o-", label=f"σ = {sigma}")
+        axes[1].plot(x, [r["image_rel_rmse"] for r in sel], "o-", color=line.get_color(),
+                     label=f"σ = {sigma}")
+        axes[1].plot(x, [r["image_rel_rmse"] for r in strat], "x--", color=line.get_color())
     axes[0].set_ylabel(f"relative error of the total power (vs {truth_samples} samples);\n"
                        "dotted: the standard error molten-render reports")
-    axes[1].set_ylabel(f"image RMSE / mean, {spp} spp, vs {ref_spp} spp at {truth_samples} samples")
+    axes[1].set_ylabel(f"image RMSE / mean, {spp} spp, vs {ref_spp} spp at {truth_samples} samples;\n"
+                       "solid: exact integration, dashed: the default stratified 4")
     for ax in axes:
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
@@ -201,8 +211,8 @@ def power(args, work):
     worst = max(rows, key=lambda r: r["power_rel_error"])
     summary = (f"- largest total-power error: {worst['power_rel_error']:.1e} at σ {worst['contrast_sigma']}, "
                f"{worst['powersamples']} samples; image relRMSE at σ {contrasts[-1]}: " +
-               ", ".join(f"{r['powersamples']}: {r['image_rel_rmse']:.3f}" for r in rows
-                         if r["contrast_sigma"] == contrasts[-1]))
+               ", ".join(f"{r['powersamples']} {r['integration']}: {r['image_rel_rmse']:.3f}"
+                         for r in rows if r["contrast_sigma"] == contrasts[-1]))
     return rows, list(rows[0].keys()), fig, summary
 
 
