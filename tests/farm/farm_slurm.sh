@@ -27,9 +27,10 @@ for part in "$work"/array/parts/part-*.json; do
   [ "$(json_field "$part" light_cache)" = read ] || fail "$part did not read the light cache"
 done
 
-# 2. One part cancelled while it runs (parts of 256 samples per pixel take seconds); collect
+# 2. One part cancelled while it runs (parts of 1024 samples per pixel: about 1.7 s each on an
+# idle 2-core machine, against 0.1 s between polls; parts of 256 once finished first); collect
 # re-submits only it.
-"$farm" submit "$work/scene/scene.pbrt" --tasks 4 --spp 1024 --out "$work/cancel" "${tools[@]}" \
+"$farm" submit "$work/scene/scene.pbrt" --tasks 4 --spp 4096 --out "$work/cancel" "${tools[@]}" \
   > /dev/null
 array=$(/usr/bin/python3 -c 'import json, sys
 print([j["id"] for j in json.load(open(sys.argv[1]))["jobs"] if j["kind"] == "array"][0])' \
@@ -56,8 +57,8 @@ test ! -e "$work/cancel/parts/part-$(printf %04d "$victim").exr" ||
   fail "collect failed: $(cat "$work/collect.txt")"
 grep -q "1 to re-run ($victim)" "$work/collect.txt" ||
   fail "collect did not re-run only part $victim: $(cat "$work/collect.txt")"
-"$render" "$work/scene/scene.pbrt" --spp 1024 --outfile "$work/single1024.exr" --quiet --nthreads 2
-same_image "$work/cancel/final.exr" "$work/single1024.exr"
+"$render" "$work/scene/scene.pbrt" --spp 4096 --outfile "$work/single4096.exr" --quiet --nthreads 2
+same_image "$work/cancel/final.exr" "$work/single4096.exr"
 "$farm" status "$work/cancel" > "$work/status.txt"
 grep -q "parts: 4/4 done" "$work/status.txt" || fail "status after collect"
 echo "farm_slurm: ok (part $victim of array $array cancelled and collected)"
