@@ -1,6 +1,6 @@
-# The renderer's multithreaded work on one thread and on four; the `tsan` preset runs these
-# (with test_interrupt; suppressions for the uninstrumented Embree in tsan.supp)
-# under ThreadSanitizer (see .ci/run).
+# The renderer's multithreaded work on one thread and on four; the `tsan` preset runs these and
+# test_interrupt under ThreadSanitizer (see .ci/run; suppressions for the uninstrumented Embree
+# in tsan.supp).
 molten_test(test_threads SOURCES test_threads.cpp DEPS molten::render molten::grid TBB::tbb)
 target_include_directories(test_threads PRIVATE ${PROJECT_SOURCE_DIR}/tests/render)
 
