@@ -28,8 +28,7 @@ for part in "$work"/array/parts/part-*.json; do
 done
 
 # 2. One part cancelled while it runs (parts of 1024 samples per pixel: about 1.7 s each on an
-# idle 2-core machine, against 0.1 s between polls; parts of 256 once finished first); collect
-# re-submits only it.
+# idle 2-core machine, against 0.1 s between polls); collect re-submits only it.
 "$farm" submit "$work/scene/scene.pbrt" --tasks 4 --spp 4096 --out "$work/cancel" "${tools[@]}" \
   > /dev/null
 array=$(/usr/bin/python3 -c 'import json, sys
@@ -51,8 +50,15 @@ done
 grep -q "part $victim .*failed (CANCELLED)" "$work/status.txt" ||
   fail "status does not show part $victim cancelled: $(cat "$work/status.txt")"
 test ! -e "$work/cancel/final.exr" || fail "merged despite a cancelled part"
-test ! -e "$work/cancel/parts/part-$(printf %04d "$victim").exr" ||
-  fail "part $victim finished before it was cancelled"
+# The cancelled part may leave the image it had when SIGTERM came (molten-render writes partial
+# images on a signal), but never a complete one.
+victim_part=$work/cancel/parts/part-$(printf %04d "$victim")
+left="no image"
+if [ -e "$victim_part.json" ]; then
+  [ "$(json_field "$victim_part.json" interrupted)" = True ] ||
+    fail "part $victim finished before it was cancelled"
+  left="a partial image"
+fi
 "$farm" collect "$work/cancel" --wait > "$work/collect.txt" ||
   fail "collect failed: $(cat "$work/collect.txt")"
 grep -q "1 to re-run ($victim)" "$work/collect.txt" ||
@@ -61,4 +67,4 @@ grep -q "1 to re-run ($victim)" "$work/collect.txt" ||
 same_image "$work/cancel/final.exr" "$work/single4096.exr"
 "$farm" status "$work/cancel" > "$work/status.txt"
 grep -q "parts: 4/4 done" "$work/status.txt" || fail "status after collect"
-echo "farm_slurm: ok (part $victim of array $array cancelled and collected)"
+echo "farm_slurm: ok (part $victim of array $array cancelled, leaving $left, and collected)"
