@@ -446,8 +446,7 @@ TEST_F(BadInput, VoxelizePlyWithoutEndHeader) {
 TEST_F(BadInput, VoxelizeOffWithImpossibleCounts) {
   const fs::path mesh = write("huge.off", "OFF\n3 100000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expectRefused(voxelize(mesh), 2,
-                {"huge.off: the OFF header counts 3 vertices and 100000000 faces; a file of 44 "
-                 "bytes cannot hold that many"},
+                {"huge.off: the file ends after 1 of 100000000 faces"},
                 dir_ / "out.vdb");
 }
 

@@ -4,16 +4,14 @@
 // oneTBB built with it (scripts/build-tsan-tbb.sh), so a data race fails them too.
 
 #include <gtest/gtest.h>
-#include <openvdb/openvdb.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <numeric>
 #include <string>
 
-#include "molten/grid/vdb_io.h"
 #include "molten/render/renderer.h"
+#include "test_fields.h"
 #include "test_scenes.h"
 
 using namespace molten;
@@ -21,25 +19,12 @@ using namespace molten::render;
 
 namespace {
 
-// An emission field over [-1.2, 1.2]³ that varies in every direction, so that each face of the
-// glass sphere gets a different power and a wrong hand-over between threads shows in the image.
-std::filesystem::path fieldFile() {
-  static const std::filesystem::path path = [] {
-    initializeVdb();
-    auto grid = openvdb::FloatGrid::create(0.f);
-    grid->setName("emission");
-    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
-    auto accessor = grid->getAccessor();
-    for (int i = -12; i <= 12; ++i)
-      for (int j = -12; j <= 12; ++j)
-        for (int k = -12; k <= 12; ++k)
-          accessor.setValue(openvdb::Coord(i, j, k), 1.f + 0.05f * float(i + 2 * j + 3 * k + 40));
-    const auto file = std::filesystem::temp_directory_path() /
-                      ("molten_threads_field_" + std::to_string(::getpid()) + ".vdb");
-    writeGrids(file, {grid});
-    return file;
-  }();
-  return path;
+// An emission field that varies in every direction, so that each face of the glass sphere gets
+// a different power and a wrong hand-over between threads shows in the image.
+std::filesystem::path fieldPath() {
+  return test::fieldFile("ramp", [](double x, double y, double z) {
+    return float(2 + 0.2 * (x + 2 * y + 3 * z));  // 0.2 .. 3.8 over the grid
+  });
 }
 
 // A VolumeLight glass sphere (a triangle mesh, so one light per face) over a diffuse floor with
@@ -57,7 +42,7 @@ std::string sceneText() {
          "  Shape \"sphere\" \"float radius\" 0.2\nAttributeEnd\n"
          "AttributeBegin\n  Material \"dielectric\" \"float eta\" 1.5\n"
          "  AreaLightSource \"volume\" \"string filename\" \"" +
-         fieldFile().string() +
+         fieldPath().string() +
          "\" \"integer powersamples\" 16\n  " +
          test::sphereMesh(0, 0, 0, 1, 8, 12) + "AttributeEnd\n";
 }

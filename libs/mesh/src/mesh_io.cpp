@@ -168,12 +168,6 @@ void checkOffFile(const std::filesystem::path& file) {
   if (w.size() != 3 || !isCount(w[0]) || !isCount(w[1]) || !isCount(w[2]))
     refuse("expected the counts 'VERTICES FACES EDGES' (three integers below 10^9)");
   const std::uint64_t vertices = std::stoull(w[0]), faces = std::stoull(w[1]);
-  // An ASCII vertex takes at least 6 bytes ("0 0 0\n"), a face 8 ("3 0 1 2\n").
-  const std::uint64_t bytes = std::filesystem::file_size(file);
-  if (6 * vertices + 8 * faces > bytes + 8) {
-    throw InputError(file.string() + ": the OFF header counts " + w[0] + " vertices and " + w[1] +
-                     " faces; a file of " + std::to_string(bytes) + " bytes cannot hold that many");
-  }
   for (std::uint64_t v = 0; v < vertices; ++v) {
     if (!nextLine())
       throw InputError(file.string() + ": the file ends after " + std::to_string(v) + " of " +

@@ -600,8 +600,11 @@ void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::p
     volume.attach(*scene.accel);
     const auto estimate = [&] { return volume.estimateFacePowers(quiet); };
     if (cache) {
-      const std::uint64_t key =
-          ContentHash().value(geometry).value(volume.settingsKey).file(volume.gridFile).digest();
+      const std::uint64_t key = ContentHash()
+                                    .value(geometry)
+                                    .value(volume.settingsKey)
+                                    .value(scene.inputFileHashes.at(volume.gridFile))
+                                    .digest();
       volume.setFacePowers(cache->facePowers(i, key, volume.shape().primitiveCount(),
                                              volume.shape().where, estimate));
     } else {
@@ -635,7 +638,11 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   Parser(*scene, lenient, warn).parse(text, name, dir);
   ContentHash source;
   source.text(text);
-  for (const std::filesystem::path& file : scene->inputFiles) source.file(file);
+  for (const std::filesystem::path& file : scene->inputFiles) {
+    auto [it, first] = scene->inputFileHashes.try_emplace(file, 0);
+    if (first) it->second = ContentHash().file(file).digest();
+    source.value(it->second);
+  }
   scene->sourceHash = source.digest();
   const auto parsed = Clock::now();
 

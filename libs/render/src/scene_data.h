@@ -4,6 +4,7 @@
 #include <array>
 #include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -76,9 +77,11 @@ struct SceneData {
   // VolumeLight has 1 power sample).
   double volumePower = 0, volumePowerRelativeStandardError = 0;
   std::string lightCacheUse = "none";  // or "read", "written" (light_cache.h)
-  // Files the scene read besides its own text (Include, PLY meshes, images, emission grids) and
-  // the hash of all of their contents with the text, which --resume checks.
+  // Files the scene read besides its own text (Include, PLY meshes, images, emission grids), the
+  // content hash of each (read once, also by the light cache) and the hash of the text and all
+  // of them, which --resume checks.
   std::vector<std::filesystem::path> inputFiles;
+  std::map<std::filesystem::path, std::uint64_t> inputFileHashes;
   std::uint64_t sourceHash = 0;
   MemoryBudget memory;           // grids and geometry, estimated before they were read
 
