@@ -59,20 +59,26 @@ struct Estimate {
   double mean = 0, standardError = 0;
 };
 
-// The radiance reaching z = −5 along +z at impact parameter b, averaged over n paths.
-Estimate radianceAtImpact(const SceneData& scene, float b, int n, std::uint64_t seed = 7) {
-  const PathIntegrator integrator(scene, 1000, LightStrategy::Mis);
+// The radiance reaching `origin` along direction `dir`, averaged over n paths.
+Estimate radianceAlong(const SceneData& scene, const Vec3f& origin, const Vec3f& dir, int n,
+                       std::uint64_t seed, int maxDepth = 1000) {
+  const PathIntegrator integrator(scene, maxDepth, LightStrategy::Mis);
   PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), seed);
   RayCounters rays;
   double sum = 0, sum2 = 0;
   for (int i = 0; i < n; ++i) {
     sampler.startPixelSample(0, 0, std::uint32_t(i));
-    const double L = integrator.Li({b, 0, -5}, {0, 0, 1}, sampler, rays, nullptr).g;
+    const double L = integrator.Li(origin, dir, sampler, rays, nullptr).g;
     sum += L;
     sum2 += L * L;
   }
   const double mean = sum / n;
   return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
+}
+
+// The radiance reaching z = −5 along +z at impact parameter b, averaged over n paths.
+Estimate radianceAtImpact(const SceneData& scene, float b, int n, std::uint64_t seed = 7) {
+  return radianceAlong(scene, {b, 0, -5}, {0, 0, 1}, n, seed);
 }
 
 // DESIGN §8: chord c = 2R·cosθt with sinθt = b/(R·η), R = 1.
@@ -147,8 +153,8 @@ TEST(VolumeLight, IsOneSidedAndFollowsTheShapeTransform) {
   ASSERT_EQ(moved->lights.size(), 1u);
   const Shape& shape = moved->shapes[0];
   const SurfaceInteraction si = shape.interaction(0, 0, 0, {0, 0, 2}, {}, 0, false);
-  EXPECT_GT(moved->lights[0]->L(si, {0, 0, 1}).g, 0);
-  EXPECT_EQ(moved->lights[0]->L(si, {0, 0, -1}).g, 0);  // toward the inside: nothing
+  EXPECT_GT(moved->lights[0]->L(si, {0, 0, 1}, 0.5f).g, 0);
+  EXPECT_EQ(moved->lights[0]->L(si, {0, 0, -1}, 0.5f).g, 0);  // toward the inside: nothing
 }
 
 TEST(VolumeLight, OpenTriangleMeshHasOneLightPerFaceAndCountsEscapes) {
@@ -238,7 +244,7 @@ Image renderFloorScene(const FloorScene& f, std::uint64_t seed, std::uint64_t* e
       "LookAt 0 4 -6  0 0.5 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
       "Film \"rgb\" \"integer xresolution\" 24 \"integer yresolution\" 24\n"
       "Sampler \"independent\" \"integer pixelsamples\" 32\n"
-      "Integrator \"path\" \"integer maxdepth\" 8 \"string volumemode\" \"" + f.mode +
+      "Integrator \"path\" \"integer maxdepth\" 64 \"string volumemode\" \"" + f.mode +
       "\" \"string lightsampler\" \"" + f.lightSampler + "\"\n"
       "WorldBegin\n"
       "LightSource \"point\" \"point3 from\" [4 5 0] \"rgb I\" [20 20 20]\n"
@@ -542,12 +548,247 @@ TEST(VolumeLight, BvhGivesPositivePmfWhereverAFaceEmitsTowardThePoint) {
       const Light& light = *scene->areaLight(0, f);
       const auto b = sampleUniformTriangle({unit(rng), unit(rng)});
       const SurfaceInteraction si = shape.interaction(f, b[1], b[2], {}, {}, 0, false);
-      if (light.L(si, normalize(ctx.p - si.p)).isBlack()) continue;
+      if (light.L(si, normalize(ctx.p - si.p), 0.5f).isBlack()) continue;
       ++emitting;
       EXPECT_GT(scene->lightSampler->pmf(ctx, light), 0) << "face " << f;
     }
   }
   EXPECT_GT(emitting, 1000);
+}
+
+
+// --- The whole interior chain by next-event estimation (issue 13 A) -------------------------
+
+// Irradiance at the foot of the axis of a sphere (R = 1, centre at height D) from its exiting
+// radiance L(b) at impact parameter b, by Simpson's rule over the cone: E = 2π ∫ L cos α sin α dα.
+double sphereIrradiance(double D, const std::function<double(double)>& radianceAtImpact) {
+  const double alphaMax = std::asin(1 / D);
+  const int n = 20000;  // even
+  double sum = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double a = alphaMax * i / n;
+    const double w = i == 0 || i == n ? 1 : (i % 2 ? 4 : 2);
+    sum += w * radianceAtImpact(D * std::sin(a)) * std::cos(a) * std::sin(a);
+  }
+  return 2 * M_PI * sum * alphaMax / (3 * n);
+}
+
+// The radiance a white diffuse floor point at the origin reflects toward (2, 0.5, 0) under the
+// glowing sphere at height D, estimated with `strategy` over n paths (direct light only).
+Estimate floorRadianceUnderSphere(LightStrategy strategy, double D, const std::string& light,
+                                  int n, std::uint64_t seed) {
+  const auto scene = sceneFrom(
+      "Integrator \"path\" \"integer maxdepth\" 1\nCamera \"perspective\"\nWorldBegin\n"
+      "Material \"diffuse\" \"rgb reflectance\" [1 1 1]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [-1 0 -1  1 0 -1  1 0 1  -1 0 1] "
+      "\"integer indices\" [0 2 1  0 3 2]\n"
+      "Material \"dielectric\" \"float eta\" 1.5\n" +
+      volumeLightLine(light) + "Translate 0 " + std::to_string(D) +
+      " 0\nShape \"sphere\" \"float radius\" 1\n");
+  const PathIntegrator integrator(*scene, 1, strategy);
+  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), seed);
+  RayCounters rays;
+  const Vec3f eye{2, 0.5f, 0};
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    sampler.startPixelSample(0, 0, std::uint32_t(i));
+    const double L = integrator.Li(eye, normalize(-eye), sampler, rays, nullptr).g;
+    sum += L;
+    sum2 += L * L;
+  }
+  const double mean = sum / n;
+  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
+}
+
+TEST(VolumeLight, NextEventEstimationCarriesTheWholeInteriorChain) {
+  // The full model's exiting radiance is e·c/η² (the Fresnel series cancels), the single
+  // segment's (1 − F)·e·c/η²: the floor's radiance E/π from either, by light sampling alone, by
+  // BSDF sampling alone and by MIS. Light sampling alone can only find the internal
+  // reflections' share if Le_s holds it.
+  const double D = 2.5;
+  auto fullModel = [](double b) { return kEmission * chord(float(b)) / (kEta * kEta); };
+  auto singleSegment = [&](double b) {
+    return (1 - frDielectric(float(std::sqrt(1 - b * b)), kEta)) * fullModel(b);
+  };
+  const double full = sphereIrradiance(D, fullModel) / M_PI;
+  const double single = sphereIrradiance(D, singleSegment) / M_PI;
+  ASSERT_GT(full - single, 0.03 * full) << "the internal reflections' share must be resolvable";
+  std::uint64_t seed = 21;
+  for (const auto strategy :
+       {LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly, LightStrategy::Mis}) {
+    // BSDF sampling alone finds the ball on ~15 % of its paths: it needs many more of them.
+    const int n = strategy == LightStrategy::BsdfSamplingOnly ? 1000000 : 40000;
+    for (const auto& [light, expected] : {std::pair{std::string(""), full},
+                                          std::pair{std::string("\"bool internalemission\" false"),
+                                                    single}}) {
+      const Estimate L = floorRadianceUnderSphere(strategy, D, light, n, seed++);
+      ASSERT_LT(4 * L.standardError, 0.015 * expected) << "too few paths for the tolerance";
+      EXPECT_NEAR(L.mean, expected, std::max(4 * L.standardError, 2e-4 * expected))
+          << "strategy " << int(strategy) << ", " << (light.empty() ? "full" : "single");
+    }
+  }
+}
+
+// Per-sample relative variance (variance over squared mean) of the floor's radiance under a
+// small glowing ball, a 19,800-face UV sphere of radius 0.2, summed over a few floor points.
+double floorRelativeVariance(const std::string& lightParams) {
+  const auto scene = sceneFrom(
+      "Integrator \"path\" \"integer maxdepth\" 5\nCamera \"perspective\"\nWorldBegin\n"
+      "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [-4 0 -4  4 0 -4  4 0 4  -4 0 4] "
+      "\"integer indices\" [0 2 1  0 3 2]\n"
+      "Material \"dielectric\" \"float eta\" 1.5\n" +
+      volumeLightLine(lightParams) + test::sphereMesh(0, 1.2, 0, 0.2, 100, 100));
+  const PathIntegrator integrator(*scene, 5, LightStrategy::Mis);
+  const int n = 20000;
+  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), 5);
+  RayCounters rays;
+  double relativeVariance = 0;
+  for (const float x : {0.f, 0.3f, 0.8f}) {
+    const Vec3f target{x, 0, 0.1f}, eye{x + 1, 1, -1};
+    double sum = 0, sum2 = 0;
+    for (int i = 0; i < n; ++i) {
+      sampler.startPixelSample(int(10 * x), 0, std::uint32_t(i));
+      const double L = integrator.Li(eye, normalize(target - eye), sampler, rays, nullptr).g;
+      sum += L;
+      sum2 += L * L;
+    }
+    const double mean = sum / n;
+    relativeVariance += (sum2 / n - mean * mean) / (mean * mean);
+  }
+  return relativeVariance;
+}
+
+TEST(VolumeLight, FullChainCostsTheFloorLittleVariance) {
+  // Before the chain was in Le_s, the light of the internal reflections reached the floor only
+  // by BSDF-sampled paths that hit the small ball: 95 % of the floor's variance. With the chain
+  // in Le_s, light sampling finds it. The faceted ball lets light that total internal
+  // reflection would trap in a true sphere leak out (a third more light on the floor, with
+  // more directional structure), so the variances are compared relative to the means.
+  const double chain = floorRelativeVariance("\"string integration\" \"stratified\"");
+  const double single =
+      floorRelativeVariance("\"string integration\" \"stratified\" \"bool internalemission\" false");
+  EXPECT_GT(chain, 0);
+  EXPECT_LT(chain, 2 * single) << "chain " << chain << ", single segment " << single;
+}
+
+// --- Correctness (issue 13 B) ------------------------------------------------------------------
+
+// A small diffuse area light above a floor, with an "interface" sphere between them (or not).
+Image renderInterfaceScene(bool withInterface, const std::string& interfaceLight,
+                           LightStrategy strategy, std::uint64_t seed) {
+  std::string text =
+      "LookAt 0 3 -3  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
+      "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 64\n"
+      "Integrator \"path\" \"integer maxdepth\" 3\nWorldBegin\n"
+      "Material \"diffuse\" \"rgb reflectance\" [0.5 0.5 0.5]\n"
+      "Shape \"trianglemesh\" \"point3 P\" [-3 0 -3  3 0 -3  3 0 3  -3 0 3] "
+      "\"integer indices\" [0 2 1  0 3 2]\n"
+      "AttributeBegin\nTranslate 0 2 0\nAreaLightSource \"diffuse\" \"rgb L\" [40 40 40]\n"
+      "Shape \"sphere\" \"float radius\" 0.1\nAttributeEnd\n";
+  if (withInterface)
+    text += "AttributeBegin\nTranslate 0 1 0\nMaterial \"interface\"\n" + interfaceLight +
+            "Shape \"sphere\" \"float radius\" 0.5\nAttributeEnd\n";
+  RenderOptions options;
+  options.quiet = true;
+  options.seed = seed;
+  options.strategy = strategy;
+  return molten::render::render(Scene::fromString(text, "interface.pbrt"), options);
+}
+
+TEST(VolumeLight, InterfacesAreInvisible) {
+  // An "interface" has no surface: with and without it the image is the same for every
+  // strategy. Before, a path crossing it was treated as after a specular bounce, so the light
+  // it then hit was counted at full weight on top of NEE: the floor under it twice as bright.
+  const std::vector<Region> regions = {{"under", 6, 10, 8, 13}, {"aside", 0, 4, 8, 13}};
+  for (const auto strategy :
+       {LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly, LightStrategy::Mis}) {
+    const auto without = regionEstimates(
+        [&](std::uint64_t seed) { return renderInterfaceScene(false, "", strategy, seed); },
+        regions, 6);
+    const auto with = regionEstimates(
+        [&](std::uint64_t seed) { return renderInterfaceScene(true, "", strategy, 50 + seed); },
+        regions, 6);
+    expectAgreement(with, without, regions, "strategy " + std::to_string(int(strategy)), 4);
+  }
+}
+
+TEST(VolumeLight, ShadowRaysThroughAnAbsorbingInterfaceAreAttenuated) {
+  // σa > 0 and no emission: light sampling must attenuate its shadow rays as the paths are
+  // attenuated inside, so NEE alone and BSDF sampling alone agree; and the sphere's shadow is
+  // really darker than the open floor.
+  const std::string absorbing =
+      volumeLightLine("\"float scale\" 0 \"float sigma_a\" 1.5 \"bool internalemission\" false");
+  const std::vector<Region> regions = {{"under", 6, 10, 8, 13}, {"aside", 0, 4, 8, 13}};
+  const auto nee = regionEstimates(
+      [&](std::uint64_t seed) {
+        return renderInterfaceScene(true, absorbing, LightStrategy::LightSamplingOnly, seed);
+      },
+      regions, 6);
+  const auto bsdf = regionEstimates(
+      [&](std::uint64_t seed) {
+        return renderInterfaceScene(true, absorbing, LightStrategy::BsdfSamplingOnly, 50 + seed);
+      },
+      regions, 6);
+  expectAgreement(nee, bsdf, regions, "NEE vs BSDF sampling", 4);
+  const auto open = regionEstimates(
+      [&](std::uint64_t seed) {
+        return renderInterfaceScene(false, "", LightStrategy::LightSamplingOnly, seed);
+      },
+      regions, 3);
+  EXPECT_LT(nee[0].first, 0.6 * open[0].first) << "the absorbing sphere shades the floor";
+}
+
+TEST(VolumeLight, RoughGlassIsRefused) {
+  try {
+    sceneFrom("Camera \"perspective\"\nWorldBegin\n"
+              "Material \"dielectric\" \"float eta\" 1.5 \"float roughness\" 0.4\n" +
+              volumeLightLine() + "Shape \"sphere\"\n");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("test.pbrt:4"), std::string::npos) << what;  // the light's line
+    EXPECT_NE(what.find("test.pbrt:3"), std::string::npos) << what;  // the material's line
+    EXPECT_NE(what.find("roughness"), std::string::npos) << what;
+  }
+}
+
+TEST(VolumeLight, SmoothShadedSilhouettesAgreeWithReferenceMode) {
+  // A coarse mesh sphere with radial vertex normals, seen where the shading normal turns away
+  // from the viewer while the geometric normal does not (as at silhouettes). Le_s and the
+  // path's glass bounces must use the same normal there: before, Le_s was 0 while the path
+  // still counted its entry as already in Le_s, so that light was lost.
+  const std::string smooth = test::sphereMesh(0, 0, 0, 1, 6, 8, 1);
+  const std::string glass = "Material \"dielectric\" \"float eta\" 1.5\n";
+  const auto light = sceneFrom("Camera \"perspective\"\nWorldBegin\n" + glass + volumeLightLine() +
+                               smooth);
+  const auto reference = sceneFrom("Integrator \"path\" \"string volumemode\" \"reference\"\n"
+                                   "Camera \"perspective\"\nWorldBegin\n" + glass +
+                                   volumeLightLine() + smooth);
+  // Le_s's chain ends after 64 segments (total internal reflection traps chains that shading
+  // normals let in): so do the reference paths here.
+  const int maxDepth = 64;
+  const Shape& shape = light->shapes[0];
+  std::uint64_t seed = 31;
+  int tested = 0;
+  for (std::uint32_t f = 0; f < shape.primitiveCount(); f += 9) {
+    const SurfaceInteraction si = shape.interaction(f, 0.15f, 0.15f, {}, {}, 0, false);
+    const Vec3f tilt = si.ns - si.n * dot(si.ns, si.n);  // where the shading normal leans
+    if (length(tilt) < 0.1f) continue;
+    const Vec3f t = normalize(tilt);
+    // Half way between grazing and where ns·ωo changes sign: n·ωo > 0 > ns·ωo.
+    const Vec3f wo = normalize(si.n * (0.5f * length(tilt) / dot(si.ns, si.n)) - t);
+    ASSERT_GT(dot(si.n, wo), 0);
+    ASSERT_LT(dot(si.ns, wo), 0);
+    const Estimate l = radianceAlong(*light, si.p + wo * 5.f, -wo, 4000, seed++, maxDepth);
+    const Estimate r = radianceAlong(*reference, si.p + wo * 5.f, -wo, 4000, seed++, maxDepth);
+    tested += l.mean > 0;
+    EXPECT_NEAR(l.mean, r.mean, std::max(4 * std::hypot(l.standardError, r.standardError),
+                                         1e-3 * r.mean))
+        << "face " << f;
+  }
+  EXPECT_GE(tested, 6);
 }
 
 }  // namespace

@@ -95,7 +95,8 @@ struct Accel::Impl {
   }
 };
 
-Accel::Accel(const std::deque<Shape>& shapes) : impl_(std::make_unique<Impl>()) {
+Accel::Accel(const std::deque<Shape>& shapes)
+    : impl_(std::make_unique<Impl>()), shapes_(&shapes) {
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
   impl_->scene = rtcNewScene(impl_->device);

@@ -27,12 +27,15 @@ class Accel {
   // True when something other than an "interface" surface lies on the segment o + t d, t < tMax.
   bool occluded(const Vec3f& o, const Vec3f& d, float tMax) const;
   const Bounds3f& bounds() const { return bounds_; }
+  // The shape a hit's `shape` index names.
+  const Shape& shape(std::uint32_t id) const { return (*shapes_)[id]; }
   // The RTCScene, for benchmarks that trace bare rays against the same scene.
   void* embreeScene() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  const std::deque<Shape>* shapes_;
   Bounds3f bounds_;
 };
 

@@ -1,11 +1,12 @@
 #pragma once
 // Area lights: one light per primitive of a shape, sampled by area (triangles) or by solid angle
 // (spheres, pbrt-v4's Sphere::Sample). What the surface emits is a small `Emission` policy:
-//   Rgb L(const SurfaceInteraction& si, const Vec3f& w) const;  // radiance leaving si toward w
+//   Rgb L(const SurfaceInteraction& si, const Vec3f& w, float u) const;  // leaving si toward w
 //   float phi(const Shape& shape, std::uint32_t prim) const;     // power of one primitive
 //   bool emitsBothSides() const;  // else only toward the side the oriented normal points to
 // so the diffuse light and the VolumeLight share the sampling and its pdf, and a light is only
 // a pointer to its shape, a primitive index and the policy (no copies of mesh or field).
+// sampleLi leaves L to Light::Li (LightLiSample::surface): only a point on the emitting side.
 
 #include <cstdint>
 #include <optional>
@@ -13,6 +14,12 @@
 #include "lights.h"
 
 namespace molten::render {
+
+// Whether a light whose emission is `e` can emit from si toward w (its side, for one-sided ones).
+template <class Emission>
+bool emitsToward(const Emission& e, const SurfaceInteraction& si, const Vec3f& w) {
+  return e.emitsBothSides() || dot(si.n, w) > 0;
+}
 
 template <class Emission>
 class TriangleLight final : public Light {
@@ -33,10 +40,8 @@ class TriangleLight final : public Light {
     const Vec3f wi = d / std::sqrt(d2);
     const SurfaceInteraction si = shape_->interaction(tri_, b[1], b[2], p, {}, 0, false);
     const float cosLight = absDot(si.n, wi);
-    if (cosLight == 0) return std::nullopt;
-    const Rgb Le = emission_.L(si, -wi);
-    if (Le.isBlack()) return std::nullopt;
-    return LightLiSample{Le, wi, d2 / (cosLight * area_), si.p};
+    if (cosLight == 0 || !emitsToward(emission_, si, -wi)) return std::nullopt;
+    return LightLiSample{{}, wi, d2 / (cosLight * area_), si.p, si};
   }
   float pdfLi(const LightSampleContext& ctx, const Vec3f& wi, const Vec3f& pLight,
               const Vec3f& nLight) const override {
@@ -44,8 +49,8 @@ class TriangleLight final : public Light {
     if (cosLight == 0) return 0;
     return lengthSquared(pLight - ctx.p) / (cosLight * area_);
   }
-  Rgb L(const SurfaceInteraction& si, const Vec3f& w) const override {
-    return emission_.L(si, w);
+  Rgb L(const SurfaceInteraction& si, const Vec3f& w, float u) const override {
+    return emission_.L(si, w, u);
   }
   void preprocess(const Bounds3f&) override { phi_ = emission_.phi(*shape_, tri_); }
   float phi() const override { return phi_; }
@@ -102,10 +107,8 @@ class SphereLight final : public Light {
       const Vec3f wi = d / std::sqrt(d2);
       const SurfaceInteraction si = shape_->interaction(0, 0, 0, p, {}, 0, false);
       const float cosLight = absDot(si.n, wi);
-      if (cosLight == 0) return std::nullopt;
-      const Rgb Le = emission_.L(si, -wi);
-      if (Le.isBlack()) return std::nullopt;
-      return LightLiSample{Le, wi, d2 / (cosLight * sphere.area()), si.p};
+      if (cosLight == 0 || !emitsToward(emission_, si, -wi)) return std::nullopt;
+      return LightLiSample{{}, wi, d2 / (cosLight * sphere.area()), si.p, si};
     }
     const float dc = std::sqrt(dc2);
     const float sinThetaMax = r / dc, sin2ThetaMax = sinThetaMax * sinThetaMax;
@@ -126,9 +129,8 @@ class SphereLight final : public Light {
     const SurfaceInteraction si = shape_->interaction(0, 0, 0, c + frame.fromLocal(-w) * r, {}, 0,
                                                       false);
     const Vec3f wi = normalize(si.p - ctx.p);
-    const Rgb Le = emission_.L(si, -wi);
-    if (Le.isBlack()) return std::nullopt;
-    return LightLiSample{Le, wi, 1 / (2 * kPi * oneMinusCosThetaMax), si.p};
+    if (!emitsToward(emission_, si, -wi)) return std::nullopt;
+    return LightLiSample{{}, wi, 1 / (2 * kPi * oneMinusCosThetaMax), si.p, si};
   }
   float pdfLi(const LightSampleContext& ctx, const Vec3f& wi, const Vec3f& pLight,
               const Vec3f& nLight) const override {
@@ -145,8 +147,8 @@ class SphereLight final : public Light {
         sin2ThetaMax < 0.00068523f ? sin2ThetaMax / 2 : 1 - cosThetaMax;
     return 1 / (2 * kPi * oneMinusCosThetaMax);
   }
-  Rgb L(const SurfaceInteraction& si, const Vec3f& w) const override {
-    return emission_.L(si, w);
+  Rgb L(const SurfaceInteraction& si, const Vec3f& w, float u) const override {
+    return emission_.L(si, w, u);
   }
   void preprocess(const Bounds3f&) override { phi_ = emission_.phi(*shape_, 0); }
   float phi() const override { return phi_; }

@@ -19,7 +19,6 @@ float sinPhi(const Vec3f& w) {
   return s == 0 ? 0 : std::clamp(w.y / s, -1.f, 1.f);
 }
 bool sameHemisphere(const Vec3f& a, const Vec3f& b) { return a.z * b.z > 0; }
-Vec3f reflect(const Vec3f& wo, const Vec3f& n) { return -wo + n * (2 * dot(wo, n)); }
 
 float frComplex(float cosThetaI, std::complex<float> eta) {
   using Complex = std::complex<float>;

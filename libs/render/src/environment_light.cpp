@@ -85,7 +85,7 @@ class EnvironmentLight final : public Light {
     const float pdf = texelPdf(x, y);
     if (pdf == 0) return std::nullopt;
     return LightLiSample{texel(x, y) * scale_, wi, pdf,
-                         ctx.p + wi * (2 * radius_ + length(ctx.p - center_))};
+                         ctx.p + wi * (2 * radius_ + length(ctx.p - center_)), {}};
   }
 
   float pdfLi(const LightSampleContext&, const Vec3f& wi, const Vec3f&,

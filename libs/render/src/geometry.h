@@ -31,6 +31,8 @@ inline Vec3f abs(const Vec3f& v) { return {std::fabs(v.x), std::fabs(v.y), std::
 inline float absDot(const Vec3f& a, const Vec3f& b) { return std::fabs(dot(a, b)); }
 inline Vec3f faceForward(const Vec3f& n, const Vec3f& v) { return dot(n, v) < 0 ? -n : n; }
 inline float maxComponent(const Vec3f& v) { return std::max(v.x, std::max(v.y, v.z)); }
+// The mirror reflection of wo about n.
+inline Vec3f reflect(const Vec3f& wo, const Vec3f& n) { return -wo + n * (2 * dot(wo, n)); }
 
 // Machine-epsilon bound of n floating-point operations (pbrt's gamma(n)).
 constexpr float gamma(int n) {

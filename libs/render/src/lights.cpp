@@ -5,7 +5,10 @@
 
 namespace molten::render {
 
-Rgb Light::L(const SurfaceInteraction&, const Vec3f&) const { return {}; }
+Rgb Light::L(const SurfaceInteraction&, const Vec3f&, float) const { return {}; }
+Rgb Light::Li(const LightLiSample& ls, float u) const {
+  return ls.surface ? L(*ls.surface, -ls.wi, u) : ls.L;
+}
 Rgb Light::Le(const Vec3f&) const { return {}; }
 
 namespace {
@@ -19,7 +22,7 @@ Rgb readEmission(const ParamList& params, const char* name) {
 struct DiffuseEmission {
   Rgb Le;
   bool twoSided = false;
-  Rgb L(const SurfaceInteraction& si, const Vec3f& w) const {
+  Rgb L(const SurfaceInteraction& si, const Vec3f& w, float) const {
     return twoSided || dot(si.n, w) > 0 ? Le : Rgb();
   }
   float phi(const Shape& shape, std::uint32_t prim) const {
@@ -45,7 +48,7 @@ class PointLight final : public Light {
     const Vec3f d = p_ - ctx.p;
     const float d2 = lengthSquared(d);
     if (d2 == 0) return std::nullopt;
-    return LightLiSample{I_ / d2, d / std::sqrt(d2), 1, p_};
+    return LightLiSample{I_ / d2, d / std::sqrt(d2), 1, p_, {}};
   }
   float pdfLi(const LightSampleContext&, const Vec3f&, const Vec3f&, const Vec3f&) const override {
     return 0;
@@ -74,7 +77,7 @@ class SpotLight final : public Light {
     const Vec3f wi = d / std::sqrt(d2);
     const Rgb I = I_ * falloff(dot(-wi, axis_));
     if (I.isBlack()) return std::nullopt;
-    return LightLiSample{I / d2, wi, 1, p_};
+    return LightLiSample{I / d2, wi, 1, p_, {}};
   }
   float pdfLi(const LightSampleContext&, const Vec3f&, const Vec3f&, const Vec3f&) const override {
     return 0;
@@ -113,7 +116,7 @@ class DistantLight final : public Light {
     radius_ = b.empty() ? 0 : length(b.hi - center_);
   }
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f) const override {
-    return LightLiSample{L_, w_, 1, ctx.p + w_ * (2 * radius_ + length(ctx.p - center_))};
+    return LightLiSample{L_, w_, 1, ctx.p + w_ * (2 * radius_ + length(ctx.p - center_)), {}};
   }
   float pdfLi(const LightSampleContext&, const Vec3f&, const Vec3f&, const Vec3f&) const override {
     return 0;
@@ -138,7 +141,7 @@ class UniformInfiniteLight final : public Light {
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const override {
     const Vec3f wi = sampleUniformSphere(u);
     return LightLiSample{L_, wi, kUniformSpherePdf,
-                         ctx.p + wi * (2 * radius_ + length(ctx.p - center_))};
+                         ctx.p + wi * (2 * radius_ + length(ctx.p - center_)), {}};
   }
   float pdfLi(const LightSampleContext&, const Vec3f&, const Vec3f&, const Vec3f&) const override {
     return kUniformSpherePdf;

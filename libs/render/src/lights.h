@@ -24,10 +24,13 @@ struct LightSampleContext {
 };
 
 struct LightLiSample {
-  Rgb L;
+  Rgb L;          // the radiance arriving, unless `surface` defers it (see Light::Li)
   Vec3f wi;       // unit direction from the reference point toward the light
   float pdf = 0;  // solid angle density (1 for delta lights)
   Vec3f pLight;   // point on the light (for an infinite or distant light: far along wi)
+  // Area lights: the sampled surface point, whose radiance Light::Li evaluates only when asked,
+  // so that a sample that the BSDF or an occluder rejects costs no VolumeLight interior ray.
+  std::optional<SurfaceInteraction> surface;
 };
 
 // Where a light is and where it emits (pbrt-v4's LightBounds): every emitting point lies in
@@ -58,8 +61,11 @@ class Light {
   // Density of sampleLi choosing direction wi, which reaches the light at pLight (normal nLight).
   virtual float pdfLi(const LightSampleContext& ctx, const Vec3f& wi, const Vec3f& pLight,
                       const Vec3f& nLight) const = 0;
-  // Radiance leaving an area light's surface point si toward w.
-  virtual Rgb L(const SurfaceInteraction& si, const Vec3f& w) const;
+  // Radiance leaving an area light's surface point si toward w; `u` is a sample dimension for
+  // lights whose radiance is itself estimated (the VolumeLight's stratified integral).
+  virtual Rgb L(const SurfaceInteraction& si, const Vec3f& w, float u) const;
+  // The radiance a sample of sampleLi brings (evaluating a deferred area light's L with `u`).
+  Rgb Li(const LightLiSample& ls, float u) const;
   // Radiance arriving along an escaped ray with direction dir (infinite lights).
   virtual Rgb Le(const Vec3f& dir) const;
   // Emitted power (luminance), for power-proportional light selection; valid after preprocess.

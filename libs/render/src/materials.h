@@ -33,6 +33,7 @@ class Material {
   virtual Bxdf bxdf(Vec2f uv) const = 0;
   // Whether bxdf() depends on uv (so that hits can skip computing it).
   virtual bool usesUv() const { return false; }
+  FileLocation where;  // of the Material or MakeNamedMaterial directive
 };
 
 // Creates a material; returns nullptr for "interface" (a boundary without scattering).

@@ -394,6 +394,7 @@ class Parser {
     std::unique_ptr<Material> m = createMaterial(type, params, where, textures_);
     check(params, "Material \"" + type + "\"");
     if (!m) return nullptr;  // interface
+    m->where = where;
     scene_.materials.push_back(std::move(m));
     return scene_.materials.back().get();
   }

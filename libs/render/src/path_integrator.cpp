@@ -7,45 +7,80 @@ namespace {
 constexpr float kShadowEpsilon = 1e-4f;  // pbrt-v4's ShadowEpsilon
 constexpr int kMaxInterfaceCrossings = 256;
 
-// Where the ray being traced runs relative to VolumeLight glass (DESIGN §8).
-enum class Interior {
-  No,     // outside glass, or not known to be inside
-  First,  // refracted in from outside: its emission is already part of Le_s at the entry point
-  Later,  // after an internal reflection (or started inside)
-};
-
-// The kind of the segment leaving a vertex on `shape` (normal n) toward wi, arriving from wo.
-Interior nextInterior(const Shape& shape, const Vec3f& n, const Vec3f& wo, const Vec3f& wi) {
-  if (!shape.volume || dot(n, wi) >= 0) return Interior::No;
-  return dot(n, wo) > 0 ? Interior::First : Interior::Later;
-}
-
 Rgb albedoOf(const Bxdf& bxdf) {
   if (const auto* d = std::get_if<DiffuseBxdf>(&bxdf)) return d->R;
   if (const auto* c = std::get_if<ConductorBxdf>(&bxdf)) return frConductor(1, c->eta, c->k);
   return Rgb(1);
 }
+
+bool absorbingInterfaces(const SceneData& scene) {
+  for (const Shape& shape : scene.shapes)
+    if (!shape.material && shape.volume && shape.volume->absorbs()) return true;
+  return false;
+}
 }  // namespace
+
+PathIntegrator::PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy)
+    : scene_(scene),
+      maxDepth_(maxDepth),
+      strategy_(strategy),
+      absorbingInterfaces_(absorbingInterfaces(scene)) {}
+
+Rgb PathIntegrator::shadowTransmittance(const Vec3f& origin, const Vec3f& target,
+                                        RayCounters& rays) const {
+  ++rays.shadow;
+  if (!absorbingInterfaces_)
+    return scene_.accel->occluded(origin, target - origin, 1 - kShadowEpsilon) ? Rgb() : Rgb(1);
+  // Follow the segment through the "interface" surfaces on it, attenuating by σa inside each.
+  Rgb T(1);
+  Vec3f o = origin, entry = origin;  // where the segment entered the volume it is in (or began)
+  const Vec3f dir = normalize(target - origin);
+  for (int crossings = 0; crossings <= kMaxInterfaceCrossings; ++crossings) {
+    const float remaining = length(target - o) * (1 - kShadowEpsilon);
+    RayHit hit;
+    if (!scene_.accel->intersect(o, dir, remaining, &hit)) break;
+    const Shape& shape = scene_.shapes[hit.shape];
+    if (shape.material) return {};
+    const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, o, dir, hit.t, false);
+    if (shape.volume && dot(si.n, dir) > 0) T *= shape.volume->transmittance(length(si.p - entry));
+    entry = si.p;
+    o = si.spawnOrigin(dir);
+    ++rays.shadow;
+  }
+  // A target inside an absorbing interface volume: the last piece ran inside it.
+  RayHit hit;
+  if (scene_.accel->intersect(target, dir, std::numeric_limits<float>::infinity(), &hit)) {
+    const Shape& shape = scene_.shapes[hit.shape];
+    if (!shape.material && shape.volume &&
+        dot(shape.interaction(hit.prim, hit.u, hit.v, target, dir, hit.t, false).n, dir) > 0)
+      T *= shape.volume->transmittance(length(target - entry));
+  }
+  return T;
+}
 
 Rgb PathIntegrator::sampleLd(const SurfaceInteraction& si, const Bsdf& bsdf, const Vec3f& wo,
                              PixelSampler& sampler, RayCounters& rays) const {
   const LightSampleContext ctx{si.p, si.n};
   const float uLight = sampler.get1D();
   const Vec2f uPoint = sampler.get2D();
+  const float uLe = sampler.get1D();
   const auto sampled = scene_.lightSampler->sample(ctx, uLight);
   if (!sampled) return {};
   const auto ls = sampled->light->sampleLi(ctx, uPoint);
-  if (!ls || ls->L.isBlack() || ls->pdf == 0) return {};
+  if (!ls || ls->pdf == 0) return {};
   const Rgb f = bsdf.f(wo, ls->wi) * absDot(ls->wi, si.ns);
   if (f.isBlack()) return {};
+  // The light's radiance last: a VolumeLight's costs an interior ray and a line integral.
   const Vec3f origin = si.spawnOrigin(ls->wi);
-  ++rays.shadow;
-  if (scene_.accel->occluded(origin, ls->pLight - origin, 1 - kShadowEpsilon)) return {};
+  const Rgb T = shadowTransmittance(origin, ls->pLight, rays);
+  if (T.isBlack()) return {};
+  const Rgb L = sampled->light->Li(*ls, uLe) * T;
+  if (L.isBlack()) return {};
   const float pLight = sampled->p * ls->pdf;
   if (sampled->light->isDelta() || strategy_ == LightStrategy::LightSamplingOnly)
-    return ls->L * f / pLight;
+    return L * f / pLight;
   const float pBsdf = bsdf.pdf(wo, ls->wi);
-  return ls->L * f * (powerHeuristic(pLight, pBsdf) / pLight);
+  return L * f * (powerHeuristic(pLight, pBsdf) / pLight);
 }
 
 Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounters& rays,
@@ -55,13 +90,13 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
   int depth = 0, interfaceCrossings = 0;
   float pBsdf = 1, etaScale = 1, distance = 0;
   LightSampleContext previous;
-  Interior interior = Interior::No;
   const VolumeEmitter* inside = nullptr;  // the glass the current segment runs in, if any
-  // Rule 3 and 4 of DESIGN §8: which interior segments add their emission β·E.
-  auto addsInteriorEmission = [&](const VolumeEmitter& volume) {
-    if (scene_.integrator.volumeReference) return true;
-    return interior != Interior::First && volume.internalEmission();
-  };
+  // Whether the current interior segment's emission is already in the Le_s of the point where
+  // the path entered the glass (DESIGN §8 rule 3): true from a refraction in from outside
+  // through every internal specular reflection on the same glass, as Le_s's chain goes. A path
+  // that starts inside, or leaves a surface inside the glass, is not covered.
+  bool covered = false;
+  auto addsInteriorEmission = [&] { return scene_.integrator.volumeReference || !covered; };
   // Whether emission found by following the path is added with weight 1 (camera rays, after
   // specular bounces, or when light sampling is off), with an MIS weight, or not at all.
   auto emissionWeight = [&](const Light& light, const Vec3f& pLight, const Vec3f& nLight) -> float {
@@ -79,7 +114,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     if (!found) {
       // An interior ray that leaves an open mesh: its segment ends at the field's bounds, as in
       // the VolumeLight's Le_s, so that both modes integrate the same segments.
-      if (inside && addsInteriorEmission(*inside))
+      if (inside && addsInteriorEmission())
         L += beta * inside->E(origin, dir, inside->escapeLength(origin, dir), sampler.get1D());
       for (const Light* light : scene_.infiniteLights) {
         const Rgb Le = light->Le(dir);
@@ -88,25 +123,29 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       break;
     }
     const Shape& shape = scene_.shapes[hit.shape];
-    const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, origin, dir, hit.t,
-                                                    shape.material && shape.material->usesUv());
+    SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, origin, dir, hit.t,
+                                              shape.material && shape.material->usesUv());
     const Vec3f wo = -dir;
+    if (shape.volume) si.ns = glassShadingNormal(si, wo);
     distance += hit.t;
     if (shape.volume && dot(si.n, dir) > 0) {  // the segment just traced ran inside the glass
       const float length = molten::length(si.p - origin);
-      if (addsInteriorEmission(*shape.volume))
+      if (addsInteriorEmission())
         L += beta * shape.volume->E(origin, dir, length, sampler.get1D());
       beta *= shape.volume->transmittance(length);
     }
     if (const Light* area = scene_.areaLight(hit.shape, hit.prim)) {
-      const Rgb Le = area->L(si, wo);
+      const Rgb Le = area->L(si, wo, sampler.get1D());
       if (!Le.isBlack()) L += beta * Le * emissionWeight(*area, si.p, si.n);
     }
-    if (!shape.material) {  // "interface": continue the ray unchanged, without a bounce
+    if (!shape.material) {
+      // "interface": no surface. The ray goes on unchanged and so does the path's state (its
+      // specular flag and the previous vertex of the MIS weights): NEE's shadow rays pass
+      // through interfaces too (DESIGN §8 rule 3).
       if (++interfaceCrossings > kMaxInterfaceCrossings) break;
-      specularBounce = true;
-      interior = nextInterior(shape, si.n, wo, dir);
-      inside = interior == Interior::No ? nullptr : shape.volume;
+      const bool entering = shape.volume && dot(si.n, dir) < 0;
+      inside = entering ? shape.volume : nullptr;
+      covered = entering;  // the interface's Le_s (η = 1) holds the segment it enters
       origin = si.spawnOrigin(dir);
       ++(depth == 0 ? rays.camera : rays.bounce);
       continue;
@@ -127,8 +166,13 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     specularBounce = bs->specular;
     if (bs->transmission) etaScale *= sqr(bs->etap);
     previous = {si.p, si.n};
-    interior = nextInterior(shape, si.n, wo, bs->wi);
-    inside = interior == Interior::No ? nullptr : shape.volume;
+    // Le_s's chain is a refraction in from outside, then mirror reflections inside; any other
+    // way into (or on inside) the glass, such as a shading normal's refraction that stays
+    // inside, is not in it.
+    const bool intoGlass = shape.volume && dot(si.n, bs->wi) < 0;
+    covered = intoGlass && bs->specular &&
+              (dot(si.n, wo) > 0 ? bs->transmission : covered && !bs->transmission);
+    inside = intoGlass ? shape.volume : nullptr;
     origin = si.spawnOrigin(bs->wi);
     dir = bs->wi;
     ++rays.bounce;

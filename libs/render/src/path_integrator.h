@@ -24,8 +24,7 @@ struct FirstHit {
 
 class PathIntegrator {
  public:
-  PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy)
-      : scene_(scene), maxDepth_(maxDepth), strategy_(strategy) {}
+  PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy);
 
   // Radiance arriving at `origin` from direction -`dir` (dir is a unit vector).
   Rgb Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounters& rays, FirstHit* first) const;
@@ -33,9 +32,13 @@ class PathIntegrator {
  private:
   Rgb sampleLd(const SurfaceInteraction& si, const class Bsdf& bsdf, const Vec3f& wo,
                PixelSampler& sampler, RayCounters& rays) const;
+  // What reaches `origin` of light leaving `target`: 0 when a surface lies between them, else the
+  // σa transmittance of the "interface" volumes on the way (which shadow rays pass through).
+  Rgb shadowTransmittance(const Vec3f& origin, const Vec3f& target, RayCounters& rays) const;
   const SceneData& scene_;
   int maxDepth_;
   LightStrategy strategy_;
+  bool absorbingInterfaces_;  // whether any "interface" shape attenuates (else one occlusion ray)
 };
 
 }  // namespace molten::render

@@ -20,18 +20,19 @@
 namespace molten::render {
 namespace {
 
-// A deterministic number in [0, 1) from a surface point: the stratified integrator's jitter
-// where Le_s has no sampler at hand (NEE and hits must agree on Le_s for MIS).
-float hashToUnit(const Vec3f& p) {
-  std::uint64_t h = 0x9e3779b97f4a7c15ull;
-  for (int i = 0; i < 3; ++i) {
-    std::uint32_t bits;
-    const float v = p[i];
-    std::memcpy(&bits, &v, sizeof bits);
-    h = (h ^ bits) * 0xff51afd7ed558ccdull;
-    h ^= h >> 33;
-  }
-  return float(h >> 40) * 0x1p-24f;
+// The internal-reflection chain of Le_s: segments whose weight ∏F·T is at least this are always
+// traced; below it Russian roulette keeps the sum unbiased at the cost of a little noise (a
+// sphere's second segment, weight F ≈ 0.04, survives 40 % of the time).
+constexpr float kChainRouletteWeight = 0.1f;
+// A chain trapped by total internal reflection ends after this many segments (its remaining
+// terms are lost: a bias only on measure-zero periodic orbits and their neighbourhood).
+constexpr int kMaxChainSegments = 64;
+
+// The k-th uniform number of a chain from the caller's sample u (segment jitter and roulette).
+float chainUniform(float u, int k) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &u, sizeof bits);
+  return float(mixBits(bits + 0x9e3779b97f4a7c15ull * std::uint64_t(k)) >> 40) * 0x1p-24f;
 }
 
 // The radical inverse of i in a prime base: the Halton sequence's coordinates.
@@ -45,7 +46,9 @@ Rgb expRgb(const Rgb& v) { return {std::exp(v.r), std::exp(v.g), std::exp(v.b)};
 
 struct VolumeEmission {
   const VolumeEmitter* emitter;
-  Rgb L(const SurfaceInteraction& si, const Vec3f& w) const { return emitter->Le(si, w); }
+  Rgb L(const SurfaceInteraction& si, const Vec3f& w, float u) const {
+    return emitter->Le(si, w, u);
+  }
   float phi(const Shape&, std::uint32_t prim) const { return emitter->phi(prim); }
   bool emitsBothSides() const { return false; }  // only out of the glass (Le's n·ωo > 0)
 };
@@ -74,16 +77,47 @@ VolumeEmitter::VolumeEmitter(const Shape& shape, EmissionField field, LineIntegr
   field_.worldBounds(boundsLo_, boundsHi_);
 }
 
-// DESIGN §3: Le_s(p, ωo) = (1 − F(cosθo, η)) / η² · E(p, ωi, |q − p|), with ωi the refraction
-// of the outgoing ray into the interior through the shading normal and q the far side.
-Rgb VolumeEmitter::Le(const SurfaceInteraction& si, const Vec3f& wo) const {
-  const float cosThetaO = dot(si.ns, wo);
-  if (!(dot(si.n, wo) > 0 && cosThetaO > 0)) return {};  // also a degenerate face's NaN normal
+// DESIGN §3: Le_s(p, ωo) = (1 − F(cosθo, η)) / η² · (the emission of the chain behind p), with ωi
+// the refraction of the outgoing ray into the interior.
+Rgb VolumeEmitter::Le(const SurfaceInteraction& si, const Vec3f& wo, float u) const {
+  if (!(dot(si.n, wo) > 0)) return {};  // one-sided; also a degenerate face's NaN normal
+  const Vec3f ns = glassShadingNormal(si, wo);
   Vec3f wi;
-  if (!refract(wo, si.ns, eta_, nullptr, &wi)) return {};
-  const Rgb Ls = E(si.p, wi, interiorLength(si, wi), hashToUnit(si.p)) *
-                 ((1 - frDielectric(cosThetaO, eta_)) / sqr(eta_));
+  if (!refract(wo, ns, eta_, nullptr, &wi) || dot(si.n, wi) >= 0) return {};
+  const Rgb Ls = interiorChain(si, wi, u) * ((1 - frDielectric(dot(ns, wo), eta_)) / sqr(eta_));
   return std::isfinite(Ls.luminance()) ? Ls : Rgb();
+}
+
+// Backwards from the entry point the chain is deterministic for smooth glass: a segment to the
+// next hit q, the mirror reflection there with weight F(q) (1 under total internal reflection),
+// and so on, as the path integrator's specular bounces inside would go.
+Rgb VolumeEmitter::interiorChain(SurfaceInteraction si, Vec3f wi, float u) const {
+  Rgb sum, weight(1);
+  for (int k = 0; k < kMaxChainSegments; ++k) {
+    const Vec3f origin = si.spawnOrigin(wi);
+    RayHit hit;
+    const bool found =
+        accel_->intersect(origin, wi, std::numeric_limits<float>::infinity(), &hit);
+    const float length =
+        found ? molten::length(origin + wi * hit.t - si.p) : escapeLength(si.p, wi);
+    sum += weight * E(si.p, wi, length, k == 0 ? u : chainUniform(u, 2 * k));
+    // Another surface inside the glass, or an escape from an open mesh, ends the chain.
+    if (!internalEmission_ || !found || &accel_->shape(hit.shape) != shape_) break;
+    const Vec3f wo = -wi;
+    si = shape_->interaction(hit.prim, hit.u, hit.v, origin, wi, hit.t, false);
+    if (!(dot(si.n, wo) < 0)) break;  // a face seen from its outside: not a closed interior
+    const Vec3f ns = glassShadingNormal(si, wo);
+    wi = reflect(wo, ns);
+    if (!(dot(si.n, wi) < 0)) break;  // the shading normal reflects it out of the glass
+    weight *= transmittance(length) * frDielectric(dot(ns, wo), eta_);
+    const float w = weight.maxComponent();
+    if (w < kChainRouletteWeight) {
+      const float survive = w / kChainRouletteWeight;
+      if (!(chainUniform(u, 2 * k + 1) < survive)) break;
+      weight = weight / survive;
+    }
+  }
+  return sum;
 }
 
 Rgb VolumeEmitter::E(const Vec3f& a, const Vec3f& d, float length, float u) const {
@@ -95,14 +129,6 @@ Rgb VolumeEmitter::E(const Vec3f& a, const Vec3f& d, float length, float u) cons
 }
 
 Rgb VolumeEmitter::transmittance(float length) const { return expRgb(sigmaA_ * -length); }
-
-float VolumeEmitter::interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const {
-  const Vec3f origin = si.spawnOrigin(wi);
-  RayHit hit;
-  if (accel_->intersect(origin, wi, std::numeric_limits<float>::infinity(), &hit))
-    return molten::length(origin + wi * hit.t - si.p);
-  return escapeLength(si.p, wi);
-}
 
 float VolumeEmitter::escapeLength(const Vec3f& p, const Vec3f& w) const {
   escapes_.fetch_add(1, std::memory_order_relaxed);
@@ -122,8 +148,9 @@ std::pair<double, double> VolumeEmitter::luminanceMoments(std::uint32_t prim) co
   // same points on every face the faces' errors would be correlated, and the total's standard
   // error, which sums the faces' variances, would be far too small.
   const std::uint64_t h = mixBits(prim + 0x9e3779b97f4a7c15ull);
-  const float shift[4] = {float(h & 0xffff) / 65536.f, float((h >> 16) & 0xffff) / 65536.f,
-                          float((h >> 32) & 0xffff) / 65536.f, float(h >> 48) / 65536.f};
+  const float shift[5] = {float(h & 0xffff) / 65536.f, float((h >> 16) & 0xffff) / 65536.f,
+                          float((h >> 32) & 0xffff) / 65536.f, float(h >> 48) / 65536.f,
+                          float(mixBits(h) >> 40) * 0x1p-24f};
   auto rotate = [](float u, float by) {
     return std::min(u + by - std::floor(u + by), kOneMinusEpsilon);
   };
@@ -142,7 +169,8 @@ std::pair<double, double> VolumeEmitter::luminanceMoments(std::uint32_t prim) co
       si = shape_->interaction(0, 0, 0, sphere.center + sampleUniformSphere(uPoint) * sphere.radius,
                                {}, 0, false);
     }
-    const double L = Le(si, Frame::fromZ(si.n).fromLocal(sampleCosineHemisphere(uDir))).luminance();
+    const Vec3f wo = Frame::fromZ(si.n).fromLocal(sampleCosineHemisphere(uDir));
+    const double L = Le(si, wo, rotate(radicalInverse(k, 11), shift[4])).luminance();
     sum += L;
     sum2 += L * L;
   }
@@ -205,6 +233,14 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
       throw InputError(shape.where,
                        "AreaLightSource \"volume\" (" + spec.where.str() +
                            ") needs a \"dielectric\" or \"interface\" material on its shape");
+    // Le_s follows smooth refraction and mirror reflections; rough glass would need the
+    // microfacet BSDF inside the chain, which it does not model, so it is refused.
+    if (!dielectric->distribution.effectivelySmooth())
+      throw InputError(spec.where,
+                       "AreaLightSource \"volume\" needs smooth glass, but the shape's dielectric "
+                       "(Material at " + shape.material->where.str() +
+                           ") is rough: the VolumeLight refracts through smooth glass only; remove its "
+                           "\"float roughness\" (or uroughness, vroughness)");
     eta = dielectric->eta;
   }
   const std::string name = params.getString("filename", "");

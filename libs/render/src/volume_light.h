@@ -36,13 +36,17 @@ class VolumeEmitter {
                 const Transform& objectFromWorld, float eta, Rgb sigmaA, bool internalEmission,
                 int powerSamples);
 
-  // Le_s(p, ωo) of DESIGN §3 at surface point si (outward normals), zero for n·ωo <= 0.
-  Rgb Le(const SurfaceInteraction& si, const Vec3f& wo) const;
+  // Le_s(p, ωo) of DESIGN §3 at surface point si (outward normals), zero for n·ωo <= 0: the
+  // emission of the whole internal-reflection chain behind p (only its first segment with
+  // `internalemission false`). `u`, a sample dimension of the caller's, drives the stratified
+  // jitter and the chain's Russian roulette.
+  Rgb Le(const SurfaceInteraction& si, const Vec3f& wo, float u) const;
   // E(a, d, L): the attenuated emission along a world-space interior segment (d unit length).
   // `u` drives the stratified integrator.
   Rgb E(const Vec3f& a, const Vec3f& d, float length, float u) const;
   // exp(−σa·length): what a path keeps after an interior segment.
   Rgb transmittance(float length) const;
+  bool absorbs() const { return !sigmaA_.isBlack(); }
   bool internalEmission() const { return internalEmission_; }
   float eta() const { return eta_; }
 
@@ -73,7 +77,8 @@ class VolumeEmitter {
   std::uint64_t settingsKey = 0;
 
  private:
-  float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;
+  // Σₖ (∏_{j<k} F(q_j)) T_k E_k of DESIGN §3 along the chain entering at si toward wi.
+  Rgb interiorChain(SurfaceInteraction si, Vec3f wi, float u) const;
   // Mean and variance of luminance(Le_s) over the face's samples and hemisphere.
   std::pair<double, double> luminanceMoments(std::uint32_t prim) const;
 
@@ -91,6 +96,14 @@ class VolumeEmitter {
   float meanPowerPerArea_ = 0;
   mutable std::atomic<std::uint64_t> escapes_{0};
 };
+
+// The shading normal glass refracts and reflects `w` with: the interpolated normal, unless it
+// puts w on the other side of the surface than the geometric normal does (silhouettes of
+// smooth-shaded meshes), then the geometric one. Le_s and the path integrator share this rule,
+// so both see the same surface.
+inline Vec3f glassShadingNormal(const SurfaceInteraction& si, const Vec3f& w) {
+  return (dot(si.ns, w) > 0) == (dot(si.n, w) > 0) ? si.ns : si.n;
+}
 
 // AreaLightSource "volume" on `shape` (placed by `worldFromObject`): reads the grid and the
 // parameters; the shape's material must be "dielectric" or "interface".
