@@ -10,13 +10,7 @@ option(MOLTEN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOLTEN_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(MOLTEN_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 
-# Debian ships FindOpenVDB.cmake in its multiarch CMake directory, not on the default module path.
-foreach(dir ${CMAKE_SYSTEM_LIBRARY_PATH} /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} /usr/local/lib)
-  if(EXISTS "${dir}/cmake/OpenVDB/FindOpenVDB.cmake")
-    list(APPEND CMAKE_MODULE_PATH "${dir}/cmake/OpenVDB")
-    break()
-  endif()
-endforeach()
+include(cmake/OpenVDBModulePath.cmake)
 
 find_package(TBB REQUIRED)
 find_package(OpenVDB REQUIRED)
