@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates every chart (PNG + the CSV behind it) with one command: the line-integral chart,
-# the speed-versus-accuracy charts, the stability charts and, when it exists, the voxel-size chart.
+# the speed-versus-accuracy charts, the stability charts, the sampler chart and, when it exists,
+# the voxel-size chart.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
@@ -13,6 +14,7 @@ cmake --build --preset release):
   scripts/line_integrals_chart.py    line-integral error versus cost   line_integrals.*
   scripts/speed_accuracy_chart.py    RMSE versus render CPU time        speed_accuracy_{sphere,snail,sphere_small}.*
   scripts/stability_charts.py all    where methods fail                 stability_{midpoint,power,grazing,openmesh}.*
+  scripts/sampler_chart.py           image error versus spp per sampler samplers.*
   scripts/voxel_size_chart.py        image error versus voxel size      (when the script exists)
 --quick: toy settings (tiny images, few samples; about a minute or two), files named *_quick.*;
 this is what CTest runs (test charts_quick) so that the charts cannot rot.
@@ -52,6 +54,7 @@ else
     --methods "reference mode" "power, exact" "bvh, exact" --reference-spp 512
 fi
 step "$py" "$here/scripts/stability_charts.py" all "${quick[@]}" --out-dir "$out" --build-dir "$build"
+step "$py" "$here/scripts/sampler_chart.py" "${quick[@]}" --out-dir "$out" --build-dir "$build"
 voxel="$here/scripts/voxel_size_chart.py"
 if [ -f "$voxel" ]; then
   help=$("$py" "$voxel" --help)

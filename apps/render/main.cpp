@@ -137,7 +137,10 @@ int main(int argc, char** argv) {
   app.add_option("--exposure", exposure, "exposure in stops for PNG output (default 0)");
   app.add_option("--stats", statsFile, "write statistics (phases, rays, Mrays/s, memory) as JSON");
   app.add_flag("--aovs", aovs, "add albedo, normal and depth (Z) channels to the EXR");
-  app.add_flag("--lenient", lenient, "warn about unsupported scene parameters instead of failing");
+  app.add_flag("--lenient", lenient,
+               "warn about unsupported scene parameters and features (participating media, "
+               "motion blur, hair, subsurface, measured BSDFs, bdpt/mlt/sppm) instead of "
+               "failing, and render without them");
   app.add_flag("--quiet", quiet, "no progress bar or warnings");
   app.add_option("--light-cache", lightCache,
                  "read the VolumeLights' per-face power from FILE, or estimate and write it there "

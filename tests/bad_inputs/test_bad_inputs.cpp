@@ -205,6 +205,30 @@ TEST_F(BadInput, RenderUnwritableOutputLeavesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "no"));
 }
 
+TEST_F(BadInput, RenderUnsupportedFeatureIsNamed) {
+  expectSceneRefused(std::string(kHeader) + "Shape \"sphere\"\nMakeNamedMedium \"fog\"\n",
+                     "MakeNamedMedium",
+                     "MakeNamedMedium is not supported by molten (participating media); "
+                     "--lenient renders the scene without it");
+  expectSceneRefused("Integrator \"sppm\"\n" + std::string(kHeader), "Integrator",
+                     "Integrator \"sppm\" is not supported by molten (stochastic progressive "
+                     "photon mapping)");
+}
+
+TEST_F(BadInput, RenderLenientWarnsOncePerUnsupportedFeature) {
+  write("s.pbrt", std::string(kHeader) +
+                      "MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n"
+                      "MakeNamedMedium \"smoke\" \"string type\" \"homogeneous\"\n"
+                      "MediumInterface \"fog\" \"smoke\"\nShape \"sphere\"\n");
+  const Outcome r = run(MOLTEN_RENDER, "s.pbrt --outfile out.exr --nthreads 1 --lenient");
+  expectRendered(r);
+  const std::string warning =
+      "s.pbrt:6:1: warning: MakeNamedMedium is not supported by molten (participating media): "
+      "rendered without participating media";
+  EXPECT_NE(r.output.find(warning), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("warning:"), r.output.rfind("warning:")) << r.output;
+}
+
 // ---------------------------------------------------------------- molten-render: plymesh
 
 TEST_F(BadInput, RenderPlyMissing) {

@@ -291,3 +291,123 @@ TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
             std::string::npos);
   std::filesystem::remove_all(dir);
 }
+
+TEST(Parser, UnsupportedFeaturesAreErrorsThatNameThem) {
+  const std::string tail = " is not supported by molten (";
+  const std::string hint = "); --lenient renders the scene without it";
+  const std::pair<std::string, std::string> cases[] = {
+      {"MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n",
+       "t.pbrt:3:1: MakeNamedMedium" + tail + "participating media" + hint},
+      {"MediumInterface \"\" \"fog\"\n",
+       "t.pbrt:3:1: MediumInterface" + tail + "participating media" + hint},
+      {"ActiveTransform EndTime\n",
+       "t.pbrt:3:1: ActiveTransform EndTime" + tail + "motion blur" + hint},
+      {"  Material \"hair\"\n", "t.pbrt:3:3: Material \"hair\"" + tail + "hair" + hint},
+      {"Shape \"curve\" \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n",
+       "t.pbrt:3:1: Shape \"curve\"" + tail + "hair" + hint},
+      {"MakeNamedMaterial \"skin\" \"string type\" \"subsurface\"\n",
+       "t.pbrt:3:1: Material \"subsurface\"" + tail + "subsurface scattering" + hint},
+      {"Material \"measured\" \"string filename\" \"x.bsdf\"\n",
+       "t.pbrt:3:1: Material \"measured\"" + tail + "measured BSDFs" + hint},
+  };
+  for (const auto& [line, message] : cases) EXPECT_EQ(errorOf(kHeader + line), message);
+  for (const auto& [type, name] : {std::pair{"bdpt", "bidirectional path tracing"},
+                                   {"mlt", "Metropolis light transport"},
+                                   {"sppm", "stochastic progressive photon mapping"}})
+    EXPECT_EQ(errorOf(std::string("Integrator \"") + type + "\" \"integer maxdepth\" 8\n" + kHeader),
+              std::string("t.pbrt:1:1: Integrator \"") + type + "\"" + tail + name + hint);
+  // What names no medium, and ActiveTransform All, change nothing.
+  EXPECT_EQ(errorOf(std::string(kHeader) + "MediumInterface \"\" \"\"\nActiveTransform All\n"),
+            "(no error)");
+}
+
+TEST(Parser, LenientRendersWithoutUnsupportedFeaturesWarningOncePerKind) {
+  std::vector<std::string> warnings;
+  SceneLoadOptions options;
+  options.lenient = true;
+  options.warn = [&](const std::string& w) { warnings.push_back(w); };
+  Scene scene = Scene::fromString(
+      "Integrator \"mlt\" \"integer mutationsperpixel\" 4\n"  // 1
+      "Camera \"perspective\"\n"
+      "WorldBegin\n"
+      "MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n"  // 4
+      "MediumInterface \"fog\" \"\"\n"
+      "ActiveTransform EndTime\n"  // 6
+      "Translate 5 0 0\n"
+      "ActiveTransform All\n"
+      "Material \"hair\"\n"  // 9
+      "Shape \"curve\" \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n"
+      "Material \"subsurface\"\n"  // 11
+      "Translate 0 2 0\n"
+      "Shape \"sphere\"\n",
+      "t.pbrt", ".", options);
+  const std::vector<std::string> expected = {
+      "t.pbrt:1:1: warning: Integrator \"mlt\" is not supported by molten (Metropolis light "
+      "transport): rendered with the path integrator",
+      "t.pbrt:4:1: warning: MakeNamedMedium is not supported by molten (participating media): "
+      "rendered without participating media",
+      "t.pbrt:6:1: warning: ActiveTransform EndTime is not supported by molten (motion blur): "
+      "rendered at the start time, without motion blur",
+      "t.pbrt:9:1: warning: Material \"hair\" is not supported by molten (hair): rendered with "
+      "the default diffuse material",
+      "t.pbrt:11:1: warning: Material \"subsurface\" is not supported by molten (subsurface "
+      "scattering): rendered with the default diffuse material"};
+  EXPECT_EQ(warnings, expected);
+  // The curve is left out; the sphere has the start-time transform and the default material.
+  const SceneData& data = scene.data();
+  ASSERT_EQ(data.shapes.size(), 1u);
+  expectNear(std::get<Sphere>(data.shapes[0].geometry).center, {0, 2, 0});
+  EXPECT_EQ(data.shapes[0].material, data.materials.front().get());
+  EXPECT_EQ(data.integrator.maxDepth, 5);
+}
+
+TEST(Parser, VolpathIsThePathIntegratorWithANote) {
+  std::vector<std::string> notes;
+  SceneLoadOptions options;
+  options.warn = [&](const std::string& w) { notes.push_back(w); };
+  Scene scene = Scene::fromString(
+      "Integrator \"volpath\" \"integer maxdepth\" 7 \"string lightsampler\" \"power\"\n" +
+          std::string(kHeader),
+      "t.pbrt", ".", options);
+  EXPECT_EQ(scene.data().integrator.maxDepth, 7);
+  EXPECT_EQ(scene.data().integrator.lightSampler, "power");
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0],
+            "t.pbrt:1:1: note: Integrator \"volpath\" is rendered by the path integrator (no "
+            "participating media)");
+  EXPECT_EQ(errorOf("Integrator \"ambientocclusion\"\n" + std::string(kHeader)),
+            "t.pbrt:1:1: unsupported integrator; supported: path, volpath (got 'ambientocclusion')");
+}
+
+TEST(Parser, Samplers) {
+  // No Sampler line: pbrt-v4's default, zsobol with 16 samples.
+  Scene none = Scene::fromString(kHeader, "t.pbrt");
+  EXPECT_EQ(none.data().sampler.kind, SamplerKind::ZSobol);
+  EXPECT_EQ(none.data().sampler.samplesPerPixel, 16);
+  Scene stratified = Scene::fromString(
+      "Sampler \"stratified\" \"integer xsamples\" 3 \"integer ysamples\" 5 \"bool jitter\" "
+      "false\n" + std::string(kHeader),
+      "t.pbrt");
+  EXPECT_EQ(stratified.data().sampler.samplesPerPixel, 15);
+  EXPECT_FALSE(stratified.data().sampler.jitter);
+  Scene halton = Scene::fromString("Sampler \"halton\"\n" + std::string(kHeader), "t.pbrt");
+  EXPECT_EQ(halton.data().sampler.randomization, Randomization::PermuteDigits);
+  Scene sobol = Scene::fromString(
+      "Sampler \"sobol\" \"string randomization\" \"owen\" \"integer pixelsamples\" 4\n" +
+          std::string(kHeader),
+      "t.pbrt");
+  EXPECT_EQ(sobol.data().sampler.randomization, Randomization::Owen);
+  EXPECT_EQ(sobol.data().sampler.samplesPerPixel, 4);
+  EXPECT_EQ(errorOf("Sampler \"halton\" \"string randomization\" \"fastowen\"\n" +
+                    std::string(kHeader)),
+            "t.pbrt:1:18: halton: unsupported randomization; supported: none, permutedigits, owen "
+            "(got 'fastowen')");
+  EXPECT_EQ(errorOf("Sampler \"lowdiscrepancy\"\n" + std::string(kHeader)),
+            "t.pbrt:1:1: unsupported sampler; supported: halton, independent, paddedsobol, "
+            "pmj02bn, sobol, stratified, zsobol (got 'lowdiscrepancy')");
+  EXPECT_EQ(errorOf("Sampler \"stratified\" \"integer pixelsamples\" 4\n" + std::string(kHeader))
+                .rfind("t.pbrt:1:22: unsupported parameter \"integer pixelsamples\" for Sampler "
+                       "\"stratified\"",
+                       0),
+            0u);
+}

@@ -202,28 +202,50 @@ AttributeEnd
 )";
 }  // namespace
 
+// kMixedScene with each sampler, 8 samples per pixel.
+std::vector<std::string> mixedSceneWithEachSampler() {
+  const std::string scene = kMixedScene;
+  const std::string line = "Sampler \"paddedsobol\" \"integer pixelsamples\" 8";
+  std::vector<std::string> scenes;
+  for (const char* sampler :
+       {"\"independent\" \"integer pixelsamples\" 8", "\"paddedsobol\" \"integer pixelsamples\" 8",
+        "\"zsobol\" \"integer pixelsamples\" 8", "\"sobol\" \"integer pixelsamples\" 8",
+        "\"halton\" \"integer pixelsamples\" 8", "\"pmj02bn\" \"integer pixelsamples\" 8",
+        "\"stratified\" \"integer xsamples\" 4 \"integer ysamples\" 2"}) {
+    std::string s = scene;
+    s.replace(s.find(line), line.size(), std::string("Sampler ") + sampler);
+    scenes.push_back(s);
+  }
+  return scenes;
+}
+
 TEST(Render, SameImageForOneAndTwoThreads) {
   RenderOptions one, two;
   one.threads = 1;
   two.threads = 2;
-  const Image a = renderString(kMixedScene, one), b = renderString(kMixedScene, two);
-  ASSERT_EQ(a.pixels.size(), b.pixels.size());
-  EXPECT_EQ(a.pixels, b.pixels);
-  EXPECT_GT(std::accumulate(a.pixels.begin(), a.pixels.end(), 0.0), 0.0);
+  for (const std::string& scene : mixedSceneWithEachSampler()) {
+    const Image a = renderString(scene, one), b = renderString(scene, two);
+    ASSERT_EQ(a.pixels.size(), b.pixels.size());
+    EXPECT_EQ(a.pixels, b.pixels) << a.metadata.at("molten:sampler");
+    EXPECT_GT(std::accumulate(a.pixels.begin(), a.pixels.end(), 0.0), 0.0);
+  }
 }
 
 TEST(Render, SampleRangesMergeToTheWholeRender) {
   RenderOptions whole, first, second;
   first.sampleRange = std::array<int, 2>{0, 3};
   second.sampleRange = std::array<int, 2>{3, 8};
-  const Image all = renderString(kMixedScene, whole);
-  const Image merged =
-      mergeImages({renderString(kMixedScene, first), renderString(kMixedScene, second)});
-  ASSERT_EQ(all.pixels.size(), merged.pixels.size());
-  for (std::size_t i = 0; i < all.pixels.size(); ++i)
-    ASSERT_NEAR(all.pixels[i], merged.pixels[i], 1e-5f * std::max(1.f, std::fabs(all.pixels[i])))
-        << i;
-  EXPECT_EQ(merged.metadata.at(kSamplesKey), "8");
+  for (const std::string& scene : mixedSceneWithEachSampler()) {
+    const Image all = renderString(scene, whole);
+    const std::string sampler = all.metadata.at("molten:sampler");
+    const Image merged = mergeImages({renderString(scene, first), renderString(scene, second)});
+    ASSERT_EQ(all.pixels.size(), merged.pixels.size());
+    for (std::size_t i = 0; i < all.pixels.size(); ++i)
+      ASSERT_NEAR(all.pixels[i], merged.pixels[i],
+                  1e-5f * std::max(1.f, std::fabs(all.pixels[i])))
+          << sampler << " " << i;
+    EXPECT_EQ(merged.metadata.at(kSamplesKey), "8");
+  }
 }
 
 TEST(Render, CropWindowRendersTheSamePixels) {

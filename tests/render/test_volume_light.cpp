@@ -62,7 +62,8 @@ struct Estimate {
 // The radiance reaching z = −5 along +z at impact parameter b, averaged over n paths.
 Estimate radianceAtImpact(const SceneData& scene, float b, int n, std::uint64_t seed = 7) {
   const PathIntegrator integrator(scene, 1000, LightStrategy::Mis);
-  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), seed);
+  const SamplerSetup setup({.kind = SamplerKind::Independent}, std::uint32_t(n), seed, 1, 1);
+  PixelSampler sampler(setup);
   RayCounters rays;
   double sum = 0, sum2 = 0;
   for (int i = 0; i < n; ++i) {

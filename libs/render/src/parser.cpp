@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "light_cache.h"
@@ -17,11 +18,12 @@ namespace molten::render {
 namespace {
 
 const char* const kDirectives =
-    "Attribute, AttributeBegin, AttributeEnd, AreaLightSource, Camera, ConcatTransform, "
+    "ActiveTransform All, Attribute, AttributeBegin, AttributeEnd, AreaLightSource, Camera, "
+    "ConcatTransform, "
     "CoordinateSystem, CoordSysTransform, Film, Identity, Import, Include, Integrator, "
     "LightSource, LookAt, MakeNamedMaterial, Material, NamedMaterial, ObjectBegin, ObjectEnd, "
     "ObjectInstance, Option, PixelFilter, ReverseOrientation, Rotate, Sampler, Scale, Shape, "
-    "Texture, Transform, TransformBegin, TransformEnd, Translate, WorldBegin";
+    "Texture, Transform, TransformBegin, TransformEnd, TransformTimes, Translate, WorldBegin";
 
 struct GraphicsState {
   Transform ctm;
@@ -29,6 +31,7 @@ struct GraphicsState {
   const Material* material = nullptr;
   std::optional<AreaLightSpec> areaLight;
   std::map<std::string, ParamList> attributes;  // "shape", "light", "material", "texture"
+  bool endTimeOnly = false;  // --lenient after ActiveTransform EndTime: transforms are ignored
 };
 
 struct Source {
@@ -186,7 +189,12 @@ class Parser {
   void requireOptions(const Token& t) const {
     if (inWorld_) throw InputError(t.where, "'" + t.text + "' is only allowed before WorldBegin");
   }
-  void concat(const Transform& t) { state_.ctm = state_.ctm * t; }
+  void concat(const Transform& t) { setTransform(state_.ctm * t); }
+  // With --lenient, transforms that pbrt-v4 applies to the end of the shutter interval only
+  // (ActiveTransform EndTime) are ignored: the scene is rendered at its start time.
+  void setTransform(const Transform& t) {
+    if (!state_.endTimeOnly) state_.ctm = t;
+  }
   ParamList withAttributes(ParamList params, const std::string& target) const {
     auto it = state_.attributes.find(target);
     if (it != state_.attributes.end()) params.addDefaults(it->second);
@@ -244,11 +252,11 @@ class Parser {
       Transform tr;
       if (!Transform::fromMatrix(m, &tr)) throw InputError(t.where, d + ": the matrix is singular");
       if (d == "Transform")
-        state_.ctm = tr;
+        setTransform(tr);
       else
         concat(tr);
     } else if (d == "Identity") {
-      state_.ctm = Transform();
+      setTransform(Transform());
     } else if (d == "CoordinateSystem") {
       coordinateSystems_[expectString(t, "a name")] = state_.ctm;
     } else if (d == "CoordSysTransform") {
@@ -256,7 +264,20 @@ class Parser {
       auto it = coordinateSystems_.find(name.text);
       if (it == coordinateSystems_.end())
         throw InputError(name.where, "unknown coordinate system", name.text);
-      state_.ctm = it->second;
+      setTransform(it->second);
+    } else if (d == "ActiveTransform") {
+      Token which = expect(t, "StartTime, EndTime or All");
+      if (which.text != "StartTime" && which.text != "EndTime" && which.text != "All")
+        throw InputError(which.where, "expected StartTime, EndTime or All after ActiveTransform",
+                         which.text);
+      if (which.text != "All")
+        unsupported(t.where, "ActiveTransform " + which.text, "motion blur",
+                    "rendered at the start time, without motion blur");
+      state_.endTimeOnly = which.text == "EndTime";
+    } else if (d == "TransformTimes") {
+      expectNumbers(t, 2);  // the shutter interval: without ActiveTransform it changes nothing
+    } else if (d == "MakeNamedMedium" || d == "MediumInterface") {
+      mediumDirective(t);
     } else if (d == "ReverseOrientation") {
       state_.reverseOrientation = !state_.reverseOrientation;
     } else if (d == "AttributeBegin" || d == "TransformBegin") {
@@ -389,8 +410,30 @@ class Parser {
     }
   }
 
+  // Participating media are not rendered: MediumInterface "" "" (no medium) is all there is.
+  void mediumDirective(const Token& t) {
+    bool namesAMedium = false;
+    if (t.text == "MakeNamedMedium") {
+      expectString(t, "a medium name");
+      parameters();
+      namesAMedium = true;
+    } else {
+      for (int i = 0; i < 2 && peek() && peek()->quoted; ++i)
+        namesAMedium = !next()->text.empty() || namesAMedium;
+    }
+    if (namesAMedium)
+      unsupported(t.where, t.text, "participating media", "rendered without participating media");
+  }
+
   const Material* material(const std::string& type, const ParamList& params,
                            const FileLocation& where) {
+    static const std::map<std::string, const char*> unsupportedMaterials = {
+        {"hair", "hair"}, {"subsurface", "subsurface scattering"}, {"measured", "measured BSDFs"}};
+    if (auto it = unsupportedMaterials.find(type); it != unsupportedMaterials.end()) {
+      unsupported(where, "Material \"" + type + "\"", it->second,
+                  "rendered with the default diffuse material");
+      return scene_.materials.front().get();
+    }
     std::unique_ptr<Material> m = createMaterial(type, params, where, textures_);
     check(params, "Material \"" + type + "\"");
     if (!m) return nullptr;  // interface
@@ -415,6 +458,10 @@ class Parser {
   void shape(const Token& t, const std::filesystem::path& dir) {
     const std::string type = expectString(t, "a shape type");
     ParamList params = withAttributes(parameters(), "shape");
+    if (type == "curve") {
+      unsupported(t.where, "Shape \"curve\"", "hair", "rendered without the curves");
+      return;
+    }
     Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir,
                           &scene_.memory);
     check(params, "Shape \"" + type + "\"");
@@ -506,24 +553,52 @@ class Parser {
   void sampler(const Token& t) {
     const std::string type = expectString(t, "a sampler type");
     ParamList params = parameters();
+    static const std::map<std::string, SamplerKind> kinds = {
+        {"halton", SamplerKind::Halton},         {"independent", SamplerKind::Independent},
+        {"paddedsobol", SamplerKind::PaddedSobol}, {"pmj02bn", SamplerKind::PMJ02BN},
+        {"sobol", SamplerKind::Sobol},           {"stratified", SamplerKind::Stratified},
+        {"zsobol", SamplerKind::ZSobol}};
+    const auto kind = kinds.find(type);
+    if (kind == kinds.end())
+      throw InputError(t.where,
+                       "unsupported sampler; supported: halton, independent, paddedsobol, pmj02bn, "
+                       "sobol, stratified, zsobol",
+                       type);
     SamplerSettings& s = scene_.sampler;
-    if (type == "independent")
-      s.kind = SamplerKind::Independent;
-    else if (type == "paddedsobol") {
-      s.kind = SamplerKind::PaddedSobol;
-      const std::string r = params.getString("randomization", "fastowen");
-      if (r != "fastowen")
-        throw InputError(params.find("randomization")->where,
-                         "paddedsobol: only \"fastowen\" randomization is supported", r);
-    } else {
-      throw InputError(t.where, "unsupported sampler; supported: independent, paddedsobol", type);
-    }
+    s.kind = kind->second;
     s.name = type;
-    s.samplesPerPixel = params.getInt("pixelsamples", 16);
-    if (s.samplesPerPixel <= 0)
-      throw InputError(params.find("pixelsamples")->where, "pixelsamples must be positive");
+    if (s.kind == SamplerKind::Stratified) {
+      s.xSamples = params.getInt("xsamples", 4);
+      s.ySamples = params.getInt("ysamples", 4);
+      if (s.xSamples <= 0 || s.ySamples <= 0)
+        throw InputError(params.find(s.xSamples <= 0 ? "xsamples" : "ysamples")->where,
+                         "stratified: xsamples and ysamples must be positive");
+      s.jitter = params.getBool("jitter", true);
+      s.samplesPerPixel = s.xSamples * s.ySamples;
+    } else {
+      s.samplesPerPixel = params.getInt("pixelsamples", 16);
+      if (s.samplesPerPixel <= 0)
+        throw InputError(params.find("pixelsamples")->where, "pixelsamples must be positive");
+    }
+    if (s.kind == SamplerKind::Halton || s.kind == SamplerKind::PaddedSobol ||
+        s.kind == SamplerKind::Sobol || s.kind == SamplerKind::ZSobol)
+      s.randomization = randomization(params, type);
     if (params.find("seed")) s.seed = std::uint64_t(params.getInt("seed", 0));
     check(params, "Sampler \"" + type + "\"");
+  }
+
+  // pbrt-v4's "string randomization" (halton: no "fastowen", as in pbrt-v4).
+  static Randomization randomization(const ParamList& params, const std::string& sampler) {
+    const bool halton = sampler == "halton";
+    const std::string r = params.getString("randomization", halton ? "permutedigits" : "fastowen");
+    if (r == "none") return Randomization::None;
+    if (r == "permutedigits") return Randomization::PermuteDigits;
+    if (r == "owen") return Randomization::Owen;
+    if (r == "fastowen" && !halton) return Randomization::FastOwen;
+    throw InputError(params.find("randomization")->where,
+                     sampler + ": unsupported randomization; supported: none, permutedigits, " +
+                         (halton ? "owen" : "fastowen, owen"),
+                     r);
   }
 
   void pixelFilter(const Token& t) {
@@ -550,7 +625,22 @@ class Parser {
   void integrator(const Token& t) {
     const std::string type = expectString(t, "an integrator type");
     ParamList params = parameters();
-    if (type != "path") throw InputError(t.where, "unsupported integrator; supported: path", type);
+    static const std::map<std::string, const char*> unsupportedIntegrators = {
+        {"bdpt", "bidirectional path tracing"},
+        {"mlt", "Metropolis light transport"},
+        {"sppm", "stochastic progressive photon mapping"}};
+    if (auto it = unsupportedIntegrators.find(type); it != unsupportedIntegrators.end()) {
+      unsupported(t.where, "Integrator \"" + type + "\"", it->second,
+                  "rendered with the path integrator");
+      return;
+    }
+    if (type != "path" && type != "volpath")
+      throw InputError(t.where, "unsupported integrator; supported: path, volpath", type);
+    // pbrt-v4's default; without media (molten renders none) it computes what "path" does.
+    if (type == "volpath" && warn_)
+      warn_(t.where.str() +
+            ": note: Integrator \"volpath\" is rendered by the path integrator (no participating "
+            "media)");
     IntegratorSettings& s = scene_.integrator;
     s.maxDepth = params.getInt("maxdepth", 5);
     if (s.maxDepth < 0) throw InputError(params.find("maxdepth")->where, "maxdepth must be >= 0");
@@ -564,8 +654,21 @@ class Parser {
                        "unsupported volumemode; supported: light, reference", volumeMode);
     s.volumeReference = volumeMode == "reference";
     if (params.getBool("regularize", false))
-      throw InputError(params.find("regularize")->where, "path: \"regularize\" is not supported");
-    check(params, "Integrator \"path\"");
+      throw InputError(params.find("regularize")->where, type + ": \"regularize\" is not supported");
+    check(params, "Integrator \"" + type + "\"");
+  }
+
+  // A pbrt-v4 feature that molten does not render: an error naming `what` at `where`, or with
+  // --lenient the scene is rendered without it (`instead` says how) and each kind of feature
+  // is warned about once, at its first use.
+  void unsupported(const FileLocation& where, const std::string& what, const std::string& feature,
+                   const std::string& instead) {
+    if (!lenient_)
+      throw InputError(where, what + " is not supported by molten (" + feature +
+                                  "); --lenient renders the scene without it");
+    if (warnedFeatures_.insert(feature).second && warn_)
+      warn_(where.str() + ": warning: " + what + " is not supported by molten (" + feature +
+            "): " + instead);
   }
 
   SceneData& scene_;
@@ -582,6 +685,7 @@ class Parser {
   std::map<std::string, std::vector<Shape>> objects_;
   std::vector<Shape>* currentObject_ = nullptr;
   FileLocation objectWhere_;
+  std::set<std::string> warnedFeatures_;  // --lenient: unsupported features warned about
 };
 
 // The VolumeLights' face powers, estimated or through the cache file (light_cache.h) keyed by

@@ -251,6 +251,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
 
   const PerspectiveCamera camera(data.camera, f.xRes, f.yRes);
   const FilterSampler filter(data.filter);
+  const SamplerSetup samplerSetup(data.sampler, std::uint32_t(spp), f.seed, f.xRes, f.yRes);
   const PathIntegrator integrator(data, f.maxDepth, options.strategy);
   std::vector<PixelAccumulator> accum(std::size_t(width) * height);
   // Per pixel: the next sample index to render (samples [range[0], counts[i]) are in accum).
@@ -308,7 +309,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
     arena.execute([&] {
       tbb::parallel_for(
           tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
-            PixelSampler sampler(data.sampler.kind, std::uint32_t(spp), f.seed);
+            PixelSampler sampler(samplerSetup);
             RayCounters rays;
             std::uint64_t bad = 0, samples = 0;
             for (int tile = r.begin(); tile != r.end(); ++tile) {
@@ -329,7 +330,7 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
                   const int pxX = f.px0 + x, pxY = f.py0 + y;
                   for (int s = counts[i]; s < sampleEnd; ++s) {
                     sampler.startPixelSample(pxX, pxY, std::uint32_t(s));
-                    const Vec2f offset = filter.sample(sampler.get2D());
+                    const Vec2f offset = filter.sample(sampler.getPixel2D());
                     const Vec2f pFilm{float(pxX) + 0.5f + offset.x, float(pxY) + 0.5f + offset.y};
                     Vec2f uLens{};
                     if (camera.hasLens())

@@ -3,6 +3,8 @@
 // does not depend on the thread count, the tile order or how the sample range is split.
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "geometry.h"
 
@@ -87,77 +89,88 @@ inline std::uint32_t scrambledSobol0(std::uint32_t index, std::uint32_t seed) {
   return reverseBits32(laineKarrasPermutation(index, seed));
 }
 
-// Direction numbers of dimension 1 (primitive polynomial x + 1).
-struct Sobol1Directions {
-  std::uint32_t v[32];
-  constexpr Sobol1Directions() : v() {
-    std::uint32_t d = 1u << 31;
-    for (int k = 0; k < 32; ++k) {
-      v[k] = d;
-      d ^= d >> 1;
-    }
-  }
+enum class SamplerKind { Independent, PaddedSobol, ZSobol, Halton, Sobol, Stratified, PMJ02BN };
+// How a low-discrepancy sampler randomizes its points (pbrt-v4's "string randomization").
+enum class Randomization { None, PermuteDigits, FastOwen, Owen };
+
+struct SamplerSettings {
+  SamplerKind kind = SamplerKind::ZSobol;  // pbrt-v4's default
+  std::string name = "zsobol";
+  int samplesPerPixel = 16;
+  std::uint64_t seed = 0;
+  Randomization randomization = Randomization::FastOwen;
+  int xSamples = 4, ySamples = 4;  // stratified
+  bool jitter = true;              // stratified
 };
-inline constexpr Sobol1Directions kSobol1;
 
-inline std::uint32_t scrambledSobol1(std::uint32_t index, std::uint32_t seed) {
-  std::uint32_t v = 0;
-  for (int k = 0; index; index >>= 1, ++k)
-    if (index & 1) v ^= kSobol1.v[k];
-  return fastOwenScramble(v, seed);
-}
+// What all pixel samples of one render share: the settings, the full sample count, the film
+// resolution and the tables derived from them (Halton digit permutations). Built once a render.
+class SamplerSetup {
+ public:
+  // `samplesPerPixel` is the full count of the render (not of a --spp-range piece), so a piece
+  // reproduces the whole render's samples.
+  SamplerSetup(const SamplerSettings& settings, std::uint32_t samplesPerPixel, std::uint64_t seed,
+               int xResolution, int yResolution);
 
-enum class SamplerKind { Independent, PaddedSobol };
+ private:
+  friend class PixelSampler;
+  SamplerKind kind_;
+  Randomization randomization_;
+  std::uint32_t spp_;
+  std::uint64_t seed_;
+  int xSamples_ = 1, ySamples_ = 1;  // stratified: xSamples_ * ySamples_ == spp_
+  bool jitter_ = true;
+  int log2Spp_ = 0;       // zsobol: the sample index's bits in the Morton index (rounded up)
+  int base4Digits_ = 0;   // zsobol: base-4 digits of the Morton index that are permuted
+  int log2Scale_ = 0;     // sobol: the image is covered by 2^log2Scale_ pixels on a side
+  // halton: pixel (x mod 128, y mod 128) owns the sequence's points whose first two
+  // coordinates fall in it; the sequence index of its n-th point is computed by the Chinese
+  // remainder theorem from these scales (2^e, 3^e) and inverses.
+  std::uint64_t haltonScale_[2] = {1, 1};
+  int haltonExponent_[2] = {0, 0};
+  std::uint64_t haltonInverse_[2] = {0, 0};
+  std::vector<std::uint16_t> digitPermutations_;  // halton "permutedigits": per dimension, digit
+  std::vector<std::uint32_t> permutationOffset_;  // where each dimension's permutations start
+};
 
-// Generates the dimensions of one pixel sample in order. `samplesPerPixel` is the full count of
-// the render (not of a --spp-range piece), so a piece reproduces the whole render's samples.
+// Generates the dimensions of one pixel sample in order. The first 2D sample of a pixel sample
+// is its position in the pixel (getPixel2D), the rest come from get1D/get2D.
 class PixelSampler {
  public:
-  PixelSampler(SamplerKind kind, std::uint32_t samplesPerPixel, std::uint64_t seed)
-      : kind_(kind), spp_(samplesPerPixel), seed_(seed) {}
+  explicit PixelSampler(const SamplerSetup& setup) : s_(setup) {}
 
-  void startPixelSample(int x, int y, std::uint32_t sampleIndex) {
-    pixelHash_ = hashValues(std::uint32_t(x), std::uint32_t(y), seed_, 0);
-    indexHash_ = mixBits(sampleIndex + 0x632be59bd9b4e019ull);
-    index_ = sampleIndex;
-    dimension_ = 0;
-  }
-
-  float get1D() {
-    const std::uint64_t h = dimensionHash(dimension_++);
-    if (kind_ == SamplerKind::Independent)
-      return bitsToFloat(std::uint32_t(mixBits(h ^ indexHash_)));
-    const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
-    return bitsToFloat(scrambledSobol0(i, std::uint32_t(h >> 32)));
-  }
-
+  void startPixelSample(int x, int y, std::uint32_t sampleIndex);
+  // The position in the pixel. For halton and sobol, whose pixels are strata of one sequence
+  // over the whole image, it comes from that sequence's first two coordinates.
+  Vec2f getPixel2D();
+  float get1D();
+  Vec2f get2D();
   // Advances past a 2D sample that is not needed (a pinhole camera's lens sample), so that the
   // dimensions after it stay the same.
   void skip2D() { dimension_ += 2; }
 
-  Vec2f get2D() {
-    const std::uint64_t h = dimensionHash(dimension_);
-    dimension_ += 2;
-    if (kind_ == SamplerKind::Independent) {
-      const std::uint64_t bits = mixBits(h ^ indexHash_);
-      return {bitsToFloat(std::uint32_t(bits)), bitsToFloat(std::uint32_t(bits >> 32))};
-    }
-    const std::uint32_t i = permutationElement(index_, spp_, std::uint32_t(h));
-    const std::uint64_t h2 = mixBits(h);
-    return {bitsToFloat(scrambledSobol0(i, std::uint32_t(h2))),
-            bitsToFloat(scrambledSobol1(i, std::uint32_t(h2 >> 32)))};
-  }
-
  private:
-  SamplerKind kind_;
-  std::uint32_t spp_;
-  std::uint64_t seed_;
   std::uint64_t dimensionHash(std::uint64_t dimension) const {
     return mixBits(pixelHash_ ^ (dimension * 0x9e3779b97f4a7c15ull));
   }
+  float jitter(std::uint64_t dimension) const;
+  std::uint32_t paddedIndex(std::uint64_t hash) const;
+  std::uint64_t zSobolIndex(std::uint64_t dimension) const;
+  float sobolDimension(std::uint64_t index, int dimension, std::uint32_t seed) const;
+  float haltonDimension(int dimension) const;
+  int wrappedDimension(int count);
+
+  const SamplerSetup& s_;
   std::uint64_t pixelHash_ = 0, indexHash_ = 0;
   std::uint32_t index_ = 0;
+  std::uint64_t globalIndex_ = 0;  // zsobol: Morton index; halton, sobol: index in the sequence
   std::uint64_t dimension_ = 0;
 };
+
+// The generator matrix of Sobol' dimension `dimension` (< kSobolDimensions): 64 columns, one per
+// bit of the index, each the 32 most significant bits of its direction number (Joe and Kuo's
+// new-joe-kuo-6.21201 numbers as Boost.Random ships them).
+inline constexpr int kSobolDimensions = 1024;
+const std::uint32_t* sobolMatrix(int dimension);
 
 }  // namespace molten::render

@@ -41,13 +41,6 @@ struct FilterSettings {
   float xRadius = 1.5f, yRadius = 1.5f, sigma = 0.5f;
 };
 
-struct SamplerSettings {
-  SamplerKind kind = SamplerKind::PaddedSobol;
-  std::string name = "paddedsobol";
-  int samplesPerPixel = 16;
-  std::uint64_t seed = 0;
-};
-
 struct IntegratorSettings {
   int maxDepth = 5;
   std::string lightSampler = "bvh";
