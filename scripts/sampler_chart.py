@@ -4,7 +4,7 @@ users choose a sampler.
 
 The scene is a small closed box lit by a square area light in its ceiling (soft shadows and
 diffuse interreflection, maxdepth 5), with a diffuse sphere and a rough metal sphere. Each
-sampler renders it at 1, 2, 4, ... spp (seed 1); the reference is the average of two renders
+sampler renders it at 1, 2, 4, ... spp (seed 1, or the mean error over --seeds); the reference is the average of two renders
 with the independent sampler at half the reference spp each (seeds 1001 and 1002), whose
 difference gives the reference's own noise, MSE of the average = mean((A − B)²)/4, which is
 subtracted from every error (it is independent of them). Errors are relative MSE: the MSE over
@@ -28,6 +28,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter, ScalarFormatter  # noqa: E402
 
 import chartlib  # noqa: E402
 
@@ -77,7 +78,7 @@ SAMPLERS = {
     "zsobol owen": '"zsobol" "string randomization" "owen"',
 }
 COLUMNS = ["sampler", "spp", "relmse", "mse", "render_cpu_s", "reference_relmse_noise",
-           "reference_spp", "width", "height"]
+           "reference_spp", "width", "height", "seeds"]
 
 
 def scene_text(sampler, width, height):
@@ -102,13 +103,17 @@ def measure(args, work):
     rows = []
     for sampler in args.samplers:
         for spp in args.spp:
-            image, cpu = render(sampler, spp, 1, f"{sampler.replace(' ', '_')}_{spp}")
-            error = chartlib.mse(image, reference) - noise
+            errors, cpu = [], 0
+            for seed in args.seeds:
+                image, seconds = render(sampler, spp, seed, f"{sampler.replace(' ', '_')}_{spp}")
+                errors.append(chartlib.mse(image, reference) - noise)
+                cpu += seconds / len(args.seeds)
+            error = sum(errors) / len(errors)
             rows.append({"sampler": sampler, "spp": spp, "relmse": f"{error / square:.6g}",
                          "mse": f"{error:.6g}", "render_cpu_s": f"{cpu:.4g}",
                          "reference_relmse_noise": f"{noise / square:.6g}",
                          "reference_spp": args.reference_spp, "width": args.resolution[0],
-                         "height": args.resolution[1]})
+                         "height": args.resolution[1], "seeds": len(args.seeds)})
             print(f"  {sampler:18s} {spp:5d} spp  relMSE {error / square:.4g}", file=sys.stderr)
     return rows
 
@@ -123,10 +128,14 @@ def plot(rows, path):
     first = rows[0]
     ax.axhline(float(first["reference_relmse_noise"]), color="gray", ls=":",
                label=f"reference noise ({first['reference_spp']} spp, subtracted)")
+    ax.set_xticks(sorted({r["spp"] for r in rows}))
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("samples per pixel")
     ax.set_ylabel("relative MSE  (MSE / mean(ref²))")
+    seeds = "seed 1" if first["seeds"] == 1 else f"mean of {first['seeds']} seeds"
     ax.set_title(f"box with a ceiling light, {first['width']}x{first['height']}, maxdepth 5, "
-                 "seed 1", fontsize=10)
+                 f"{seeds}", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -144,6 +153,8 @@ def main():
     p.add_argument("--spp", type=int, nargs="+", help="sample counts (default 1 2 4 ... 64)")
     p.add_argument("--reference-spp", type=int)
     p.add_argument("--samplers", nargs="+", choices=list(SAMPLERS), default=list(SAMPLERS))
+    p.add_argument("--seeds", type=int, nargs="+", default=[1],
+                   help="seeds of each sampler's renders; the chart shows their mean error")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--work", help="folder for the renders (default: a temporary one, removed)")
     args = p.parse_args()

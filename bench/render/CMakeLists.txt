@@ -9,3 +9,7 @@ target_link_libraries(molten-bench-light-sampler PRIVATE molten::render molten::
 target_include_directories(molten-bench-light-sampler
                            PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR} ${PROJECT_SOURCE_DIR}/tests/render)
 molten_target_defaults(molten-bench-light-sampler)
+add_executable(molten-bench-sampler bench_sampler.cpp)
+target_link_libraries(molten-bench-sampler PRIVATE molten::render benchmark::benchmark)
+target_include_directories(molten-bench-sampler PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_target_defaults(molten-bench-sampler)

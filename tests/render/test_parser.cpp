@@ -295,22 +295,23 @@ TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
 TEST(Parser, UnsupportedFeaturesAreErrorsThatNameThem) {
   const std::string tail = " is not supported by molten (";
   const std::string hint = "); --lenient renders the scene without it";
-  const std::pair<std::string, std::string> cases[] = {
-      {"MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"\n",
-       "t.pbrt:3:1: MakeNamedMedium" + tail + "participating media" + hint},
-      {"MediumInterface \"\" \"fog\"\n",
-       "t.pbrt:3:1: MediumInterface" + tail + "participating media" + hint},
-      {"ActiveTransform EndTime\n",
-       "t.pbrt:3:1: ActiveTransform EndTime" + tail + "motion blur" + hint},
-      {"  Material \"hair\"\n", "t.pbrt:3:3: Material \"hair\"" + tail + "hair" + hint},
-      {"Shape \"curve\" \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n",
-       "t.pbrt:3:1: Shape \"curve\"" + tail + "hair" + hint},
-      {"MakeNamedMaterial \"skin\" \"string type\" \"subsurface\"\n",
-       "t.pbrt:3:1: Material \"subsurface\"" + tail + "subsurface scattering" + hint},
-      {"Material \"measured\" \"string filename\" \"x.bsdf\"\n",
-       "t.pbrt:3:1: Material \"measured\"" + tail + "measured BSDFs" + hint},
+  struct Case {
+    std::string line, where, what, feature;
   };
-  for (const auto& [line, message] : cases) EXPECT_EQ(errorOf(kHeader + line), message);
+  const Case cases[] = {
+      {"MakeNamedMedium \"fog\" \"string type\" \"homogeneous\"", "3:1", "MakeNamedMedium",
+       "participating media"},
+      {"MediumInterface \"\" \"fog\"", "3:1", "MediumInterface", "participating media"},
+      {"ActiveTransform EndTime", "3:1", "ActiveTransform EndTime", "motion blur"},
+      {"  Material \"hair\"", "3:3", "Material \"hair\"", "hair"},
+      {"Shape \"curve\" \"point3 P\" [0 0 0 1 0 0 1 1 0 0 1 0]", "3:1", "Shape \"curve\"", "hair"},
+      {"MakeNamedMaterial \"skin\" \"string type\" \"subsurface\"", "3:1",
+       "Material \"subsurface\"", "subsurface scattering"},
+      {"Material \"measured\" \"string filename\" \"x.bsdf\"", "3:1", "Material \"measured\"",
+       "measured BSDFs"},
+  };
+  for (const Case& c : cases)
+    EXPECT_EQ(errorOf(kHeader + c.line + "\n"), "t.pbrt:" + c.where + ": " + c.what + tail + c.feature + hint);
   for (const auto& [type, name] : {std::pair{"bdpt", "bidirectional path tracing"},
                                    {"mlt", "Metropolis light transport"},
                                    {"sppm", "stochastic progressive photon mapping"}})

@@ -136,9 +136,10 @@ TEST(Sampler, SmoothIntegralsConvergeFasterThanIndependentSampling) {
 
 TEST(Sampler, SobolMatricesAreJoeKuos) {
   // Dimension 0 is van der Corput's sequence; dimension 1 has primitive polynomial x + 1.
+  // (The samplers evaluate these two from their recurrences, not from the matrices.)
   std::uint32_t d = 1u << 31;
-  for (int k = 0; k < 32; ++k) {
-    EXPECT_EQ(sobolMatrix(0)[k], 1u << (31 - k)) << k;
+  for (int k = 0; k < 64; ++k) {
+    EXPECT_EQ(sobolMatrix(0)[k], k < 32 ? 1u << (31 - k) : 0u) << k;
     EXPECT_EQ(sobolMatrix(1)[k], d) << k;
     d ^= d >> 1;
   }
@@ -178,4 +179,27 @@ TEST(Sampler, StratifiedFactorsAnOverriddenSampleCount) {
     strata.insert({int(u.x * 4), int(u.y * 3)});
   }
   EXPECT_EQ(strata.size(), 12u);
+}
+
+TEST(Sampler, NestedUniformScrambleIsAPrefixPreservingPermutation) {
+  // A permutation of [0, 2^bits) in which two numbers sharing their top t bits map to two
+  // numbers sharing their top t bits (zsobol's Morton indices: a pixel's samples stay together).
+  for (int bits : {1, 7, 12}) {
+    std::set<std::uint64_t> images;
+    for (std::uint64_t v = 0; v < (std::uint64_t(1) << bits); ++v) {
+      const std::uint64_t s = nestedUniformScramble(v, bits, 0x1234567u);
+      ASSERT_LT(s, std::uint64_t(1) << bits);
+      images.insert(s);
+    }
+    EXPECT_EQ(images.size(), std::size_t(1) << bits);
+  }
+  for (int bits : {20, 40, 60})
+    for (std::uint64_t v : {std::uint64_t(0x0123456789abcdefull), std::uint64_t(0xfedcba987654321ull)})
+      for (int t = 0; t < bits; ++t) {
+        const std::uint64_t a = v & ((std::uint64_t(1) << bits) - 1);
+        const std::uint64_t b = a ^ (std::uint64_t(1) << (bits - 1 - t));  // differs below t bits
+        const std::uint64_t sa = nestedUniformScramble(a, bits, 99), sb = nestedUniformScramble(b, bits, 99);
+        ASSERT_EQ(sa >> (bits - t), sb >> (bits - t)) << bits << " " << t;
+        ASSERT_NE(sa, sb);
+      }
 }

@@ -83,6 +83,20 @@ inline std::uint32_t fastOwenScramble(std::uint32_t v, std::uint32_t seed) {
   return reverseBits32(laineKarrasPermutation(reverseBits32(v), seed));
 }
 
+// A nested uniform (Owen) scramble of the `bits`-bit number v, most significant bit first: every
+// bit is flipped by a hash of the bits above it and the seed. A cheap random permutation of
+// [0, 2^bits) under which numbers that share their top bits still share them.
+inline std::uint64_t nestedUniformScramble(std::uint64_t v, int bits, std::uint32_t seed) {
+  if (bits <= 0) return 0;
+  if (bits <= 32) return fastOwenScramble(std::uint32_t(v << (32 - bits)), seed) >> (32 - bits);
+  // The top 32 bits, then the rest keyed by them.
+  const int low = bits - 32;
+  const std::uint64_t high = v >> low;
+  return (nestedUniformScramble(high, 32, seed) << low) |
+         nestedUniformScramble(v & ((std::uint64_t(1) << low) - 1), low,
+                               std::uint32_t(mixBits(high ^ (std::uint64_t(seed) << 32))));
+}
+
 // Owen-scrambled first two Sobol' dimensions. Dimension 0 is the van der Corput sequence (the
 // bit-reversed index), so its scramble skips the two bit reversals of fastOwenScramble.
 inline std::uint32_t scrambledSobol0(std::uint32_t index, std::uint32_t seed) {
@@ -121,7 +135,8 @@ class SamplerSetup {
   int xSamples_ = 1, ySamples_ = 1;  // stratified: xSamples_ * ySamples_ == spp_
   bool jitter_ = true;
   int log2Spp_ = 0;       // zsobol: the sample index's bits in the Morton index (rounded up)
-  int base4Digits_ = 0;   // zsobol: base-4 digits of the Morton index that are permuted
+  int mortonBits_ = 0;    // zsobol: the bits of the Morton index of (pixel, sample index)
+  std::uint64_t seedHash_ = 0;
   int log2Scale_ = 0;     // sobol: the image is covered by 2^log2Scale_ pixels on a side
   // halton: pixel (x mod 128, y mod 128) owns the sequence's points whose first two
   // coordinates fall in it; the sequence index of its n-th point is computed by the Chinese
