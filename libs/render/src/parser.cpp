@@ -18,8 +18,8 @@ namespace molten::render {
 namespace {
 
 const char* const kDirectives =
-    "ActiveTransform All, Attribute, AttributeBegin, AttributeEnd, AreaLightSource, Camera, "
-    "ConcatTransform, "
+    "ActiveTransform All, "
+    "Attribute, AttributeBegin, AttributeEnd, AreaLightSource, Camera, ConcatTransform, "
     "CoordinateSystem, CoordSysTransform, Film, Identity, Import, Include, Integrator, "
     "LightSource, LookAt, MakeNamedMaterial, Material, NamedMaterial, ObjectBegin, ObjectEnd, "
     "ObjectInstance, Option, PixelFilter, ReverseOrientation, Rotate, Sampler, Scale, Shape, "
