@@ -29,8 +29,8 @@ void samplePaths(benchmark::State& state, SamplerKind kind, Randomization random
     sampler.skip2D();
     for (int b = 0; b < kBounces; ++b) {
       const Vec2f light = sampler.get2D(), bsdf = sampler.get2D();
-      sum += sampler.get1D() + light.x + light.y + sampler.get1D() + bsdf.x + bsdf.y +
-             sampler.get1D();
+      sum +=
+          sampler.get1D() + light.x + light.y + sampler.get1D() + bsdf.x + bsdf.y + sampler.get1D();
     }
     if (++index == kSpp) {
       index = 0;
@@ -39,9 +39,9 @@ void samplePaths(benchmark::State& state, SamplerKind kind, Randomization random
   }
   benchmark::DoNotOptimize(sum);
   state.SetItemsProcessed(state.iterations() * kDimensions);
-  state.counters["ns_per_dimension"] = benchmark::Counter(
-      double(state.iterations()) * kDimensions,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_dimension"] =
+      benchmark::Counter(double(state.iterations()) * kDimensions,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 BENCHMARK_CAPTURE(samplePaths, independent, SamplerKind::Independent, Randomization::None);

@@ -311,11 +311,13 @@ TEST(Parser, UnsupportedFeaturesAreErrorsThatNameThem) {
        "measured BSDFs"},
   };
   for (const Case& c : cases)
-    EXPECT_EQ(errorOf(kHeader + c.line + "\n"), "t.pbrt:" + c.where + ": " + c.what + tail + c.feature + hint);
+    EXPECT_EQ(errorOf(kHeader + c.line + "\n"),
+              "t.pbrt:" + c.where + ": " + c.what + tail + c.feature + hint);
   for (const auto& [type, name] : {std::pair{"bdpt", "bidirectional path tracing"},
                                    {"mlt", "Metropolis light transport"},
                                    {"sppm", "stochastic progressive photon mapping"}})
-    EXPECT_EQ(errorOf(std::string("Integrator \"") + type + "\" \"integer maxdepth\" 8\n" + kHeader),
+    EXPECT_EQ(errorOf(std::string("Integrator \"") + type + "\" \"integer maxdepth\" 8\n" +
+                      kHeader),
               std::string("t.pbrt:1:1: Integrator \"") + type + "\"" + tail + name + hint);
   // What names no medium, and ActiveTransform All, change nothing.
   EXPECT_EQ(errorOf(std::string(kHeader) + "MediumInterface \"\" \"\"\nActiveTransform All\n"),
@@ -377,7 +379,8 @@ TEST(Parser, VolpathIsThePathIntegratorWithANote) {
             "t.pbrt:1:1: note: Integrator \"volpath\" is rendered by the path integrator (no "
             "participating media)");
   EXPECT_EQ(errorOf("Integrator \"ambientocclusion\"\n" + std::string(kHeader)),
-            "t.pbrt:1:1: unsupported integrator; supported: path, volpath (got 'ambientocclusion')");
+            "t.pbrt:1:1: unsupported integrator; supported: path, volpath (got "
+            "'ambientocclusion')");
 }
 
 TEST(Parser, Samplers) {

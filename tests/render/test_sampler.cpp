@@ -194,11 +194,13 @@ TEST(Sampler, NestedUniformScrambleIsAPrefixPreservingPermutation) {
     EXPECT_EQ(images.size(), std::size_t(1) << bits);
   }
   for (int bits : {20, 40, 60})
-    for (std::uint64_t v : {std::uint64_t(0x0123456789abcdefull), std::uint64_t(0xfedcba987654321ull)})
+    for (std::uint64_t v :
+         {std::uint64_t(0x0123456789abcdefull), std::uint64_t(0xfedcba987654321ull)})
       for (int t = 0; t < bits; ++t) {
         const std::uint64_t a = v & ((std::uint64_t(1) << bits) - 1);
         const std::uint64_t b = a ^ (std::uint64_t(1) << (bits - 1 - t));  // differs below t bits
-        const std::uint64_t sa = nestedUniformScramble(a, bits, 99), sb = nestedUniformScramble(b, bits, 99);
+        const std::uint64_t sa = nestedUniformScramble(a, bits, 99),
+                            sb = nestedUniformScramble(b, bits, 99);
         ASSERT_EQ(sa >> (bits - t), sb >> (bits - t)) << bits << " " << t;
         ASSERT_NE(sa, sb);
       }

@@ -654,7 +654,8 @@ class Parser {
                        "unsupported volumemode; supported: light, reference", volumeMode);
     s.volumeReference = volumeMode == "reference";
     if (params.getBool("regularize", false))
-      throw InputError(params.find("regularize")->where, type + ": \"regularize\" is not supported");
+      throw InputError(params.find("regularize")->where,
+                       type + ": \"regularize\" is not supported");
     check(params, "Integrator \"" + type + "\"");
   }
 

@@ -59,10 +59,14 @@ std::uint32_t owenScramble(std::uint32_t v, std::uint32_t seed) {
 
 std::uint32_t scramble(std::uint32_t v, std::uint32_t seed, Randomization r) {
   switch (r) {
-    case Randomization::None: return v;
-    case Randomization::PermuteDigits: return v ^ seed;
-    case Randomization::FastOwen: return fastOwenScramble(v, seed);
-    case Randomization::Owen: return owenScramble(v, seed);
+    case Randomization::None:
+      return v;
+    case Randomization::PermuteDigits:
+      return v ^ seed;
+    case Randomization::FastOwen:
+      return fastOwenScramble(v, seed);
+    case Randomization::Owen:
+      return owenScramble(v, seed);
   }
   return v;
 }
@@ -109,9 +113,9 @@ PixelIndexMap pixelIndexMap(int m) {
   const int n = 2 * m;
   std::uint64_t rows[64] = {}, inverseRows[64] = {};  // row r: bits over the index bits
   for (int c = 0; c < n; ++c) {
-    const std::uint64_t column = (std::uint64_t(sobolBits(std::uint64_t(1) << c, 0) >> (32 - m))
-                                  << m) |
-                                 (sobolBits(std::uint64_t(1) << c, 1) >> (32 - m));
+    const std::uint64_t column =
+        (std::uint64_t(sobolBits(std::uint64_t(1) << c, 0) >> (32 - m)) << m) |
+        (sobolBits(std::uint64_t(1) << c, 1) >> (32 - m));
     for (int r = 0; r < n; ++r)
       if (column >> r & 1) rows[r] |= std::uint64_t(1) << c;
   }
@@ -244,37 +248,39 @@ SamplerSetup::SamplerSetup(const SamplerSettings& settings, std::uint32_t sample
       }
       break;
     }
-    default: break;
+    default:
+      break;
   }
 }
 
 void PixelSampler::startPixelSample(int x, int y, std::uint32_t sampleIndex) {
-  pixelHash_ = hashValues(std::uint32_t(x), std::uint32_t(y), s_.seed_, 0);
+  pixelHash_ = hashValues(std::uint32_t(x), std::uint32_t(y), setup_.seed_, 0);
   indexHash_ = mixBits(sampleIndex + 0x632be59bd9b4e019ull);
   index_ = sampleIndex;
   dimension_ = 0;
-  switch (s_.kind_) {
+  switch (setup_.kind_) {
     case SamplerKind::ZSobol:
       globalIndex_ =
-          (mortonCode(std::uint32_t(x), std::uint32_t(y)) << s_.log2Spp_) | sampleIndex;
+          (mortonCode(std::uint32_t(x), std::uint32_t(y)) << setup_.log2Spp_) | sampleIndex;
       break;
     case SamplerKind::Sobol:
-      globalIndex_ = sobolPixelIndex(s_.log2Scale_, sampleIndex,
-                                     std::uint32_t(x) & ((1u << s_.log2Scale_) - 1),
-                                     std::uint32_t(y) & ((1u << s_.log2Scale_) - 1));
+      globalIndex_ = sobolPixelIndex(setup_.log2Scale_, sampleIndex,
+                                     std::uint32_t(x) & ((1u << setup_.log2Scale_) - 1),
+                                     std::uint32_t(y) & ((1u << setup_.log2Scale_) - 1));
       break;
     case SamplerKind::Halton: {
-      const std::uint64_t stride = s_.haltonScale_[0] * s_.haltonScale_[1];
+      const std::uint64_t stride = setup_.haltonScale_[0] * setup_.haltonScale_[1];
       const std::uint64_t px = std::uint64_t(x % 128), py = std::uint64_t(y % 128);
-      const std::uint64_t r0 = inverseRadicalInverse(px, 2, s_.haltonExponent_[0]);
-      const std::uint64_t r1 = inverseRadicalInverse(py, 3, s_.haltonExponent_[1]);
-      globalIndex_ = (r0 * s_.haltonScale_[1] * s_.haltonInverse_[0] +
-                      r1 * s_.haltonScale_[0] * s_.haltonInverse_[1]) %
+      const std::uint64_t r0 = inverseRadicalInverse(px, 2, setup_.haltonExponent_[0]);
+      const std::uint64_t r1 = inverseRadicalInverse(py, 3, setup_.haltonExponent_[1]);
+      globalIndex_ = (r0 * setup_.haltonScale_[1] * setup_.haltonInverse_[0] +
+                      r1 * setup_.haltonScale_[0] * setup_.haltonInverse_[1]) %
                          stride +
                      std::uint64_t(sampleIndex) * stride;
       break;
     }
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -284,7 +290,7 @@ float PixelSampler::jitter(std::uint64_t dimension) const {
 
 // The sample's index in a per-pixel, per-dimension shuffle of the pixel's samples.
 std::uint32_t PixelSampler::paddedIndex(std::uint64_t hash) const {
-  return permutationElement(index_, s_.spp_, std::uint32_t(hash));
+  return permutationElement(index_, setup_.spp_, std::uint32_t(hash));
 }
 
 // zsobol: the Morton index of (pixel, sample) under a nested uniform scramble keyed by the
@@ -292,14 +298,14 @@ std::uint32_t PixelSampler::paddedIndex(std::uint64_t hash) const {
 // and their errors are spread as blue noise (Ahmed and Wonka 2020, pbrt-v4's ZSobolSampler,
 // which permutes base-4 digits where molten flips bits: measured equal, at a fifth of the cost).
 std::uint64_t PixelSampler::zSobolIndex(std::uint64_t dimension) const {
-  return nestedUniformScramble(globalIndex_, s_.mortonBits_,
-                               std::uint32_t(mixBits(s_.seedHash_ ^ (dimension << 32))));
+  return nestedUniformScramble(globalIndex_, setup_.mortonBits_,
+                               std::uint32_t(mixBits(setup_.seedHash_ ^ (dimension << 32))));
 }
 
 float PixelSampler::sobolDimension(std::uint64_t index, int dimension, std::uint32_t seed) const {
-  if (dimension == 0 && s_.randomization_ == Randomization::FastOwen)
+  if (dimension == 0 && setup_.randomization_ == Randomization::FastOwen)
     return bitsToFloat(scrambledSobol0(std::uint32_t(index), seed));
-  return bitsToFloat(scramble(sobolBits(index, dimension), seed, s_.randomization_));
+  return bitsToFloat(scramble(sobolBits(index, dimension), seed, setup_.randomization_));
 }
 
 // Radical inverse of the sequence index in base prime(dimension), its digits randomized.
@@ -307,19 +313,20 @@ float PixelSampler::haltonDimension(int dimension) const {
   const std::uint64_t base = kPrimes[std::size_t(dimension)];
   std::uint64_t a = globalIndex_, reversed = 0, scale = 1;
   const int digits = haltonDigits(base);
-  const std::uint16_t* permutation = s_.randomization_ == Randomization::PermuteDigits
-                                         ? &s_.digitPermutations_[s_.permutationOffset_[std::size_t(dimension)]]
-                                         : nullptr;
+  const std::uint16_t* permutation =
+      setup_.randomization_ == Randomization::PermuteDigits
+          ? &setup_.digitPermutations_[setup_.permutationOffset_[std::size_t(dimension)]]
+          : nullptr;
   for (int i = 0; i < digits; ++i) {
     const std::uint64_t next = a / base, digit = a - next * base;
     std::uint64_t value = digit;
     if (permutation) {
       value = permutation[std::size_t(i) * base + digit];
-    } else if (s_.randomization_ == Randomization::Owen) {  // keyed by the digits below
+    } else if (setup_.randomization_ == Randomization::Owen) {  // keyed by the digits below
       const std::uint64_t lower = globalIndex_ % scale;
-      value = permutationElement(
-          std::uint32_t(digit), std::uint32_t(base),
-          std::uint32_t(hashValues(s_.seed_, std::uint64_t(dimension), std::uint64_t(i), lower)));
+      value = permutationElement(std::uint32_t(digit), std::uint32_t(base),
+                                 std::uint32_t(hashValues(setup_.seed_, std::uint64_t(dimension),
+                                                          std::uint64_t(i), lower)));
     }
     reversed = reversed * base + value;
     scale *= base;
@@ -331,7 +338,7 @@ float PixelSampler::haltonDimension(int dimension) const {
 // The next `count` dimensions of a sequence with a limited number of them; past the end they
 // wrap around to dimension 2, the first after the pixel position.
 int PixelSampler::wrappedDimension(int count) {
-  const int limit = s_.kind_ == SamplerKind::Halton ? kHaltonDimensions : kSobolDimensions;
+  const int limit = setup_.kind_ == SamplerKind::Halton ? kHaltonDimensions : kSobolDimensions;
   if (dimension_ + std::uint64_t(count) > std::uint64_t(limit)) dimension_ = 2;
   const int d = int(dimension_);
   dimension_ += std::uint64_t(count);
@@ -339,14 +346,14 @@ int PixelSampler::wrappedDimension(int count) {
 }
 
 Vec2f PixelSampler::getPixel2D() {
-  if (s_.kind_ == SamplerKind::Halton) {
+  if (setup_.kind_ == SamplerKind::Halton) {
     dimension_ = 2;
     const std::uint64_t h = globalIndex_;
     // The first two coordinates of the sequence, less the digits that name the pixel.
     float u[2];
     for (int i = 0; i < 2; ++i) {
       const std::uint64_t base = i == 0 ? 2 : 3;
-      std::uint64_t a = i == 0 ? h >> s_.haltonExponent_[0] : h / s_.haltonScale_[1];
+      std::uint64_t a = i == 0 ? h >> setup_.haltonExponent_[0] : h / setup_.haltonScale_[1];
       std::uint64_t reversed = 0, scale = 1;
       for (int k = 0; k < haltonDigits(base); ++k, a /= base, scale *= base)
         reversed = reversed * base + a % base;
@@ -354,10 +361,10 @@ Vec2f PixelSampler::getPixel2D() {
     }
     return {u[0], u[1]};
   }
-  if (s_.kind_ == SamplerKind::Sobol) {
+  if (setup_.kind_ == SamplerKind::Sobol) {
     dimension_ = 2;
     // Unscrambled, so that the point lies in this pixel: the bits below the pixel's m bits.
-    const int m = s_.log2Scale_;
+    const int m = setup_.log2Scale_;
     return {bitsToFloat(std::uint32_t(std::uint64_t(sobolBits(globalIndex_, 0)) << m)),
             bitsToFloat(std::uint32_t(std::uint64_t(sobolBits(globalIndex_, 1)) << m))};
   }
@@ -365,7 +372,7 @@ Vec2f PixelSampler::getPixel2D() {
 }
 
 float PixelSampler::get1D() {
-  switch (s_.kind_) {
+  switch (setup_.kind_) {
     case SamplerKind::Independent: {
       const std::uint64_t h = dimensionHash(dimension_++);
       return bitsToFloat(std::uint32_t(mixBits(h ^ indexHash_)));
@@ -377,18 +384,20 @@ float PixelSampler::get1D() {
     case SamplerKind::ZSobol: {
       const std::uint64_t index = zSobolIndex(dimension_);
       ++dimension_;
-      return sobolDimension(index, 0, std::uint32_t(mixBits(s_.seedHash_ ^ dimension_)));
+      return sobolDimension(index, 0, std::uint32_t(mixBits(setup_.seedHash_ ^ dimension_)));
     }
     case SamplerKind::Sobol: {
       const int d = wrappedDimension(1);
-      return sobolDimension(globalIndex_, d, std::uint32_t(hashValues(std::uint64_t(d), s_.seed_, 0, 3)));
+      return sobolDimension(globalIndex_, d,
+                            std::uint32_t(hashValues(std::uint64_t(d), setup_.seed_, 0, 3)));
     }
-    case SamplerKind::Halton: return haltonDimension(wrappedDimension(1));
+    case SamplerKind::Halton:
+      return haltonDimension(wrappedDimension(1));
     case SamplerKind::Stratified:
     case SamplerKind::PMJ02BN: {
       const std::uint64_t d = dimension_++;
-      const float delta = s_.kind_ == SamplerKind::PMJ02BN || s_.jitter_ ? jitter(d) : 0.5f;
-      return std::min((float(paddedIndex(dimensionHash(d))) + delta) / float(s_.spp_),
+      const float delta = setup_.kind_ == SamplerKind::PMJ02BN || setup_.jitter_ ? jitter(d) : 0.5f;
+      return std::min((float(paddedIndex(dimensionHash(d))) + delta) / float(setup_.spp_),
                       kOneMinusEpsilon);
     }
   }
@@ -396,7 +405,7 @@ float PixelSampler::get1D() {
 }
 
 Vec2f PixelSampler::get2D() {
-  switch (s_.kind_) {
+  switch (setup_.kind_) {
     case SamplerKind::Independent: {
       const std::uint64_t bits = mixBits(dimensionHash(dimension_) ^ indexHash_);
       dimension_ += 2;
@@ -408,20 +417,22 @@ Vec2f PixelSampler::get2D() {
       dimension_ += 2;
       const std::uint32_t i = paddedIndex(h);
       const std::uint64_t h2 = mixBits(h);
-      return {sobolDimension(i, 0, std::uint32_t(h2)), sobolDimension(i, 1, std::uint32_t(h2 >> 32))};
+      return {sobolDimension(i, 0, std::uint32_t(h2)),
+              sobolDimension(i, 1, std::uint32_t(h2 >> 32))};
     }
     case SamplerKind::ZSobol: {
       const std::uint64_t index = zSobolIndex(dimension_);
       dimension_ += 2;
-      const std::uint64_t bits = mixBits(s_.seedHash_ ^ dimension_);
+      const std::uint64_t bits = mixBits(setup_.seedHash_ ^ dimension_);
       return {sobolDimension(index, 0, std::uint32_t(bits)),
               sobolDimension(index, 1, std::uint32_t(bits >> 32))};
     }
     case SamplerKind::Sobol: {
       const int d = wrappedDimension(2);
-      return {sobolDimension(globalIndex_, d, std::uint32_t(hashValues(std::uint64_t(d), s_.seed_, 0, 3))),
+      return {sobolDimension(globalIndex_, d,
+                             std::uint32_t(hashValues(std::uint64_t(d), setup_.seed_, 0, 3))),
               sobolDimension(globalIndex_, d + 1,
-                             std::uint32_t(hashValues(std::uint64_t(d + 1), s_.seed_, 0, 3)))};
+                             std::uint32_t(hashValues(std::uint64_t(d + 1), setup_.seed_, 0, 3)))};
     }
     case SamplerKind::Halton: {
       const int d = wrappedDimension(2);
@@ -431,11 +442,14 @@ Vec2f PixelSampler::get2D() {
       const std::uint64_t d = dimension_;
       dimension_ += 2;
       const std::uint32_t stratum = paddedIndex(dimensionHash(d));
-      const float dx = s_.jitter_ ? jitter(d) : 0.5f, dy = s_.jitter_ ? jitter(d + 1) : 0.5f;
-      return {std::min((float(stratum % std::uint32_t(s_.xSamples_)) + dx) / float(s_.xSamples_),
-                       kOneMinusEpsilon),
-              std::min((float(stratum / std::uint32_t(s_.xSamples_)) + dy) / float(s_.ySamples_),
-                       kOneMinusEpsilon)};
+      const float dx = setup_.jitter_ ? jitter(d) : 0.5f,
+                  dy = setup_.jitter_ ? jitter(d + 1) : 0.5f;
+      return {std::min(
+                  (float(stratum % std::uint32_t(setup_.xSamples_)) + dx) / float(setup_.xSamples_),
+                  kOneMinusEpsilon),
+              std::min(
+                  (float(stratum / std::uint32_t(setup_.xSamples_)) + dy) / float(setup_.ySamples_),
+                  kOneMinusEpsilon)};
     }
   }
   return {};

@@ -136,7 +136,7 @@ class SamplerSetup {
   bool jitter_ = true;
   int log2Spp_ = 0;       // zsobol: the sample index's bits in the Morton index (rounded up)
   int mortonBits_ = 0;    // zsobol: the bits of the Morton index of (pixel, sample index)
-  std::uint64_t seedHash_ = 0;
+  std::uint64_t seedHash_ = 0;  // zsobol: the seed, hashed once
   int log2Scale_ = 0;     // sobol: the image is covered by 2^log2Scale_ pixels on a side
   // halton: pixel (x mod 128, y mod 128) owns the sequence's points whose first two
   // coordinates fall in it; the sequence index of its n-th point is computed by the Chinese
@@ -152,7 +152,7 @@ class SamplerSetup {
 // is its position in the pixel (getPixel2D), the rest come from get1D/get2D.
 class PixelSampler {
  public:
-  explicit PixelSampler(const SamplerSetup& setup) : s_(setup) {}
+  explicit PixelSampler(const SamplerSetup& setup) : setup_(setup) {}
 
   void startPixelSample(int x, int y, std::uint32_t sampleIndex);
   // The position in the pixel. For halton and sobol, whose pixels are strata of one sequence
@@ -175,7 +175,7 @@ class PixelSampler {
   float haltonDimension(int dimension) const;
   int wrappedDimension(int count);
 
-  const SamplerSetup& s_;
+  const SamplerSetup& setup_;
   std::uint64_t pixelHash_ = 0, indexHash_ = 0;
   std::uint32_t index_ = 0;
   std::uint64_t globalIndex_ = 0;  // zsobol: Morton index; halton, sobol: index in the sequence
