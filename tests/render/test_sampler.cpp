@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -204,4 +205,48 @@ TEST(Sampler, NestedUniformScrambleIsAPrefixPreservingPermutation) {
         ASSERT_EQ(sa >> (bits - t), sb >> (bits - t)) << bits << " " << t;
         ASSERT_NE(sa, sb);
       }
+}
+
+TEST(Sampler, HaltonAndSobolPixelsAreStrataOfOneSequenceOverTheImage) {
+  // Sample n of every pixel, placed on the film, is one point of the sequence's n-th block: with
+  // sample 0, the pixel positions of a film of 2^a x 3^b (halton) or 2^m x 2^m (sobol) pixels
+  // are the sequence's first points, unscrambled.
+  auto radicalInverse = [](std::uint64_t i, double base) {
+    double v = 0, f = 1 / base;
+    for (; i; i /= std::uint64_t(base), f /= base) v += double(i % std::uint64_t(base)) * f;
+    return v;
+  };
+  auto sobol = [](std::uint32_t i, int dimension) {
+    std::uint32_t v = 0;
+    for (int k = 0; i; i >>= 1, ++k)
+      if (i & 1) v ^= sobolMatrix(dimension)[k];
+    return double(v) * 0x1p-32;
+  };
+  struct Film {
+    SamplerKind kind;
+    int width, height;
+  };
+  for (const Film film : {Film{SamplerKind::Halton, 4, 9}, Film{SamplerKind::Sobol, 8, 8}}) {
+    SamplerSettings settings;
+    settings.kind = film.kind;
+    const SamplerSetup setup(settings, 4, 0, film.width, film.height);
+    PixelSampler sampler(setup);
+    std::vector<std::pair<double, double>> onFilm, expected;
+    for (int y = 0; y < film.height; ++y)
+      for (int x = 0; x < film.width; ++x) {
+        sampler.startPixelSample(x, y, 0);
+        const Vec2f u = sampler.getPixel2D();
+        onFilm.push_back({(x + double(u.x)) / film.width, (y + double(u.y)) / film.height});
+      }
+    for (std::uint32_t i = 0; i < std::uint32_t(film.width * film.height); ++i)
+      expected.push_back(film.kind == SamplerKind::Halton
+                             ? std::pair{radicalInverse(i, 2), radicalInverse(i, 3)}
+                             : std::pair{sobol(i, 0), sobol(i, 1)});
+    std::sort(onFilm.begin(), onFilm.end());
+    std::sort(expected.begin(), expected.end());
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      EXPECT_NEAR(onFilm[i].first, expected[i].first, 1e-6) << i;
+      EXPECT_NEAR(onFilm[i].second, expected[i].second, 1e-6) << i;
+    }
+  }
 }
