@@ -63,7 +63,8 @@ struct Estimate {
 Estimate radianceAlong(const SceneData& scene, const Vec3f& origin, const Vec3f& dir, int n,
                        std::uint64_t seed, int maxDepth = 1000) {
   const PathIntegrator integrator(scene, maxDepth, LightStrategy::Mis);
-  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), seed);
+  const SamplerSetup setup({.kind = SamplerKind::Independent}, std::uint32_t(n), seed, 1, 1);
+  PixelSampler sampler(setup);
   RayCounters rays;
   double sum = 0, sum2 = 0;
   for (int i = 0; i < n; ++i) {
@@ -586,7 +587,8 @@ Estimate floorRadianceUnderSphere(LightStrategy strategy, double D, const std::s
       volumeLightLine(light) + "Translate 0 " + std::to_string(D) +
       " 0\nShape \"sphere\" \"float radius\" 1\n");
   const PathIntegrator integrator(*scene, 1, strategy);
-  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), seed);
+  const SamplerSetup setup({.kind = SamplerKind::Independent}, std::uint32_t(n), seed, 1, 1);
+  PixelSampler sampler(setup);
   RayCounters rays;
   const Vec3f eye{2, 0.5f, 0};
   double sum = 0, sum2 = 0;
@@ -641,7 +643,8 @@ double floorRelativeVariance(const std::string& lightParams) {
       volumeLightLine(lightParams) + test::sphereMesh(0, 1.2, 0, 0.2, 100, 100));
   const PathIntegrator integrator(*scene, 5, LightStrategy::Mis);
   const int n = 20000;
-  PixelSampler sampler(SamplerKind::Independent, std::uint32_t(n), 5);
+  const SamplerSetup setup({.kind = SamplerKind::Independent}, std::uint32_t(n), 5, 16, 1);
+  PixelSampler sampler(setup);
   RayCounters rays;
   double relativeVariance = 0;
   for (const float x : {0.f, 0.3f, 0.8f}) {
