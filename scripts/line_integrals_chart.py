@@ -6,8 +6,9 @@ Usage (from the repository root, after building bench_line_integrals with the pr
     /usr/bin/python3 scripts/line_integrals_chart.py --quick    # toy settings, seconds
 
 Writes docs/charts/line_integrals.csv and docs/charts/line_integrals.png (or --out-dir).
-Time is CPU time per segment; error is relative to the exact integral (for stratified: the
-standard deviation of one segment's estimate, and the pooled bias, over many random numbers).
+Time is CPU time per segment, the best of --repetitions runs (the machine may be shared); error
+is relative to the exact integral (for stratified: the standard deviation of one segment's
+estimate, and the pooled bias, over many random numbers).
 """
 
 import argparse
@@ -28,12 +29,12 @@ COLUMNS = ["field", "voxels_per_unit", "method", "steps", "ns_per_segment", "rea
            "stratified_bias_stderr", "stratified_std"]
 
 
-def run_benchmark(exe, quick, min_time):
+def run_benchmark(exe, quick, min_time, repetitions):
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as tmp:
         out = tmp.name
     try:
         cmd = [exe, f"--benchmark_out={out}", "--benchmark_out_format=json",
-               f"--benchmark_min_time={min_time}"]
+               f"--benchmark_min_time={min_time}", f"--benchmark_repetitions={repetitions}"]
         if quick:
             cmd.append("--quick")
         print("running:", " ".join(cmd), file=sys.stderr)
@@ -49,8 +50,15 @@ def to_ns(value, unit):
 
 
 def rows_from(report):
-    rows = []
+    """One row per benchmark, from its repetition with the least CPU time."""
+    best = {}
     for b in report["benchmarks"]:
+        if b.get("run_type", "iteration") != "iteration":
+            continue  # Google Benchmark's mean/median/stddev rows
+        if b["name"] not in best or b["cpu_time"] < best[b["name"]]["cpu_time"]:
+            best[b["name"]] = b
+    rows = []
+    for b in best.values():
         parts = b["name"].split("/")  # line/<field>/<voxels>/<method>[/<steps>]
         if parts[0] != "line":
             continue
@@ -166,12 +174,14 @@ def main():
     p.add_argument("--out-dir", default=os.path.join(root, "docs/charts"), help="where CSV and PNG go")
     p.add_argument("--min-time", type=float, default=None,
                    help="Google Benchmark min time per benchmark in s (default 0.5, quick 0.01)")
+    p.add_argument("--repetitions", type=int, default=3,
+                   help="runs of each benchmark; the least CPU time counts (default %(default)s)")
     args = p.parse_args()
     if not os.path.exists(args.bench):
         sys.exit(f"{args.bench}: no such file; build it first: "
                  "cmake --preset ci && cmake --build --preset ci --target bench_line_integrals")
     min_time = args.min_time if args.min_time is not None else (0.01 if args.quick else 0.5)
-    rows = rows_from(run_benchmark(args.bench, args.quick, min_time))
+    rows = rows_from(run_benchmark(args.bench, args.quick, min_time, max(1, args.repetitions)))
     if not rows:
         sys.exit("the benchmark reported no line/ results")
     suffix = "_quick" if args.quick else ""

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -131,6 +132,51 @@ TEST(EmissionField, ExactMatchesFineMidpointOnRandomFields) {
       const Rgb exact = f->integrate(s, kExact);
       EXPECT_LT(relativeError(exact, f->integrate(s, midpoint(100000))), 1e-5);
     }
+  }
+}
+
+// The header promises OpenVDB's BoxSampler convention (trilinear between voxel centres, the
+// background outside stored voxels): compare with it at random points of a random sparse grid
+// with a translated, non-cubic voxel, and compare short exact integrals with a fine midpoint
+// rule over BoxSampler's values.
+TEST(EmissionField, AgreesWithOpenVdbBoxSampler) {
+  initializeVdb();
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<float> value(0.f, 1.f);
+  auto grid = openvdb::FloatGrid::create(0.f);
+  grid->setTransform(openvdb::math::Transform::Ptr(new openvdb::math::Transform(
+      openvdb::math::MapBase::Ptr(new openvdb::math::ScaleTranslateMap(
+          openvdb::Vec3d(0.3, 0.25, 0.4), openvdb::Vec3d(0.11, -0.7, 0.25))))));
+  auto acc = grid->getAccessor();
+  std::bernoulli_distribution storedLeaf(0.6), storedVoxel(0.8);
+  for (int li = -2; li < 2; ++li)
+    for (int lj = -2; lj < 2; ++lj)
+      for (int lk = -2; lk < 2; ++lk) {
+        if (!storedLeaf(rng)) continue;
+        for (int v = 0; v < 512; ++v) {
+          if (storedVoxel(rng)) acc.setValue({8 * li + (v >> 6), 8 * lj + ((v >> 3) & 7), 8 * lk + (v & 7)}, value(rng));
+        }
+      }
+  const EmissionField field(grid);
+  const openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(*grid);
+  auto worldPoint = [&] {  // anywhere in and around the stored leaves, index [-20, 20]³
+    std::uniform_real_distribution<double> u(-20, 20);
+    const openvdb::Vec3d w = grid->indexToWorld(openvdb::Vec3d(u(rng), u(rng), u(rng)));
+    return Vec3d(w.x(), w.y(), w.z());
+  };
+  auto boxSample = [&](const Vec3d& p) { return double(sampler.wsSample(openvdb::Vec3d(p.x, p.y, p.z))); };
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Vec3d p = worldPoint();
+    EXPECT_NEAR(field.emission(p).r, boxSample(p), 1e-6) << p.x << " " << p.y << " " << p.z;
+  }
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec3d a = worldPoint();
+    const Segment s{a, normalize(worldPoint() - a), 1.5};  // a few voxels long
+    constexpr int kSteps = 20000;
+    double midpointSum = 0;
+    for (int i = 0; i < kSteps; ++i) midpointSum += boxSample(s.origin + s.direction * ((i + 0.5) * s.length / kSteps));
+    const double expected = midpointSum * s.length / kSteps;
+    EXPECT_NEAR(field.integrate(s, kExact).r, expected, 1e-6 * std::max(1.0, expected));
   }
 }
 

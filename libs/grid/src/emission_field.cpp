@@ -69,107 +69,67 @@ template <> struct Channels<openvdb::Vec3f> {
   static double get(const openvdb::Vec3f& v, int c) { return v[c]; }
 };
 
-// The 8 values of dual cells, read straight from leaf buffers. It remembers the up to 8 leaves
-// (or constant tiles) around the current 8³ block of dual cells, so a ray walking through a
-// block touches the tree only when it enters the block or first needs a neighbouring leaf.
+// The 8 values of the dual cells of one 8³ block, read straight from the leaf buffers. Dual cell
+// c reads voxels c..c+1, so a block with origin o reads the leaves ("slots") o + {0, 8}³: slot
+// 4·sx + 2·sy + sz. Slots are looked up when a cell first needs them; a tile or the background
+// stands in as one value with index mask 0.
 template <typename TreeT>
-class CornerReader {
+class BlockReader {
  public:
   using ValueT = typename TreeT::ValueType;
   static constexpr int C = Channels<ValueT>::count;
 
-  explicit CornerReader(const TreeT& tree) : accessor_(tree) {}
-  CornerReader(const CornerReader& o) : accessor_(o.accessor_.tree()) {}
+  explicit BlockReader(const TreeT& tree) : accessor_(tree) {}
+  BlockReader(const BlockReader& o) : accessor_(o.accessor_.tree()) {}
 
-  // out[c][k]: channel c at corner k = 4·dx + 2·dy + dz of dual cell `cell`.
-  [[gnu::always_inline]] void read(const Coord& cell, double out[C][8]) {
-    int lx, ly, lz;
-    enterBlock(cell, lx, ly, lz);
-    if (lx < 7 && ly < 7 && lz < 7) {  // all 8 corners in one leaf
-      load(0);
-      const int base = (lx << 6) | (ly << 3) | lz;
-      for (int k = 0; k < 8; ++k) store(data_[0][(base + kOffset[k]) & mask_[0]], k, out);
-      return;
-    }
-    for (int k = 0; k < 8; ++k) corner(lx, ly, lz, k, out);
+  // Makes the block at `origin` (a multiple of 8) the current one.
+  void enter(const Coord& origin) {
+    block_ = origin;
+    resolved_ = 0;
   }
+  const Coord& block() const { return block_; }
 
-  // After the walk stepped from one dual cell to its neighbour `cell` along `axis` (0..2) in
-  // direction `step` (±1): the 4 shared corners move over, only the 4 new ones are read.
-  [[gnu::always_inline]] void advance(const Coord& cell, int axis, int step, double out[C][8]) {
-    // Corner lists instead of per-corner tests: the axis changes from step to step, so tests
-    // on it would be mispredicted branches.
-    const int* kept = kFace[axis][step > 0 ? 0 : 1];  // the face the two cells share
-    const int* fresh = kFace[axis][step > 0 ? 1 : 0];
-    for (int i = 0; i < 4; ++i) {
-      for (int c = 0; c < C; ++c) out[c][kept[i]] = out[c][fresh[i]];
+  // out[c][k]: channel c at corner k = 4·dx + 2·dy + dz of the dual cell (lx, ly, lz) of the
+  // current block. Every corner is one load through its slot, without branches: which slot and
+  // offset a corner takes depends only on whether its cell sits in the last layer of an axis.
+  [[gnu::always_inline]] void read(int lx, int ly, int lz, double out[C][8]) {
+    const int last = (lx == 7) << 2 | (ly == 7) << 1 | (lz == 7);  // the high slot per axis
+    const unsigned needed = kSlotsWithin[last];
+    if (needed & ~resolved_) [[unlikely]] resolve(needed & ~resolved_);
+    const int offX[2] = {lx << 6, ((lx + 1) & 7) << 6}, offY[2] = {ly << 3, ((ly + 1) & 7) << 3};
+    const int offZ[2] = {lz, (lz + 1) & 7};
+#pragma GCC unroll 8
+    for (int k = 0; k < 8; ++k) {
+      const int dx = k >> 2, dy = (k >> 1) & 1, dz = k & 1;
+      const int s = last & ((dx << 2) | (dy << 1) | dz);
+      const ValueT& v = data_[s][(offX[dx] + offY[dy] + offZ[dz]) & mask_[s]];
+      for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
     }
-    int lx, ly, lz;
-    enterBlock(cell, lx, ly, lz);
-    if (lx < 7 && ly < 7 && lz < 7) {
-      load(0);
-      const int base = (lx << 6) | (ly << 3) | lz;
-      for (int i = 0; i < 4; ++i) store(data_[0][(base + kOffset[fresh[i]]) & mask_[0]], fresh[i], out);
-      return;
-    }
-    for (int i = 0; i < 4; ++i) corner(lx, ly, lz, fresh[i], out);
   }
 
  private:
-  void enterBlock(const Coord& cell, int& lx, int& ly, int& lz) {
-    const Coord origin(cell.x() & ~7, cell.y() & ~7, cell.z() & ~7);
-    if (origin != block_ || !blockValid_) {
-      block_ = origin;
-      blockValid_ = true;
-      loaded_ = 0;
+  // kSlotsWithin[last]: the slots s with s ⊆ last, as a bit set.
+  static constexpr unsigned kSlotsWithin[8] = {0x01, 0x03, 0x05, 0x0F, 0x11, 0x33, 0x55, 0xFF};
+
+  [[gnu::noinline]] void resolve(unsigned slots) {
+    for (int s = 0; s < 8; ++s) {
+      if (!(slots & (1u << s))) continue;
+      const Coord o = block_.offsetBy(s & 4 ? 8 : 0, s & 2 ? 8 : 0, s & 1 ? 8 : 0);
+      if (const auto* node = accessor_.probeConstLeaf(o)) {
+        data_[s] = node->buffer().data();
+        mask_[s] = 511;
+      } else {  // a tile or the background: one value for the whole leaf
+        tile_[s] = accessor_.getValue(o);
+        data_[s] = &tile_[s];
+        mask_[s] = 0;
+      }
     }
-    lx = cell.x() - origin.x(), ly = cell.y() - origin.y(), lz = cell.z() - origin.z();
-  }
-
-  void corner(int lx, int ly, int lz, int k, double out[C][8]) {
-    const int x = lx + (k >> 2), y = ly + ((k >> 1) & 1), z = lz + (k & 1);
-    const int leaf = ((x >> 3) << 2) | ((y >> 3) << 1) | (z >> 3);
-    load(leaf);
-    store(data_[leaf][(((x & 7) << 6) | ((y & 7) << 3) | (z & 7)) & mask_[leaf]], k, out);
-  }
-
-  // Leaf-buffer offsets of the corners k = 4·dx + 2·dy + dz from corner 0.
-  static constexpr int kOffset[8] = {0, 1, 8, 9, 64, 65, 72, 73};
-  // kFace[axis][side]: the corners on the low (0) or high (1) face of a cell along an axis,
-  // listed so that kFace[a][1][i] = kFace[a][0][i] + (4 >> a).
-  static constexpr int kFace[3][2][4] = {{{0, 1, 2, 3}, {4, 5, 6, 7}},
-                                         {{0, 1, 4, 5}, {2, 3, 6, 7}},
-                                         {{0, 2, 4, 6}, {1, 3, 5, 7}}};
-
-  static void store(const ValueT& v, int k, double out[C][8]) {
-    for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
-  }
-
-  void load(int leaf) {
-    if (!(loaded_ & (1u << leaf))) fetch(leaf);
-  }
-
-  // The tree walk, kept out of line so that the hot path above stays small.
-  [[gnu::noinline]] void fetch(int leaf) {
-    const Coord o = block_.offsetBy(leaf & 4 ? 8 : 0, leaf & 2 ? 8 : 0, leaf & 1 ? 8 : 0);
-    if (const auto* node = accessor_.probeConstLeaf(o)) {
-      data_[leaf] = node->buffer().data();
-      // A ray reads scattered rows of the leaf; asking for all 32 cache lines at once overlaps
-      // their memory latencies instead of paying them one after another.
-      for (int i = 0; i < 512; i += 64 / int(sizeof(ValueT))) __builtin_prefetch(data_[leaf] + i);
-      mask_[leaf] = 511;
-    } else {  // a tile or the background: one value for the whole 8³ block
-      tile_[leaf] = accessor_.getValue(o);
-      data_[leaf] = &tile_[leaf];
-      mask_[leaf] = 0;
-    }
-    loaded_ |= 1u << leaf;
+    resolved_ |= slots;
   }
 
   openvdb::tree::ValueAccessor<const TreeT, false> accessor_;
   Coord block_;
-  bool blockValid_ = false;
-  unsigned loaded_ = 0;
+  unsigned resolved_ = 0;
   const ValueT* data_[8] = {};
   int mask_[8] = {};
   ValueT tile_[8] = {};
@@ -347,7 +307,7 @@ class Field final : public EmissionField::Impl {
  private:
   struct State {
     explicit State(const Field& f) : corners(f.grid_->tree()), mask(f.mask_) {}
-    CornerReader<TreeT> corners;
+    BlockReader<TreeT> corners;
     MaskAccessor mask;
     LineStats* stats = nullptr;
   };
@@ -452,8 +412,11 @@ class Field final : public EmissionField::Impl {
       return;
     }
     const Vec3d cellLow(std::floor(x.x), std::floor(x.y), std::floor(x.z));
+    const Coord cell(int(cellLow.x), int(cellLow.y), int(cellLow.z));
+    const Coord block(cell.x() & ~7, cell.y() & ~7, cell.z() & ~7);
+    if (block != state.corners.block()) state.corners.enter(block);
     double v[C][8];
-    state.corners.read(Coord(int(cellLow.x), int(cellLow.y), int(cellLow.z)), v);
+    state.corners.read(cell.x() & 7, cell.y() & 7, cell.z() & 7, v);
     const Vec3d f = x - cellLow;
     if constexpr (kTemperature) {
       const double t = (trilinear(v[0], f) - params_.temperatureOffset) * params_.temperatureScale;
@@ -544,10 +507,14 @@ class Field final : public EmissionField::Impl {
     if (chain) {
       for (int c = 0; c < 3; ++c) att[c] = std::exp(-sigma_[c] * ta);
     }
+    int entryLayer[3];  // the layer of a block in which a step along each axis enters it
+    for (int a = 0; a < 3; ++a) entryLayer[a] = step[a] > 0 ? 0 : 7;
+    BlockReader<TreeT>& reader = state.corners;
+    reader.enter(Coord(cell[0] & ~7, cell[1] & ~7, cell[2] & ~7));
     double values[C][8];
-    state.corners.read(Coord(cell[0], cell[1], cell[2]), values);
     double t = ta;
     while (true) {
+      reader.read(cell[0] & 7, cell[1] & 7, cell[2] & 7, values);
       // Axis of the nearest cell face, without branches (they mispredict on oblique rays).
       const int a01 = next[1] < next[0];
       const int a = next[2] < next[a01] ? 2 : a01;
@@ -572,7 +539,7 @@ class Field final : public EmissionField::Impl {
       if (next[a] >= tb) break;
       cell[a] += step[a];
       next[a] += delta[a];
-      state.corners.advance(Coord(cell[0], cell[1], cell[2]), a, step[a], values);
+      if ((cell[a] & 7) == entryLayer[a]) reader.enter(Coord(cell[0] & ~7, cell[1] & ~7, cell[2] & ~7));
     }
     for (int c = 0; c < 3; ++c) total[c] += sum[c];
   }
@@ -580,10 +547,21 @@ class Field final : public EmissionField::Impl {
   [[gnu::always_inline]] void linearPiece(const double values[C][8], const Vec3d& local, const Vec3d& v, double h,
                    const double att[3], const double decay[3], double sum[3]) const {
     if (!attenuated_) {
-      // 2-point Gauss–Legendre, exact for the cubic and cheaper than its coefficients.
+      // 2-point Gauss–Legendre, exact for the cubic and cheaper than its coefficients; the two
+      // points are the two lanes of one vector, so each interpolation step serves both.
+      using Pair = double __attribute__((vector_size(16)));
       constexpr double kNode = 0.21132486540518713;  // (1 − 1/√3)/2
-      const Vec3d p1 = local + v * (kNode * h), p2 = local + v * ((1 - kNode) * h);
-      for (int c = 0; c < C; ++c) sum[c] += 0.5 * h * (trilinear(values[c], p1) + trilinear(values[c], p2));
+      const Pair s = {kNode * h, (1 - kNode) * h};
+      const Pair fx = local.x + v.x * s, fy = local.y + v.y * s, fz = local.z + v.z * s;
+      auto lerp = [](Pair a, Pair b, Pair f) { return a + f * (b - a); };
+      for (int c = 0; c < C; ++c) {
+        const double* q = values[c];
+        const Pair zero = {0, 0};
+        const Pair x00 = lerp(zero + q[0], zero + q[4], fx), x01 = lerp(zero + q[1], zero + q[5], fx);
+        const Pair x10 = lerp(zero + q[2], zero + q[6], fx), x11 = lerp(zero + q[3], zero + q[7], fx);
+        const Pair e = lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz);
+        sum[c] += 0.5 * h * (e[0] + e[1]);
+      }
       return;
     }
     for (int c = 0; c < C; ++c) {
