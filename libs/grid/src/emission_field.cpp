@@ -48,6 +48,9 @@ using MaskAccessor = openvdb::tree::ValueAccessor<const MaskTree, false>;
 using Hdda = openvdb::math::VolumeHDDA<MaskTree, RayT, MaskTree::RootNodeType::ChildNodeType::LEVEL>;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Cells that the exact walk locates and prefetches ahead of integrating them: enough to cover a
+// memory latency of ~0.5 µs (measured on a loaded 2-core machine) at ~25 ns per cell.
+constexpr unsigned kLead = 32;
 
 // Affine map world -> index space: x = A·p + b (rows of A).
 struct AffineToIndex {
@@ -72,7 +75,7 @@ template <> struct Channels<openvdb::Vec3f> {
 // The 8 values of the dual cells of one 8³ block, read straight from the leaf buffers. Dual cell
 // c reads voxels c..c+1, so a block with origin o reads the leaves ("slots") o + {0, 8}³: slot
 // 4·sx + 2·sy + sz. Slots are looked up when a cell first needs them; a tile or the background
-// stands in as one value with index mask 0.
+// stands in as its one value in the tree, read with index mask 0.
 template <typename TreeT>
 class BlockReader {
  public:
@@ -89,10 +92,10 @@ class BlockReader {
   }
   const Coord& block() const { return block_; }
 
-  // out[c][k]: channel c at corner k = 4·dx + 2·dy + dz of the dual cell (lx, ly, lz) of the
-  // current block. Every corner is one load through its slot, without branches: which slot and
-  // offset a corner takes depends only on whether its cell sits in the last layer of an axis.
-  [[gnu::always_inline]] void read(int lx, int ly, int lz, double out[C][8]) {
+  // corner[k]: where corner k = 4·dx + 2·dy + dz of the dual cell (lx, ly, lz) of the current
+  // block is stored. No branches per corner: which slot and offset a corner takes depends only
+  // on whether its cell sits in the last layer of an axis.
+  [[gnu::always_inline]] void locate(int lx, int ly, int lz, const ValueT* corner[8]) {
     const int last = (lx == 7) << 2 | (ly == 7) << 1 | (lz == 7);  // the high slot per axis
     const unsigned needed = kSlotsWithin[last];
     if (needed & ~resolved_) [[unlikely]] resolve(needed & ~resolved_);
@@ -102,9 +105,22 @@ class BlockReader {
     for (int k = 0; k < 8; ++k) {
       const int dx = k >> 2, dy = (k >> 1) & 1, dz = k & 1;
       const int s = last & ((dx << 2) | (dy << 1) | dz);
-      const ValueT& v = data_[s][(offX[dx] + offY[dy] + offZ[dz]) & mask_[s]];
-      for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(v, c);
+      corner[k] = data_[s] + ((offX[dx] + offY[dy] + offZ[dz]) & mask_[s]);
     }
+  }
+
+  // out[c][k]: channel c at corner k (as located above).
+  [[gnu::always_inline]] static void load(const ValueT* const corner[8], double out[C][8]) {
+#pragma GCC unroll 8
+    for (int k = 0; k < 8; ++k) {
+      for (int c = 0; c < C; ++c) out[c][k] = Channels<ValueT>::get(*corner[k], c);
+    }
+  }
+
+  void read(int lx, int ly, int lz, double out[C][8]) {
+    const ValueT* corner[8];
+    locate(lx, ly, lz, corner);
+    load(corner, out);
   }
 
  private:
@@ -118,9 +134,8 @@ class BlockReader {
       if (const auto* node = accessor_.probeConstLeaf(o)) {
         data_[s] = node->buffer().data();
         mask_[s] = 511;
-      } else {  // a tile or the background: one value for the whole leaf
-        tile_[s] = accessor_.getValue(o);
-        data_[s] = &tile_[s];
+      } else {  // a tile or the background, stored in the tree: one value for the whole leaf
+        data_[s] = &accessor_.getValue(o);
         mask_[s] = 0;
       }
     }
@@ -132,7 +147,45 @@ class BlockReader {
   unsigned resolved_ = 0;
   const ValueT* data_[8] = {};
   int mask_[8] = {};
-  ValueT tile_[8] = {};
+};
+
+// A 3D DDA over the dual cells that x(t) = p0 + t·v crosses from t = ta on (the cell of p0 + ta·v
+// clamped to [lo, hi)), as a state that the exact walk can run ahead of its integration.
+struct CellDda {
+  int cell[3], step[3];
+  int entryLayer[3];  // the layer of an 8³ block in which a step along each axis enters it
+  double next[3];     // time at which x leaves the cell through a face across each axis
+  double delta[3];    // time between two such faces
+
+  CellDda(const Vec3d& p0, const Vec3d& v, double ta, const Vec3d& lo, const Vec3d& hi) {
+    const Vec3d start = p0 + v * ta;
+    for (int a = 0; a < 3; ++a) {
+      cell[a] = int(std::floor(std::clamp(start[a], lo[a], hi[a] - 0.5)));
+      if (v[a] > 0) {
+        step[a] = 1, delta[a] = 1 / v[a], next[a] = ta + (cell[a] + 1 - start[a]) * delta[a];
+      } else if (v[a] < 0) {
+        step[a] = -1, delta[a] = -1 / v[a], next[a] = ta + (start[a] - cell[a]) * delta[a];
+      } else {
+        step[a] = 0, delta[a] = kInfinity, next[a] = kInfinity;
+      }
+      entryLayer[a] = step[a] > 0 ? 0 : 7;
+    }
+  }
+
+  // Axis of the nearest cell face, without branches (they mispredict on oblique rays).
+  int exitAxis() const {
+    const int a01 = next[1] < next[0];
+    return next[2] < next[a01] ? 2 : a01;
+  }
+
+  // Steps to the neighbouring cell across `axis`; true when that enters another 8³ block.
+  bool advance(int axis) {
+    cell[axis] += step[axis];
+    next[axis] += delta[axis];
+    return (cell[axis] & 7) == entryLayer[axis];
+  }
+
+  Coord block() const { return Coord(cell[0] & ~7, cell[1] & ~7, cell[2] & ~7); }
 };
 
 // Coefficients of the cubic a0 + a1·s + a2·s² + a3·s³ that the trilinear interpolant of one
@@ -488,41 +541,44 @@ class Field final : public EmissionField::Impl {
                  double total[3]) const {
     if (!(ta < tb)) return;
     double sum[3] = {0, 0, 0};  // local, so that it stays in registers
-    const Vec3d start = p0 + v * ta;
-    int cell[3], step[3];
-    double next[3], delta[3];
-    for (int a = 0; a < 3; ++a) {
-      cell[a] = int(std::floor(std::clamp(start[a], lo_[a], hi_[a] - 0.5)));
-      if (v[a] > 0) {
-        step[a] = 1, delta[a] = 1 / v[a], next[a] = ta + (cell[a] + 1 - start[a]) * delta[a];
-      } else if (v[a] < 0) {
-        step[a] = -1, delta[a] = -1 / v[a], next[a] = ta + (start[a] - cell[a]) * delta[a];
-      } else {
-        step[a] = 0, delta[a] = kInfinity, next[a] = kInfinity;
-      }
-    }
     // Linear fields chain exp(−σt) from piece to piece; temperature pieces evaluate it per point.
     const bool chain = attenuated_ && !kTemperature;
     double att[3] = {1, 1, 1}, decay[3] = {1, 1, 1};
     if (chain) {
       for (int c = 0; c < 3; ++c) att[c] = std::exp(-sigma_[c] * ta);
     }
-    int entryLayer[3];  // the layer of a block in which a step along each axis enters it
-    for (int a = 0; a < 3; ++a) entryLayer[a] = step[a] > 0 ? 0 : 7;
+    CellDda dda(p0, v, ta, lo_, hi_);
     BlockReader<TreeT>& reader = state.corners;
-    reader.enter(Coord(cell[0] & ~7, cell[1] & ~7, cell[2] & ~7));
+    reader.enter(dda.block());
+    // The DDA runs kLead cells ahead of the integration: it locates each cell's corners and
+    // prefetches them, so that their memory latencies overlap instead of stalling cell by cell.
+    struct Planned {
+      const ValueT* corner[8];
+      int cell[3];
+      double tExit;
+    };
+    Planned ring[kLead];
+    bool more = true;
+    auto plan = [&](Planned& p) {
+      reader.locate(dda.cell[0] & 7, dda.cell[1] & 7, dda.cell[2] & 7, p.corner);
+      for (const ValueT* c : p.corner) __builtin_prefetch(c);
+      for (int b = 0; b < 3; ++b) p.cell[b] = dda.cell[b];
+      const int a = dda.exitAxis();
+      p.tExit = std::min(dda.next[a], tb);
+      if (dda.next[a] >= tb) more = false;
+      else if (dda.advance(a)) reader.enter(dda.block());
+    };
+    unsigned planned = 0, done = 0;
+    while (more && planned < kLead) plan(ring[planned++ % kLead]);
     double values[C][8];
     double t = ta;
-    while (true) {
-      reader.read(cell[0] & 7, cell[1] & 7, cell[2] & 7, values);
-      // Axis of the nearest cell face, without branches (they mispredict on oblique rays).
-      const int a01 = next[1] < next[0];
-      const int a = next[2] < next[a01] ? 2 : a01;
-      const double tExit = std::min(next[a], tb);
-      const double h = tExit - t;
+    while (done < planned) {
+      const Planned& p = ring[done++ % kLead];
+      const double h = p.tExit - t;
       if (h > 0) {
+        BlockReader<TreeT>::load(p.corner, values);
         if (state.stats) ++state.stats->cells;
-        const Vec3d local = p0 + v * t - Vec3d(cell[0], cell[1], cell[2]);
+        const Vec3d local = p0 + v * t - Vec3d(p.cell[0], p.cell[1], p.cell[2]);
         if (chain) {
           for (int c = 0; c < 3; ++c) decay[c] = std::exp(-sigma_[c] * h);
         }
@@ -534,12 +590,9 @@ class Field final : public EmissionField::Impl {
         if (chain) {
           for (int c = 0; c < 3; ++c) att[c] *= decay[c];
         }
-        t = tExit;
+        t = p.tExit;
       }
-      if (next[a] >= tb) break;
-      cell[a] += step[a];
-      next[a] += delta[a];
-      if ((cell[a] & 7) == entryLayer[a]) reader.enter(Coord(cell[0] & ~7, cell[1] & ~7, cell[2] & ~7));
+      if (more) plan(ring[planned++ % kLead]);
     }
     for (int c = 0; c < 3; ++c) total[c] += sum[c];
   }
