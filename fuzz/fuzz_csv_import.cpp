@@ -1,6 +1,7 @@
 // libFuzzer target: the CSV reader behind molten-csv2vdb. Any input may be rejected with an
 // InputError or UsageError; nothing may crash, hang, leak or trip a sanitizer.
-// The first byte chooses options, so that every layout and policy is reached.
+// The first byte chooses options, so that every layout and policy is reached (bit 5 both sizes
+// the dense box and asks for decimal commas).
 
 #include <sys/mman.h>
 #include <unistd.h>
@@ -27,6 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   opt.allowNegative = flags & 2;
   opt.duplicates = static_cast<molten::DuplicatePolicy>((flags >> 2) & 3);
   if (flags & 16) opt.dims = std::array<std::int64_t, 3>{1 + (flags >> 5 & 1), 2, 3};
+  opt.decimalComma = flags & 32;
   if (flags & 64) opt.voxelSize = molten::Vec3d(0.5, 0.5, 0.25);
   if (flags & 128) opt.tolerance = 0.5;
   try {

@@ -31,17 +31,22 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Converts a CSV voxel grid into a sparse OpenVDB grid (float, or Vec3f for three value "
       "columns).\n\n"
-      "The first non-comment line is a header naming the columns. Coordinates are index "
-      "columns i,j,k (voxel indices) or world columns x,y,z (snapped to a lattice given by "
-      "--voxel-size/--origin or inferred from the data). Without coordinate columns the rows "
-      "are a dense NX x NY x NZ box (--dims) in the order given by --order. An unnamed first "
-      "column (a pandas index) is ignored. Delimiters: comma, tab, semicolon or whitespace, "
-      "detected from the header. '#' starts a comment.\n\n"
+      "The first non-comment line is a header naming the columns; a unit in brackets may "
+      "follow a name (x [m]). Coordinates are index columns i,j,k (voxel indices) or world "
+      "columns x,y,z (snapped to a lattice given by --voxel-size/--origin or inferred from the "
+      "data: the most common gap between coordinates is the spacing, a row off that lattice is "
+      "an error, and spacings that differ by over 10 % between axes or a box the rows fill "
+      "less than half are warned about). Without coordinate columns the rows are a dense NX x NY x NZ box "
+      "(--dims) in the order given by --order. An unnamed first column (a pandas index) is "
+      "ignored. Delimiters: comma, tab, semicolon or whitespace, detected from the header; "
+      "fields may be quoted (\"a, b\", with \"\" for a quote). '#' starts a comment.\n\n"
+      "The grid is named after the value column when that is a grid name the renderer knows "
+      "(temperature, heat, density, emission, Le), else 'emission'; --grid-name overrides.\n\n"
       "Values are emitted radiance per unit length (DESIGN: grid values are emission "
       "coefficients). Cells whose |value| <= --tolerance stay inactive background (0).\n\n"
       "Exit codes: 0 success, 1 usage error, 2 bad input (reported as file:line:column).",
       "molten-csv2vdb"};
-  std::string input, output;
+  std::string input, output, gridName;
   molten::CsvImportOptions opt;
   std::string delimiter, layout = "auto", duplicates = "error", compression = "blosc";
   std::vector<double> voxelSize, origin;
@@ -51,14 +56,19 @@ int main(int argc, char** argv) {
 
   app.add_option("input", input, "CSV file to read")->required();
   app.add_option("output", output, "VDB file to write (written atomically)");
-  app.add_option("--grid-name", opt.gridName, "name of the output grid")->capture_default_str();
+  app.add_option("--grid-name", gridName,
+                 "name of the output grid (default: the value column's name when it is "
+                 "temperature, heat, density, emission or Le, else emission)");
   app.add_option("--columns", opt.columns,
-                 "the columns to use (coordinates and values), when the file has more")
+                 "the columns to use (coordinates and values), when the file has more; whole "
+                 "header names, e.g. \"x [m],y [m],z [m],T [K]\"")
       ->delimiter(',');
   app.add_option("--value-columns", opt.valueColumns,
                  "one value column (float grid) or three (Vec3f grid), e.g. r,g,b")
       ->delimiter(',');
   app.add_option("--delimiter", delimiter, "comma, tab, semicolon or whitespace (default: detect)");
+  app.add_flag("--decimal-comma", opt.decimalComma,
+               "numbers use a decimal comma (1,5); the delimiter must not be a comma");
   app.add_option("--layout", layout,
                  "sparse (rows name their cells), dense (a complete box in order), or auto "
                  "(dense when there are no coordinate columns)")
@@ -98,6 +108,7 @@ int main(int argc, char** argv) {
       throw molten::UsageError("give an output file, or --summary to only inspect the grid");
     }
     if (!delimiter.empty()) opt.delimiter = parseDelimiter(delimiter);
+    if (!gridName.empty()) opt.gridName = gridName;
     opt.layout = layout == "dense"    ? molten::CsvLayout::Dense
                  : layout == "sparse" ? molten::CsvLayout::Sparse
                                       : molten::CsvLayout::Auto;
@@ -109,6 +120,7 @@ int main(int argc, char** argv) {
     if (!(opt.tolerance >= 0)) throw molten::UsageError("--tolerance must be >= 0");
 
     const molten::CsvImportResult result = molten::importCsv(input, opt);
+    for (const std::string& warning : result.warnings) std::fprintf(stderr, "%s\n", warning.c_str());
     auto& grid = *result.grid;
     molten::setMetadataPairs(grid, metadata);
     molten::setMetadataPairs(grid, {"source_file=" + input, "source_rows=" + std::to_string(result.rows),
@@ -116,9 +128,9 @@ int main(int argc, char** argv) {
                                     "source_layout=" + result.layout});
     if (!output.empty()) molten::writeGrids(output, {result.grid}, write);
     if (summary) {
-      std::printf("%s: %llu rows, %s, columns %s\n%speak memory %.1f MiB\n", input.c_str(),
-                  (unsigned long long)result.rows, result.layout.c_str(),
-                  result.columnMapping.c_str(),
+      std::printf("%s: %llu rows, %s, columns %s\ngrid name %s\n%speak memory %.1f MiB\n",
+                  input.c_str(), (unsigned long long)result.rows, result.layout.c_str(),
+                  result.columnMapping.c_str(), result.gridNaming.c_str(),
                   molten::formatSummary(molten::summarizeGrid(grid)).c_str(),
                   molten::peakMemoryMiB());
     }

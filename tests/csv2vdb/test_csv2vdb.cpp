@@ -5,6 +5,7 @@
 #include <openvdb/openvdb.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -29,15 +30,24 @@ class Csv2Vdb : public molten::test::ToolTest {
     return runCommand(std::string(MOLTEN_CSV2VDB) + " --quiet " + args);
   }
 
+  // Converts in.csv to out.vdb and returns what the tool printed (its warnings); fails the test
+  // when the tool fails.
+  ToolRun convertPrinting(const std::string& csvText, const std::string& options) {
+    const fs::path csv = write("in.csv", csvText);
+    const ToolRun r = run(csv.string() + " " + (dir_ / "out.vdb").string() + " " + options);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return r;
+  }
+
   // Converts and reads the grid back; fails the test when the tool fails.
   openvdb::GridBase::Ptr convert(const std::string& csvText, const std::string& options,
                                  const std::string& gridName = "emission") {
-    const fs::path csv = write("in.csv", csvText);
-    const fs::path vdb = dir_ / "out.vdb";
-    const ToolRun r = run(csv.string() + " " + vdb.string() + " " + options);
-    EXPECT_EQ(r.exitCode, 0) << r.output;
-    if (r.exitCode != 0) return nullptr;
-    return molten::readGrid(vdb, gridName);
+    if (convertPrinting(csvText, options).exitCode != 0) return nullptr;
+    return molten::readGrid(dir_ / "out.vdb", gridName);
+  }
+
+  std::string warning(const std::string& what) const {
+    return (dir_ / "in.csv").string() + ": warning: " + what + "\n";
   }
 
   // Runs on bad input: exit code 2, the one-line message, and no output file left behind.
@@ -158,6 +168,58 @@ TEST_F(Csv2Vdb, WorldCoordinatesInferSpacingAndOrigin) {
       }
 }
 
+TEST_F(Csv2Vdb, GridIsNamedAfterAKnownValueColumn) {
+  // A temperature CSV (800-1600 K) must become a temperature grid, not an emission grid.
+  const fs::path csv = write("t.csv", "x,y,z,temperature\n0,0,0,800\n1,0,0,1600\n");
+  const ToolRun r = run(csv.string() + " " + (dir_ / "t.vdb").string() + " --summary");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("grid name 'temperature', named after the value column 'temperature'"),
+            std::string::npos) << r.output;
+  auto t = molten::readGrid(dir_ / "t.vdb", "temperature");
+  ASSERT_TRUE(t);
+  EXPECT_FLOAT_EQ(valueAt(t, 1, 0, 0), 1600.0f);
+
+  // Case and a unit do not hide the name; the renderer's spelling is used.
+  EXPECT_TRUE(convert("i,j,k,Density [kg/m3]\n0,0,0,2\n", "", "density"));
+  EXPECT_TRUE(convert("i,j,k,le\n0,0,0,2\n", "", "Le"));
+
+  // Other names give the default, and --summary says why; --grid-name still wins.
+  const fs::path other = write("o.csv", "i,j,k,T [K]\n0,0,0,900\n");
+  const ToolRun d = run(other.string() + " --summary");
+  ASSERT_EQ(d.exitCode, 0) << d.output;
+  EXPECT_NE(d.output.find("grid name 'emission', the default: the value column 'T [K]' is not a "
+                          "known grid name"),
+            std::string::npos) << d.output;
+  EXPECT_TRUE(convert("x,y,z,temperature\n0,0,0,800\n", "--grid-name emission", "emission"));
+  const ToolRun e = run(other.string() + " --summary --grid-name temperature");
+  EXPECT_NE(e.output.find("grid name 'temperature', set by --grid-name"), std::string::npos) << e.output;
+}
+
+// A 10x10x10 world-coordinate lattice of spacing `h` from (0.5, -1, 2), value 1 + cell index;
+// `edit` may change a row's text (row r is on line r + 2).
+std::string worldCube(double h, const std::function<void(int, std::string&)>& edit = {}) {
+  std::string s = "x,y,z,value\n";
+  int r = 0;
+  for (int k = 0; k < 10; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 10; ++i, ++r) {
+        char line[128];
+        std::snprintf(line, sizeof line, "%.7g,%.7g,%.7g,%d\n", 0.5 + h * i, -1 + h * j, 2 + h * k, 1 + r);
+        std::string row = line;
+        if (edit) edit(r, row);
+        s += row;
+      }
+  return s;
+}
+
+TEST_F(Csv2Vdb, LatticeSpacingIsTheMostCommonGap) {
+  auto g = convert(worldCube(0.2), "");
+  ASSERT_TRUE(g);
+  EXPECT_NEAR(g->voxelSize()[1], 0.2, 1e-12);
+  EXPECT_EQ(g->activeVoxelCount(), 1000u);
+  EXPECT_EQ(convertPrinting(worldCube(0.2), "").output, "");  // a complete box: no warning
+}
+
 TEST_F(Csv2Vdb, CellCenteredOriginIsTheLowerCorner) {
   auto g = convert("i,j,k,value\n0,0,0,1\n", "--voxel-size 2 --origin 10 0 0 --cell-centered");
   ASSERT_TRUE(g);
@@ -192,6 +254,46 @@ TEST_F(Csv2Vdb, DelimitersCommentsCrlfBomQuotesAndPandasIndex) {
   }
 }
 
+TEST_F(Csv2Vdb, HeadersWithUnitsWorkWithColumns) {
+  const std::string text = "x [m],y [m],z [m],T [K],sensor id\n0,0,0,1.5,7\n0.5,0,0,2.5,8\n";
+  auto g = convert(text, "--columns 'x [m],y [m],z [m],T [K]'");
+  ASSERT_TRUE(g);
+  EXPECT_FLOAT_EQ(valueAt(g, 1, 0, 0), 2.5f);
+  EXPECT_DOUBLE_EQ(g->voxelSize()[0], 0.5);
+  EXPECT_EQ(g->metaValue<std::string>("source_columns"), "x=x [m] y=y [m] z=z [m] value=T [K]");
+  // The names without their units name the same columns; a whole name that is not there is refused.
+  EXPECT_FLOAT_EQ(valueAt(convert(text, "--columns x,y,z,T"), 1, 0, 0), 2.5f);
+  EXPECT_FLOAT_EQ(valueAt(convert(text, "--value-columns 'sensor id'"), 1, 0, 0), 8.0f);
+  const ToolRun r = run(write("u.csv", text).string() + " o.vdb --columns 'x [m],y [m],z [m],T [C]'");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("no column named 'T [C]'"), std::string::npos) << r.output;
+}
+
+TEST_F(Csv2Vdb, QuotedFieldsHoldDelimitersAndDoubledQuotes) {
+  // RFC 4180: a quoted field may hold the delimiter, and "" is one quote.
+  auto g = convert("\"i\",\"j\",\"k\",\"T \"\"hot\"\" [K]\",\"note, remark\"\n"
+                   "0,0,0,\"1.5\",\"first, with a comma\"\n"
+                   "1,0,0,2.5,\"say \"\"hi\"\", # not a comment\"  # a comment\n",
+                   "--columns 'i,j,k,T \"hot\" [K]'");
+  ASSERT_TRUE(g);
+  EXPECT_FLOAT_EQ(valueAt(g, 0, 0, 0), 1.5f);
+  EXPECT_FLOAT_EQ(valueAt(g, 1, 0, 0), 2.5f);
+  EXPECT_EQ(g->metaValue<std::string>("source_columns"), "i=i j=j k=k value=T \"hot\" [K]");
+  auto w = convert("i j k \"T [K]\"\n0 0 0 \"3\"\n", "");  // whitespace-separated
+  EXPECT_FLOAT_EQ(valueAt(w, 0, 0, 0), 3.0f);
+}
+
+TEST_F(Csv2Vdb, DecimalCommaWithSemicolons) {
+  auto g = convert("x;y;z;T [K]\n0;0;0;1,5\n0,5;0;0;2,25\n1;0;0;1e3\n", "--decimal-comma");
+  ASSERT_TRUE(g);
+  EXPECT_DOUBLE_EQ(g->voxelSize()[0], 0.5);
+  EXPECT_FLOAT_EQ(valueAt(g, 0, 0, 0), 1.5f);
+  EXPECT_FLOAT_EQ(valueAt(g, 1, 0, 0), 2.25f);
+  EXPECT_FLOAT_EQ(valueAt(g, 2, 0, 0), 1000.0f);
+  // Without the flag a decimal comma is no number: nothing is silently misread.
+  expectRejected("x;y;z;T\n0;0;0;1,5\n", "", ":2:7:", "not a number in column 'T' (got '1,5')");
+}
+
 TEST_F(Csv2Vdb, ExtraColumnsAreRefusedUntilChosen) {
   const std::string text = "x,y,z,density,heat\n0,0,0,1,5\n";
   const fs::path csv = write("in.csv", text);
@@ -200,9 +302,9 @@ TEST_F(Csv2Vdb, ExtraColumnsAreRefusedUntilChosen) {
   EXPECT_NE(refused.output.find("'density', 'heat'"), std::string::npos) << refused.output;
   EXPECT_NE(refused.output.find("--help"), std::string::npos) << refused.output;
   EXPECT_FALSE(fs::exists(dir_ / "o.vdb"));
-  auto g = convert(text, "--columns x,y,z,heat");
+  auto g = convert(text, "--columns x,y,z,heat", "heat");
   EXPECT_FLOAT_EQ(valueAt(g, 0, 0, 0), 5.0f);
-  auto h = convert(text, "--value-columns density");
+  auto h = convert(text, "--value-columns density", "density");
   EXPECT_FLOAT_EQ(valueAt(h, 0, 0, 0), 1.0f);
 }
 
@@ -304,6 +406,70 @@ TEST_F(Csv2Vdb, ScatteredPointsAreNotALattice) {
   expectRejected("x,y,z,value\n0,0,0,1\n1,0,0,1\n0.37,0,0,1\n", "", ":3:1:", "not a lattice");
   expectRejected("x,y,z,value\n0,0,0,1\n0.5,0,0,1\n", "--voxel-size 1 --origin 0 0 0", ":3:1:",
                  "lies 0.5 voxels off the lattice");
+}
+
+TEST_F(Csv2Vdb, OneRowOffTheInferredLatticeIsNamed) {
+  // One y moved by 0.05 in a lattice of spacing 0.2 once made the inferred spacing 0.05.
+  const auto moveY = [](int row) {
+    return [row](int r, std::string& line) {
+      if (r != row) return;
+      const std::size_t a = line.find(','), b = line.find(',', a + 1);
+      char y[32];
+      std::snprintf(y, sizeof y, "%.7g", std::stod(line.substr(a + 1, b - a - 1)) + 0.05);
+      line.replace(a + 1, b - a - 1, y);
+    };
+  };
+  // Row 437 (line 439) is at i=7, j=3, k=4: y = -1 + 0.6 + 0.05; the error gives the value.
+  expectRejected(worldCube(0.2, moveY(437)), "", ":439:5:",
+                 "not a lattice: y = -0.35 lies 0.25 voxels off the lattice with origin -1 and "
+                 "spacing 0.2 (inferred from the most common gap");
+  // Moved below the lowest y, it is still that row that is named, not every other one.
+  expectRejected(worldCube(0.2, [](int r, std::string& line) {
+                   if (r == 5) line = "1.5,-1.05,2,6\n";
+                 }),
+                 "", ":7:5:", "y = -1.05 lies 0.25 voxels off the lattice with origin -1");
+}
+
+TEST_F(Csv2Vdb, InferredSpacingsThatDifferBetweenAxesWarn) {
+  std::string text = "x,y,z,value\n";
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        text += std::to_string(0.2 * i) + "," + std::to_string(0.2 * j) + "," + std::to_string(0.5 * k) + ",1\n";
+  EXPECT_EQ(convertPrinting(text, "").output,
+            warning("the inferred voxel spacings differ between axes by more than 10 % (x 0.2, "
+                    "y 0.2, z 0.5); give --voxel-size if the lattice is finer along some axis"));
+  auto g = molten::readGrid(dir_ / "out.vdb", "emission");
+  EXPECT_NEAR(g->voxelSize()[2], 0.5, 1e-12);
+  EXPECT_EQ(g->activeVoxelCount(), 27u);
+  // Given, the voxel size is not questioned.
+  EXPECT_EQ(convertPrinting(text, "--voxel-size 0.2 0.2 0.5").output, "");
+}
+
+TEST_F(Csv2Vdb, AnInferredBoxLessThanHalfFilledWarns) {
+  // Ten points on the diagonal of a 10x10x10 box fill 1 % of it.
+  std::string text = "x,y,z,value\n";
+  for (int i = 0; i < 10; ++i) {
+    text += std::to_string(i) + "," + std::to_string(i) + "," + std::to_string(i) + ",1\n";
+  }
+  EXPECT_EQ(convertPrinting(text, "").output,
+            warning("the rows fill 1 % of the 10x10x10 box of the inferred lattice (spacing 1 x "
+                    "1 x 1); give --voxel-size if the data's spacing is coarser"));
+  EXPECT_EQ(molten::readGrid(dir_ / "out.vdb", "emission")->activeVoxelCount(), 10u);
+}
+
+TEST_F(Csv2Vdb, MalformedQuotedFields) {
+  expectRejected("i,j,k,value\n0,0,0,\"1.5\n", "", ":2:7:", "a quoted field is not closed on its line");
+  expectRejected("i,j,k,value\n0,0,\"0\"1,1.5\n", "", ":2:8:", "text after the closing quote");
+  expectRejected("\"i,j,k,value\n", "", ":1:1:", "a quoted field is not closed on its line");
+}
+
+TEST_F(Csv2Vdb, DecimalCommaRefusesPointsAndCommaDelimiters) {
+  expectRejected("i;j;k;value\n0;0;0;1.5\n", "--decimal-comma", ":2:7:",
+                 "not a number in column 'value' (with --decimal-comma the decimal separator is ',')");
+  const ToolRun r = run(write("c.csv", "i,j,k,value\n0,0,0,1\n").string() + " o.vdb --decimal-comma");
+  EXPECT_EQ(r.exitCode, 1) << r.output;
+  EXPECT_NE(r.output.find("--decimal-comma needs a delimiter other than ','"), std::string::npos) << r.output;
 }
 
 TEST_F(Csv2Vdb, UsageErrorsExitWithOneAndPointToHelp) {
