@@ -44,11 +44,14 @@ AxisLattice inferAxis(const std::vector<double>& values, double tolerance) {
   }
   double sum = 0;
   for (std::size_t g = bestFirst; g < bestFirst + bestCount; ++g) sum += gaps[g].size;
-  axis.spacing = sum / double(bestCount);
+  const double gap = sum / double(bestCount);
   const double anchor = values[gaps[bestFirst].lower];
-  axis.origin = *std::find_if(values.begin(), values.end(), [&](double v) {
-    return onLattice(v, anchor, axis.spacing, tolerance);
-  });
+  const auto isOn = [&](double v) { return onLattice(v, anchor, gap, tolerance); };
+  axis.origin = *std::find_if(values.begin(), values.end(), isOn);
+  // The span between the outermost values on the lattice, divided by its steps, has the rounding
+  // noise of two printed numbers rather than of every gap.
+  const double last = *std::find_if(values.rbegin(), values.rend(), isOn);
+  axis.spacing = (last - axis.origin) / std::nearbyint((last - axis.origin) / gap);
   return axis;
 }
 
