@@ -1,1 +1,1 @@
-molten_app(molten-csv2vdb SOURCES main.cpp DEPS molten::grid)
+molten_app(molten-csv2vdb SOURCES main.cpp DEPS molten::grid TBB::tbb)

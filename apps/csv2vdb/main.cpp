@@ -1,6 +1,9 @@
 // molten-csv2vdb: CSV voxel grids -> sparse OpenVDB grids.
 
+#include <tbb/global_control.h>
+
 #include <cstdio>
+#include <optional>
 
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
@@ -53,6 +56,7 @@ int main(int argc, char** argv) {
   std::vector<std::int64_t> dims;
   std::vector<std::string> metadata;
   bool half = false, summary = false;
+  int threads = 0;
 
   app.add_option("input", input, "CSV file to read")->required();
   app.add_option("output", output, "VDB file to write (written atomically)");
@@ -101,9 +105,14 @@ int main(int argc, char** argv) {
   app.add_flag("--half", half, "store values as 16-bit halves");
   app.add_option("--metadata", metadata, "key=value string metadata for the grid (repeatable)");
   app.add_flag("--summary", summary, "print what the grid holds");
+  app.add_option("--threads", threads,
+                 "worker threads (default: all cores); the output is the same for any number")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--quiet", opt.quiet, "no progress bar");
 
   return molten::runTool(app, argc, argv, [&] {
+    std::optional<tbb::global_control> threadLimit;
+    if (threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, threads);
     if (output.empty() && !summary) {
       throw molten::UsageError("give an output file, or --summary to only inspect the grid");
     }

@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
 
+#include <array>
+#include <cmath>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
+#include <iterator>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -344,6 +348,85 @@ TEST_F(Csv2Vdb, LargeFileSpanningManyChunksKeepsEveryRowAndLineNumbers) {
   EXPECT_EQ(g->activeVoxelCount(), std::uint64_t(n));
   text += "1,2,3,oops\n";
   expectRejected(text, "", ":" + std::to_string(n + 2) + ":7:", "not a number in column 'value'");
+}
+
+// Rows of an 80x60x60 box in i-j-k order (~6 MB, so chunks share leaves), with every 97th
+// cell named twice more after ~120,000 rows (another chunk), and every 7th value 0.
+struct ManyChunks {
+  std::string text = "i,j,k,value\n";
+  std::vector<std::array<int, 3>> cells;  // row r's cell
+  std::vector<float> values;
+
+  ManyChunks() {
+    std::mt19937 rng(18);
+    std::uniform_real_distribution<float> exponent(-3, 3);
+    for (int i = 0; i < 80; ++i)
+      for (int j = 0; j < 60; ++j)
+        for (int k = 0; k < 60; ++k) {
+          const std::size_t r = cells.size();
+          add({i, j, k}, r % 7 == 0 ? 0.0f : std::pow(10.0f, exponent(rng)));
+          if (r % 97 == 0 && r >= 120000) {
+            add(cells[r - 120000], std::pow(10.0f, exponent(rng)));
+            add(cells[r - 120000], std::pow(10.0f, exponent(rng)));
+          }
+        }
+  }
+  void add(const std::array<int, 3>& cell, float value) {
+    char line[96];
+    std::snprintf(line, sizeof line, "%d,%d,%d,%.9g\n", cell[0], cell[1], cell[2], value);
+    text += line;
+    cells.push_back(cell);
+    values.push_back(value);  // %.9g gives a float back exactly
+  }
+};
+
+// Everything that is not the file's random UUID (36 bytes after the 21-byte header start).
+std::string withoutUuid(const fs::path& vdb) {
+  std::ifstream in(vdb, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return bytes.size() > 57 ? bytes.erase(21, 36) : bytes;
+}
+
+TEST_F(Csv2Vdb, ChunksBuiltInParallelGiveTheSerialSumsAndTheSameBytesForAnyThreadCount) {
+  const ManyChunks file;
+  ASSERT_GT(file.text.size(), 3u << 20);
+  const fs::path csv = write("in.csv", file.text);
+  for (const char* threads : {"1", "2"}) {
+    const ToolRun r = run(csv.string() + " " + (dir_ / (std::string("t") + threads + ".vdb")).string() +
+                          " --duplicates sum --threads " + threads);
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+  }
+  EXPECT_EQ(withoutUuid(dir_ / "t1.vdb"), withoutUuid(dir_ / "t2.vdb"));
+
+  // The sums a serial pass makes, in float, in file order: cells named in two chunks combine
+  // as (a + b) + c, not a + (b + c).
+  std::map<std::array<int, 3>, float> sums;
+  for (std::size_t r = 0; r < file.cells.size(); ++r) sums[file.cells[r]] += file.values[r];
+  auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(molten::readGrid(dir_ / "t2.vdb", "emission"));
+  ASSERT_TRUE(g);
+  std::uint64_t active = 0;
+  for (const auto& [cell, sum] : sums) {
+    const openvdb::Coord ijk(cell[0], cell[1], cell[2]);
+    ASSERT_EQ(g->tree().getValue(ijk), sum) << ijk;
+    ASSERT_EQ(g->tree().isValueOn(ijk), sum != 0) << ijk;
+    active += sum != 0;
+  }
+  EXPECT_EQ(g->activeVoxelCount(), active);
+}
+
+TEST_F(Csv2Vdb, ADuplicateAcrossChunksIsTheFirstErrorInFileOrder) {
+  // ~10 bytes a row, so chunks of 2 MiB hold ~200,000 rows. Line 230,003 repeats a cell of the
+  // first chunk; later lines of its own chunk repeat each other, and the third chunk has a bad
+  // number: with two threads the first of them is still the one reported.
+  std::string text = "i,j,k,value\n";
+  for (int r = 0; r < 450000; ++r) {
+    text += std::to_string(r % 100) + "," + std::to_string(r / 100 % 100) + "," + std::to_string(r / 10000) + ",1\n";
+    if (r == 230000) text += "5,6,0,2\n";  // cell [5, 6, 0] was line 607
+    if (r == 230010) text += "7,7,77,2\n7,7,77,2\n";
+  }
+  text += "1,2,3,oops\n";
+  ASSERT_GT(text.size(), 4u << 20);
+  expectRejected(text, "--threads 2", ":230003:1:", "duplicate cell [5, 6, 0]");
 }
 
 // ---- bad input: exit code 2, file:line:column, nothing written ---------------------------------

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <set>
 
 #include "csv_columns.h"
 #include "csv_dense_order.h"
@@ -77,12 +79,73 @@ class GridBuilder {
 
   std::uint64_t cellsNamed() const { return cellsNamed_; }
 
+  // Moves the cells of `part`, built from `rows` (the next run of the file), into this grid.
+  // Leaves where both name a cell are rebuilt here from those rows in file order instead, so
+  // duplicates combine, and are reported, exactly as in one serial pass. Returns the index of
+  // the row at fault, with `error` saying what is wrong.
+  std::optional<std::size_t> absorb(GridBuilder& part, const std::vector<Row<NV>>& rows,
+                                    std::string& error) {
+    std::set<openvdb::Coord> shared;  // origins of leaves where both grids name a cell
+    for (const openvdb::Coord& origin : part.leafOrigins()) {
+      LeafT* theirs = part.grid_->tree().probeLeaf(origin);
+      MaskLeafT* theirSeen = part.inactiveSeen_->tree().probeLeaf(origin);
+      LeafT* ours = acc_.probeLeaf(origin);
+      MaskLeafT* ourSeen = inactiveSeenAcc_.probeLeaf(origin);
+      const MaskT named = namedIn(theirs, theirSeen);
+      if (!(named & namedIn(ours, ourSeen)).isOff()) {
+        shared.insert(origin);
+        continue;
+      }
+      cellsNamed_ += named.countOn();
+      if (theirs && !ours) {
+        grid_->tree().addLeaf(part.grid_->tree().template stealNode<LeafT>(origin, zero(), false));
+      } else if (theirs) {
+        for (auto v = theirs->cbeginValueOn(); v; ++v) ours->setValueOn(v.pos(), *v);
+      }
+      if (theirSeen && !ourSeen) {
+        inactiveSeen_->tree().addLeaf(
+            part.inactiveSeen_->tree().template stealNode<MaskLeafT>(origin, false, false));
+      } else if (theirSeen) {
+        ourSeen->getValueMask() |= theirSeen->getValueMask();
+      }
+      anyInactiveSeen_ |= theirSeen != nullptr;
+    }
+    if (shared.empty()) return std::nullopt;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const openvdb::Coord ijk(rows[r].cell[0], rows[r].cell[1], rows[r].cell[2]);
+      if (!shared.count(ijk & ~int(LeafT::DIM - 1))) continue;
+      error = add(rows[r].cell, rows[r].value);
+      if (!error.empty()) return r;
+    }
+    return std::nullopt;
+  }
+
   typename GridT::Ptr finish() {
     openvdb::tools::prune(grid_->tree());  // constant leaves become tiles; inactive ones go
     return grid_;
   }
 
  private:
+  using LeafT = typename GridT::TreeType::LeafNodeType;
+  using MaskLeafT = openvdb::MaskTree::LeafNodeType;
+  using MaskT = typename LeafT::NodeMaskType;
+
+  static MaskT namedIn(const LeafT* values, const MaskLeafT* seen) {
+    MaskT named;
+    if (values) named = values->getValueMask();
+    if (seen) named |= seen->getValueMask();
+    return named;
+  }
+
+  std::vector<openvdb::Coord> leafOrigins() const {
+    std::vector<openvdb::Coord> origins;
+    for (auto leaf = grid_->tree().cbeginLeaf(); leaf; ++leaf) origins.push_back(leaf->origin());
+    for (auto leaf = inactiveSeen_->tree().cbeginLeaf(); leaf; ++leaf) {
+      if (!grid_->tree().probeConstLeaf(leaf->origin())) origins.push_back(leaf->origin());
+    }
+    return origins;
+  }
+
   static ValueT zero() { return openvdb::zeroVal<ValueT>(); }
   static ValueT toValue(const std::array<float, NV>& v) {
     if constexpr (NV == 1) return v[0];
@@ -110,53 +173,73 @@ class GridBuilder {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Streaming: chunks read in order, parsed in parallel, consumed in file order.
+// Streaming: chunks read in order, parsed (and their grids built) in parallel, combined in file
+// order. At most tokens() chunks are in flight, so memory stays flat whatever the file size.
 
-// Streams the data rows of `path` through parse (parallel) and consume (serial, file order).
-template <int NV, typename Consume>
-void streamRows(const std::filesystem::path& path, std::uint64_t dataOffset,
-                const ParseSettings& settings, bool keepWorld, Progress& progress,
-                Consume&& consume) {
-  ChunkReader reader(path, dataOffset);
-  std::uint64_t consumed = 0;
-  const std::size_t tokens = 2 * std::size_t(tbb::this_task_arena::max_concurrency());
-  std::vector<std::unique_ptr<Chunk<NV>>> pool;  // owns every chunk
-  std::vector<Chunk<NV>*> idle;                  // touched by the two serial stages only
-  std::mutex idleMutex;
-  tbb::parallel_pipeline(
-      tokens,
-      tbb::make_filter<void, Chunk<NV>*>(
-          tbb::filter_mode::serial_in_order,
-          [&](tbb::flow_control& fc) -> Chunk<NV>* {
-            Chunk<NV>* chunk = nullptr;
-            {
-              std::lock_guard lock(idleMutex);
-              if (idle.empty()) {
-                pool.push_back(std::make_unique<Chunk<NV>>());
-                idle.push_back(pool.back().get());
-              }
-              chunk = idle.back();
-              idle.pop_back();
-            }
-            if (!reader.next(chunk->text)) {
-              fc.stop();
-              return nullptr;
-            }
-            return chunk;
-          }) &
-          tbb::make_filter<Chunk<NV>*, Chunk<NV>*>(tbb::filter_mode::parallel,
-                                                   [&](Chunk<NV>* chunk) {
-                                                     parseChunk<NV>(*chunk, settings, keepWorld);
-                                                     return chunk;
-                                                   }) &
-          tbb::make_filter<Chunk<NV>*, void>(tbb::filter_mode::serial_in_order,
-                                             [&](Chunk<NV>* chunk) {
-                                               consume(*chunk);
-                                               consumed += chunk->text.size;
-                                               progress.set(consumed);
-                                               std::lock_guard lock(idleMutex);
-                                               idle.push_back(chunk);
-                                             }));
+template <int NV>
+struct Piece {
+  Chunk<NV> chunk;
+  std::int64_t firstLine = 0;             // absolute line number of the chunk's first line
+  std::unique_ptr<GridBuilder<NV>> part;  // the chunk's rows as a grid of their own
+};
+
+// Pooled pieces, so buffers are allocated (and their pages faulted in) once, not per chunk.
+template <int NV>
+class PiecePool {
+ public:
+  Piece<NV>* acquire() {
+    std::lock_guard lock(mutex_);
+    if (idle_.empty()) {
+      all_.push_back(std::make_unique<Piece<NV>>());
+      idle_.push_back(all_.back().get());
+    }
+    Piece<NV>* piece = idle_.back();
+    idle_.pop_back();
+    return piece;
+  }
+  void release(Piece<NV>* piece) {
+    std::lock_guard lock(mutex_);
+    idle_.push_back(piece);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Piece<NV>>> all_;
+  std::vector<Piece<NV>*> idle_;
+};
+
+std::size_t tokens() { return 2 * std::size_t(tbb::this_task_arena::max_concurrency()); }
+
+// First stage: the next whole lines, in file order.
+template <int NV>
+auto readStage(ChunkReader& reader, PiecePool<NV>& pool) {
+  return tbb::make_filter<void, Piece<NV>*>(
+      tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> Piece<NV>* {
+        Piece<NV>* piece = pool.acquire();
+        if (!reader.next(piece->chunk.text)) {
+          pool.release(piece);
+          fc.stop();
+          return nullptr;
+        }
+        return piece;
+      });
+}
+
+template <int NV>
+auto parseStage(const ParseSettings& settings, bool keepWorld) {
+  return tbb::make_filter<Piece<NV>*, Piece<NV>*>(
+      tbb::filter_mode::parallel, [&settings, keepWorld](Piece<NV>* piece) {
+        parseChunk<NV>(piece->chunk, settings, keepWorld);
+        return piece;
+      });
+}
+
+// Ends a chunk's rows at row `r`, which is at fault: errors are reported in file order, after
+// everything before them has been checked.
+template <int NV>
+void cutAt(Chunk<NV>& chunk, std::size_t r, std::string what) {
+  chunk.error = PendingError{chunk.rows[r].line, 1, std::move(what), {}};
+  chunk.rows.resize(r);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -201,9 +284,9 @@ struct Source {
 };
 
 template <int NV>
-[[noreturn]] void throwChunkError(const Source& src, const Chunk<NV>& chunk, std::int64_t lineBase) {
+[[noreturn]] void throwChunkError(const Source& src, const Chunk<NV>& chunk, std::int64_t firstLine) {
   const PendingError& e = *chunk.error;
-  throw InputError(src.at(lineBase + e.line, e.column), e.what, e.got);
+  throw InputError(src.at(firstLine + e.line, e.column), e.what, e.got);
 }
 
 // The lattice world coordinates snap to: as the options give it, or inferred in a first pass.
@@ -218,67 +301,118 @@ InferredLattice fixLattice(const Source& src, const ParseSettings& settings,
   }
   Progress progress("csv2vdb: lattice", src.size, "MB", 1e6, opt.quiet);
   DistinctCoordinates distinct;
-  std::int64_t lineBase = src.header.line + 1;
-  streamRows<NV>(src.path, src.header.dataOffset, settings, /*keepWorld=*/true, progress,
-                 [&](Chunk<NV>& chunk) {
-                   for (const auto& w : chunk.world) distinct.add(w);
-                   if (chunk.error) throwChunkError(src, chunk, lineBase);
-                   lineBase += chunk.lineCount;
-                 });
+  std::int64_t firstLine = src.header.line + 1;
+  std::uint64_t consumed = 0;
+  ChunkReader reader(src.path, src.header.dataOffset);
+  PiecePool<NV> pool;
+  tbb::parallel_pipeline(
+      tokens(), readStage(reader, pool) & parseStage<NV>(settings, /*keepWorld=*/true) &
+                    tbb::make_filter<Piece<NV>*, void>(
+                        tbb::filter_mode::serial_in_order, [&](Piece<NV>* piece) {
+                          const Chunk<NV>& chunk = piece->chunk;
+                          for (const auto& w : chunk.world) distinct.add(w);
+                          if (chunk.error) throwChunkError(src, chunk, firstLine);
+                          firstLine += chunk.lineCount;
+                          progress.set(consumed += chunk.text.size);
+                          pool.release(piece);
+                        }));
   if (distinct.empty()) throw InputError(src.at(src.header.line, 0), "no data rows after the header");
   return inferLattice(distinct, opt);
 }
 
-struct BuiltRows {
+// Gives each row its cell and checks the order of dense rows, in file order; counts the rows.
+template <int NV>
+class RowPlacer {
+ public:
   std::uint64_t rows = 0;
-  std::int64_t lastLine = 0;
+  std::int64_t lastLine;
   std::optional<DenseOrder> order;  // dense rows with coordinates: the order they walked
+
+  RowPlacer(const Layout& layout, const CsvImportOptions& opt, std::int64_t headerLine)
+      : lastLine(headerLine), layout_(layout), opt_(opt), firstLine_(headerLine + 1) {
+    std::array<std::int64_t, 3> levelDims{0, 0, 0};
+    if (opt.dims && layout.axes[0] >= 0) {
+      for (int l = 0; l < 3; ++l) levelDims[l] = (*opt.dims)[layout.axes[l]];
+    }
+    if (layout.dense && layout.hasCoords) order.emplace(layout.axes, levelDims);
+    if (opt.dims) {
+      denseCells_ = std::uint64_t((*opt.dims)[0]) * std::uint64_t((*opt.dims)[1]) * std::uint64_t((*opt.dims)[2]);
+    }
+  }
+
+  void place(Piece<NV>& piece) {
+    piece.firstLine = firstLine_;
+    Chunk<NV>& chunk = piece.chunk;
+    for (std::size_t r = 0; r < chunk.rows.size(); ++r) {
+      Row<NV>& row = chunk.rows[r];
+      if (!layout_.hasCoords) {
+        if (rows >= denseCells_) {
+          return cutAt(chunk, r, "more rows than the " + std::to_string(denseCells_) + " cells of the --dims box");
+        }
+        row.cell = denseCell(rows, layout_.axes, *opt_.dims);
+      } else if (order) {
+        const std::array<std::int64_t, 3> cell{row.cell[0], row.cell[1], row.cell[2]};
+        if (std::string e = order->accept(cell); !e.empty()) return cutAt(chunk, r, std::move(e));
+      }
+      ++rows;
+      lastLine = firstLine_ + row.line;
+    }
+    firstLine_ += chunk.lineCount;
+  }
+
+ private:
+  const Layout& layout_;
+  const CsvImportOptions& opt_;
+  std::uint64_t denseCells_ = 0;
+  std::int64_t firstLine_;
 };
 
-// Inserts every row into `builder` in file order; errors name the row.
+// Builds `chunk`'s rows into a grid of their own, ending them at a duplicate cell.
 template <int NV>
-BuiltRows buildRows(const Source& src, const ParseSettings& settings, const Layout& layout,
-                    const CsvImportOptions& opt, GridBuilder<NV>& builder) {
-  BuiltRows built;
-  built.lastLine = src.header.line;
-  std::array<std::int64_t, 3> levelDims{0, 0, 0};
-  if (opt.dims && layout.axes[0] >= 0) {
-    for (int l = 0; l < 3; ++l) levelDims[l] = (*opt.dims)[layout.axes[l]];
+void buildPart(Piece<NV>& piece, const CsvImportOptions& opt) {
+  piece.part = std::make_unique<GridBuilder<NV>>(opt);
+  Chunk<NV>& chunk = piece.chunk;
+  for (std::size_t r = 0; r < chunk.rows.size(); ++r) {
+    if (std::string e = piece.part->add(chunk.rows[r].cell, chunk.rows[r].value); !e.empty()) {
+      return cutAt(chunk, r, std::move(e));
+    }
   }
-  if (layout.dense && layout.hasCoords) built.order.emplace(layout.axes, levelDims);
-  const std::uint64_t denseCells =
-      opt.dims ? std::uint64_t((*opt.dims)[0]) * std::uint64_t((*opt.dims)[1]) * std::uint64_t((*opt.dims)[2]) : 0;
+}
 
-  std::int64_t lineBase = src.header.line + 1;
+// Builds every row into `builder` in file order; errors name the first row at fault.
+template <int NV>
+RowPlacer<NV> buildRows(const Source& src, const ParseSettings& settings, const Layout& layout,
+                        const CsvImportOptions& opt, GridBuilder<NV>& builder) {
+  RowPlacer<NV> placer(layout, opt, src.header.line);
   Progress progress("csv2vdb", src.size, "MB", 1e6, opt.quiet);
-  streamRows<NV>(src.path, src.header.dataOffset, settings, /*keepWorld=*/false, progress,
-                 [&](Chunk<NV>& chunk) {
-                   for (Row<NV>& row : chunk.rows) {
-                     const std::int64_t line = lineBase + row.line;
-                     if (!layout.hasCoords) {
-                       if (built.rows >= denseCells) {
-                         throw InputError(src.at(line, 1), "more rows than the " + std::to_string(denseCells) +
-                                                               " cells of the --dims box");
-                       }
-                       row.cell = denseCell(built.rows, layout.axes, *opt.dims);
-                     } else if (built.order) {
-                       const std::array<std::int64_t, 3> cell{row.cell[0], row.cell[1], row.cell[2]};
-                       if (std::string e = built.order->accept(cell); !e.empty()) {
-                         throw InputError(src.at(line, 1), e);
-                       }
-                     }
-                     if (std::string e = builder.add(row.cell, row.value); !e.empty()) {
-                       throw InputError(src.at(line, 1), e);
-                     }
-                     ++built.rows;
-                     built.lastLine = line;
-                   }
-                   if (chunk.error) throwChunkError(src, chunk, lineBase);
-                   lineBase += chunk.lineCount;
-                 });
+  std::uint64_t consumed = 0;
+  ChunkReader reader(src.path, src.header.dataOffset);
+  PiecePool<NV> pool;
+  const auto stage = [](tbb::filter_mode mode, auto&& work) {
+    return tbb::make_filter<Piece<NV>*, Piece<NV>*>(mode, [work](Piece<NV>* piece) {
+      work(*piece);
+      return piece;
+    });
+  };
+  tbb::parallel_pipeline(
+      tokens(),
+      readStage(reader, pool) & parseStage<NV>(settings, /*keepWorld=*/false) &
+          stage(tbb::filter_mode::serial_in_order, [&](Piece<NV>& piece) { placer.place(piece); }) &
+          stage(tbb::filter_mode::parallel, [&](Piece<NV>& piece) { buildPart(piece, opt); }) &
+          tbb::make_filter<Piece<NV>*, void>(tbb::filter_mode::serial_in_order, [&](Piece<NV>* piece) {
+            const Chunk<NV>& chunk = piece->chunk;
+            std::string e;
+            if (const auto r = builder.absorb(*piece->part, chunk.rows, e)) {
+              throw InputError(src.at(piece->firstLine + chunk.rows[*r].line, 1), e);
+            }
+            piece->part.reset();
+            if (chunk.error) throwChunkError(src, chunk, piece->firstLine);
+            progress.set(consumed += chunk.text.size);
+            pool.release(piece);
+          }));
   progress.finish();
-  if (built.rows == 0) throw InputError(src.at(src.header.line, 0), "no data rows after the header");
-  return built;
+  if (placer.rows == 0) throw InputError(src.at(src.header.line, 0), "no data rows after the header");
+  return placer;
 }
 
 std::string boxName(const std::array<std::int64_t, 3>& d) {
@@ -286,8 +420,9 @@ std::string boxName(const std::array<std::int64_t, 3>& d) {
 }
 
 // "sparse" or "dense ORDER NXxNYxNZ", after checking that a dense box is complete.
+template <int NV>
 std::string checkLayout(const Source& src, const Layout& layout, const CsvImportOptions& opt,
-                        BuiltRows& built) {
+                        RowPlacer<NV>& built) {
   if (!layout.dense) return "sparse";
   const auto& axes = layout.axes;
   if (!layout.hasCoords) {
@@ -333,7 +468,7 @@ CsvImportResult importWith(const Source& src, const CsvImportOptions& opt, const
   }
 
   GridBuilder<NV> builder(opt);
-  BuiltRows built = buildRows<NV>(src, settings, layout, opt, builder);
+  RowPlacer<NV> built = buildRows<NV>(src, settings, layout, opt, builder);
   result.layout = checkLayout(src, layout, opt, built);
   if (plan.coords == CoordKind::World) {
     if (std::string w = sparseBoxWarning(lattice, builder.cellsNamed()); !w.empty()) {
