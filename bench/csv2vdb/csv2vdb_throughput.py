@@ -1,14 +1,14 @@
 #!/usr/bin/python3
 """Whole-process benchmark of molten-csv2vdb against the baseline a user would otherwise write.
 
-Generates a sparse "i,j,k,value" CSV (every cell of a ball, ~10 million rows by default), then
-times in the same run:
-  * molten-csv2vdb INPUT OUTPUT.vdb            (default options: blosc compression)
+For each ball radius, generates a sparse "i,j,k,value" CSV (every cell of a ball in i-j-k
+order; radius 73: 1.6 M rows, 30 MB; 136: 10.5 M rows, 199 MB), then times in the same run:
+  * molten-csv2vdb INPUT OUTPUT.vdb --threads N   for N = 1 and 2 (default options: blosc)
   * numpy.loadtxt + pyopenvdb copyFromArray + pyopenvdb.write   (the Python baseline)
-reporting wall time, MB/s, rows/s and peak RSS (from wait4) of each, and the output grid's
-in-memory size, against the targets of the csv2vdb issue.
+reporting wall time, MB/s, rows/s, CPU time and peak RSS (from wait4) of each, the output
+grid's in-memory size, and the load average before and after (the machine may be shared).
 
-Usage: bench/csv2vdb/csv2vdb_throughput.py [--build-dir build/release] [--radius 134] [--runs 3]
+Usage: bench/csv2vdb/csv2vdb_throughput.py [--build-dir build/release] [--radius 73 136] [--runs 3]
 """
 import argparse
 import os
@@ -45,43 +45,53 @@ def timed(cmd):
     return seconds, usage.ru_maxrss / 1024.0, out, usage.ru_utime + usage.ru_stime
 
 
+def bench_ball(args, tmp, gen, tool, radius):
+    csv = os.path.join(tmp, f"ball{radius}.csv")
+    rows = int(subprocess.check_output([gen, csv, str(radius)], text=True))
+    size_mb = os.path.getsize(csv) / 1e6
+    print(f"input: radius {radius}, {rows} rows, {size_mb:.1f} MB")
+    _, _, summary, _ = timed([tool, csv, "--summary", "--quiet"])
+    grid_mib = float(re.search(r"memory\s+([\d.]+) MiB", summary).group(1))
+
+    best = {}
+    for threads in (1, 2):
+        for _ in range(args.runs):
+            s, rss, _, cpu = timed([tool, csv, os.path.join(tmp, "out.vdb"), "--quiet",
+                                    "--threads", str(threads)])
+            if threads not in best or s < best[threads][0]:
+                best[threads] = (s, rss, cpu)
+        s, rss, cpu = best[threads]
+        print(f"  molten-csv2vdb --threads {threads}: {s:.3f} s, {size_mb / s:.0f} MB/s, "
+              f"{rows / s / 1e6:.2f} Mrows/s, CPU {cpu:.2f} s, peak RSS {rss:.0f} MiB "
+              f"(grid in memory {grid_mib:.1f} MiB; limit 2x grid + 64 = {2 * grid_mib + 64:.0f} MiB)")
+    s = best[2][0]
+    print(f"  2 threads vs 1: {best[1][0] / s:.2f}x; target >= 200 MB/s: "
+          f"{'met' if size_mb / s >= 200 else 'MISSED'}; memory target: "
+          f"{'met' if best[2][1] <= 2 * grid_mib + 64 else 'MISSED'}")
+    if not args.skip_baseline:
+        bs, brss, _, bcpu = timed(["/usr/bin/python3", "-c", BASELINE, csv, os.path.join(tmp, "py.vdb")])
+        print(f"  python baseline (numpy.loadtxt + copyFromArray + write): {bs:.2f} s, "
+              f"{size_mb / bs:.0f} MB/s, CPU {bcpu:.2f} s, peak RSS {brss:.0f} MiB")
+        print(f"  speed-up {bs / s:.1f}x (target >= 5x: {'met' if bs / s >= 5 else 'MISSED'})")
+    os.remove(csv)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build-dir", default="build/release")
-    ap.add_argument("--radius", type=int, default=134, help="ball radius in voxels (134: ~10M rows)")
-    ap.add_argument("--runs", type=int, default=3, help="runs of molten-csv2vdb (best is reported)")
+    ap.add_argument("--radius", type=int, nargs="+", default=[73, 136],
+                    help="ball radii in voxels (73: 30 MB, 136: 199 MB)")
+    ap.add_argument("--runs", type=int, default=3, help="runs of molten-csv2vdb per thread count (best is reported)")
     ap.add_argument("--skip-baseline", action="store_true")
     args = ap.parse_args()
 
     gen = os.path.join(args.build_dir, "bench/csv2vdb/molten-bench-gen-sparse-csv")
     tool = os.path.join(args.build_dir, "apps/csv2vdb/molten-csv2vdb")
+    print(f"load average before the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     with tempfile.TemporaryDirectory(prefix="molten-bench-") as tmp:
-        csv = os.path.join(tmp, "ball.csv")
-        rows = int(subprocess.check_output([gen, csv, str(args.radius)], text=True))
-        size_mb = os.path.getsize(csv) / 1e6
-        print(f"load average before the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-        print(f"input: {rows} rows, {size_mb:.1f} MB ({csv})")
-
-        _, _, summary, _ = timed([tool, csv, "--summary", "--quiet"])
-        grid_mib = float(re.search(r"memory\s+([\d.]+) MiB", summary).group(1))
-
-        best = None
-        for _ in range(args.runs):
-            s, rss, _, cpu = timed([tool, csv, os.path.join(tmp, "out.vdb"), "--quiet"])
-            if best is None or s < best[0]:
-                best = (s, rss, cpu)
-        s, rss, cpu = best
-        print(f"molten-csv2vdb: {s:.2f} s, {size_mb / s:.0f} MB/s, {rows / s / 1e6:.2f} Mrows/s, "
-              f"CPU {cpu:.2f} s, peak RSS {rss:.0f} MiB (grid in memory {grid_mib:.1f} MiB; "
-              f"limit 2x grid + 64 = {2 * grid_mib + 64:.0f} MiB)")
-        print(f"  target >= 200 MB/s: {'met' if size_mb / s >= 200 else 'MISSED'}; "
-              f"memory target: {'met' if rss <= 2 * grid_mib + 64 else 'MISSED'}")
-
-        if not args.skip_baseline:
-            bs, brss, _, bcpu = timed(["/usr/bin/python3", "-c", BASELINE, csv, os.path.join(tmp, "py.vdb")])
-            print(f"python baseline (numpy.loadtxt + copyFromArray + write): {bs:.2f} s, "
-                  f"{size_mb / bs:.0f} MB/s, CPU {bcpu:.2f} s, peak RSS {brss:.0f} MiB")
-            print(f"  speed-up {bs / s:.1f}x (target >= 5x: {'met' if bs / s >= 5 else 'MISSED'})")
+        for radius in args.radius:
+            bench_ball(args, tmp, gen, tool, radius)
+    print(f"load average after the run: {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

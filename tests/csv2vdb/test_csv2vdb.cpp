@@ -350,6 +350,29 @@ TEST_F(Csv2Vdb, LargeFileSpanningManyChunksKeepsEveryRowAndLineNumbers) {
   expectRejected(text, "", ":" + std::to_string(n + 2) + ":7:", "not a number in column 'value'");
 }
 
+TEST_F(Csv2Vdb, ChunkBoundariesMayFallAnywhere) {
+  // Rows of 16 bytes after a 12-byte header: the first 2 MiB chunk ends exactly after row
+  // 131,071 (line 131,073), so the rows either side of that boundary are checked.
+  auto rows = [](int bad) {
+    std::string text = "i,j,k,value\n";
+    for (int r = 0; r < 200000; ++r) {
+      char line[32];
+      std::snprintf(line, sizeof line, r == bad ? "%3d,%4d,0,1.0x\n" : "%3d,%4d,0,1.00\n", r % 512, r / 512);
+      text += line;
+    }
+    return text;
+  };
+  auto g = convert(rows(-1), "");
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->activeVoxelCount(), 200000u);
+  expectRejected(rows(131071), "", ":131073:12:", "not a number in column 'value' (got '1.0x')");
+  expectRejected(rows(131072), "", ":131074:12:", "not a number in column 'value' (got '1.0x')");
+  // A comment line longer than two chunks, and a last line without its newline.
+  const std::string longLine = "0,0,0,1\n# " + std::string(5u << 20, 'x') + "\n1,0,0,2\n2,0,0,3";
+  EXPECT_EQ(convert("i,j,k,value\n" + longLine, "")->activeVoxelCount(), 3u);
+  expectRejected("i,j,k,value\n" + longLine + "x", "", ":5:7:", "(got '3x')");
+}
+
 // Rows of an 80x60x60 box in i-j-k order (~6 MB, so chunks share leaves), with every 97th
 // cell named twice more after ~120,000 rows (another chunk), and every 7th value 0.
 struct ManyChunks {

@@ -6,6 +6,10 @@
 #include <cstring>
 #include <type_traits>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "molten/core/error.h"
 
 namespace molten::csv {
@@ -145,38 +149,71 @@ bool parseFloat(std::string_view s, bool decimalComma, float& out) {
 void TextBuffer::reserve(std::size_t n) {
   if (n <= capacity) return;
   auto bigger = std::make_unique_for_overwrite<char[]>(n);
-  if (size > 0) std::memcpy(bigger.get(), bytes.get(), size);
+  if (last > 0) std::memcpy(bigger.get(), bytes.get(), last);
   bytes = std::move(bigger);
   capacity = n;
 }
 
 ChunkReader::ChunkReader(const std::filesystem::path& path, std::uint64_t dataOffset)
-    : file_(std::fopen(path.c_str(), "rb")) {
-  if (!file_) throw InputError(path.string() + ": cannot open: " + std::strerror(errno));
-  std::fseek(file_, long(dataOffset), SEEK_SET);
+    : path_(path.string()), fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)), dataOffset_(dataOffset) {
+  struct stat st {};
+  if (fd_ < 0 || ::fstat(fd_, &st) != 0) {
+    const int error = errno;
+    if (fd_ >= 0) ::close(fd_);
+    throw InputError(path_ + ": cannot open: " + std::strerror(error));
+  }
+  size_ = std::max<std::uint64_t>(std::uint64_t(st.st_size), dataOffset);
+  next_ = dataOffset;
 }
 
-ChunkReader::~ChunkReader() { std::fclose(file_); }
+ChunkReader::~ChunkReader() { ::close(fd_); }
 
-bool ChunkReader::next(TextBuffer& chunk) {
-  chunk.size = 0;
-  chunk.reserve(kChunkBytes + carry_.size());
-  std::memcpy(chunk.bytes.get(), carry_.data(), carry_.size());
-  chunk.size = carry_.size();
-  carry_.clear();
-  while (!eof_) {
-    chunk.reserve(chunk.size + kChunkBytes);
-    const std::size_t got = std::fread(chunk.bytes.get() + chunk.size, 1, kChunkBytes, file_);
-    chunk.size += got;
-    if (got < kChunkBytes) eof_ = true;
-    const std::string_view text = chunk.text();
-    const auto nl = text.rfind('\n');
-    if (eof_ || nl == std::string_view::npos) continue;  // a line longer than a chunk: read on
-    carry_.assign(text.substr(nl + 1));
-    chunk.size = nl + 1;
-    break;
+bool ChunkReader::next(Range& range) {
+  if (next_ >= size_) return false;
+  range = {next_, std::min<std::uint64_t>(next_ + kChunkBytes, size_)};
+  next_ = range.end;
+  return true;
+}
+
+std::size_t ChunkReader::readAt(std::uint64_t at, std::size_t n, TextBuffer& chunk) const {
+  chunk.reserve(chunk.last + n);
+  std::size_t got = 0;
+  while (got < n) {
+    const ssize_t r = ::pread(fd_, chunk.bytes.get() + chunk.last + got, n - got, off_t(at + got));
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw InputError(path_ + ": cannot read: " + std::strerror(errno));
+    if (r == 0) break;
+    got += std::size_t(r);
   }
-  return chunk.size > 0;
+  chunk.last += got;
+  return got;
+}
+
+void ChunkReader::read(const Range& range, TextBuffer& chunk) const {
+  // From the byte before the range, which says whether a line starts at its first byte.
+  const std::uint64_t from = range.begin > dataOffset_ ? range.begin - 1 : range.begin;
+  chunk.first = chunk.last = 0;
+  readAt(from, std::size_t(range.end - from), chunk);
+  const std::size_t endIndex = std::size_t(range.end - from);  // index of range.end
+  if (from < range.begin) {
+    const void* nl = std::memchr(chunk.bytes.get(), '\n', endIndex - 1);
+    if (!nl) {  // a line from an earlier range runs through this one
+      chunk.last = 0;
+      return;
+    }
+    chunk.first = std::size_t(static_cast<const char*>(nl) - chunk.bytes.get()) + 1;
+  }
+  // The last line runs to the first newline at or after the range's last byte.
+  std::size_t scan = endIndex - 1;
+  while (true) {
+    const void* nl = std::memchr(chunk.bytes.get() + scan, '\n', chunk.last - scan);
+    if (nl) {
+      chunk.last = std::size_t(static_cast<const char*>(nl) - chunk.bytes.get()) + 1;
+      return;
+    }
+    scan = chunk.last;
+    if (readAt(from + chunk.last, 64u << 10, chunk) == 0) return;  // the end of the file
+  }
 }
 
 }  // namespace molten::csv

@@ -65,16 +65,19 @@ char detectDelimiter(std::string_view header);
 bool parseDouble(std::string_view s, bool decimalComma, double& out);
 bool parseFloat(std::string_view s, bool decimalComma, float& out);
 
-// A growable byte buffer, pooled so its pages are faulted in once, not once per chunk.
+// A growable byte buffer holding text at [first, last), pooled so that its pages are faulted in
+// once, not once per chunk.
 struct TextBuffer {
   std::unique_ptr<char[]> bytes;
-  std::size_t capacity = 0, size = 0;
+  std::size_t capacity = 0, first = 0, last = 0;
 
-  std::string_view text() const { return {bytes.get(), size}; }
+  std::string_view text() const { return {bytes.get() + first, last - first}; }
   void reserve(std::size_t n);
 };
 
-// Reads a file from an offset in runs of whole lines (the last may lack its newline).
+// Cuts the data of a file (from an offset) into byte ranges handed out in file order; each range
+// owns the lines that start in it, and any thread may read them, so reading and parsing run in
+// parallel while a serial stage only hands out ranges.
 class ChunkReader {
  public:
   static constexpr std::size_t kChunkBytes = 2u << 20;  // small enough to keep memory flat
@@ -84,13 +87,23 @@ class ChunkReader {
   ChunkReader(const ChunkReader&) = delete;
   ChunkReader& operator=(const ChunkReader&) = delete;
 
-  // Fills `chunk` with the next whole lines; false at the end of the file.
-  bool next(TextBuffer& chunk);
+  struct Range {
+    std::uint64_t begin = 0, end = 0;
+  };
+  // The next range in file order; false past the end of the file.
+  bool next(Range& range);
+
+  // Reads into `chunk` the whole lines that start in `range` (none when a line spans it), the
+  // last one up to its newline or the end of the file. Thread-safe.
+  void read(const Range& range, TextBuffer& chunk) const;
 
  private:
-  std::FILE* file_;
-  std::string carry_;
-  bool eof_ = false;
+  // Reads [at, at + n) to chunk.bytes + chunk.last; returns the bytes read (0 at the end).
+  std::size_t readAt(std::uint64_t at, std::size_t n, TextBuffer& chunk) const;
+
+  std::string path_;
+  int fd_;
+  std::uint64_t dataOffset_, size_, next_;
 };
 
 }  // namespace molten::csv

@@ -178,6 +178,7 @@ class GridBuilder {
 
 template <int NV>
 struct Piece {
+  ChunkReader::Range range;
   Chunk<NV> chunk;
   std::int64_t firstLine = 0;             // absolute line number of the chunk's first line
   std::unique_ptr<GridBuilder<NV>> part;  // the chunk's rows as a grid of their own
@@ -210,13 +211,13 @@ class PiecePool {
 
 std::size_t tokens() { return 2 * std::size_t(tbb::this_task_arena::max_concurrency()); }
 
-// First stage: the next whole lines, in file order.
+// First stage: the next byte range, in file order.
 template <int NV>
-auto readStage(ChunkReader& reader, PiecePool<NV>& pool) {
+auto rangeStage(ChunkReader& reader, PiecePool<NV>& pool) {
   return tbb::make_filter<void, Piece<NV>*>(
       tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> Piece<NV>* {
         Piece<NV>* piece = pool.acquire();
-        if (!reader.next(piece->chunk.text)) {
+        if (!reader.next(piece->range)) {
           pool.release(piece);
           fc.stop();
           return nullptr;
@@ -225,10 +226,12 @@ auto readStage(ChunkReader& reader, PiecePool<NV>& pool) {
       });
 }
 
+// Reads the lines of the piece's range and parses them.
 template <int NV>
-auto parseStage(const ParseSettings& settings, bool keepWorld) {
+auto parseStage(const ChunkReader& reader, const ParseSettings& settings, bool keepWorld) {
   return tbb::make_filter<Piece<NV>*, Piece<NV>*>(
-      tbb::filter_mode::parallel, [&settings, keepWorld](Piece<NV>* piece) {
+      tbb::filter_mode::parallel, [&reader, &settings, keepWorld](Piece<NV>* piece) {
+        reader.read(piece->range, piece->chunk.text);
         parseChunk<NV>(piece->chunk, settings, keepWorld);
         return piece;
       });
@@ -306,14 +309,14 @@ InferredLattice fixLattice(const Source& src, const ParseSettings& settings,
   ChunkReader reader(src.path, src.header.dataOffset);
   PiecePool<NV> pool;
   tbb::parallel_pipeline(
-      tokens(), readStage(reader, pool) & parseStage<NV>(settings, /*keepWorld=*/true) &
+      tokens(), rangeStage(reader, pool) & parseStage<NV>(reader, settings, /*keepWorld=*/true) &
                     tbb::make_filter<Piece<NV>*, void>(
                         tbb::filter_mode::serial_in_order, [&](Piece<NV>* piece) {
                           const Chunk<NV>& chunk = piece->chunk;
                           for (const auto& w : chunk.world) distinct.add(w);
                           if (chunk.error) throwChunkError(src, chunk, firstLine);
                           firstLine += chunk.lineCount;
-                          progress.set(consumed += chunk.text.size);
+                          progress.set(consumed += piece->range.end - piece->range.begin);
                           pool.release(piece);
                         }));
   if (distinct.empty()) throw InputError(src.at(src.header.line, 0), "no data rows after the header");
@@ -396,7 +399,7 @@ RowPlacer<NV> buildRows(const Source& src, const ParseSettings& settings, const 
   };
   tbb::parallel_pipeline(
       tokens(),
-      readStage(reader, pool) & parseStage<NV>(settings, /*keepWorld=*/false) &
+      rangeStage(reader, pool) & parseStage<NV>(reader, settings, /*keepWorld=*/false) &
           stage(tbb::filter_mode::serial_in_order, [&](Piece<NV>& piece) { placer.place(piece); }) &
           stage(tbb::filter_mode::parallel, [&](Piece<NV>& piece) { buildPart(piece, opt); }) &
           tbb::make_filter<Piece<NV>*, void>(tbb::filter_mode::serial_in_order, [&](Piece<NV>* piece) {
@@ -407,7 +410,7 @@ RowPlacer<NV> buildRows(const Source& src, const ParseSettings& settings, const 
             }
             piece->part.reset();
             if (chunk.error) throwChunkError(src, chunk, piece->firstLine);
-            progress.set(consumed += chunk.text.size);
+            progress.set(consumed += piece->range.end - piece->range.begin);
             pool.release(piece);
           }));
   progress.finish();

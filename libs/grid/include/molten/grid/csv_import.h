@@ -5,8 +5,8 @@
 // `i,j,k` or world `x,y,z`; one value column makes a float grid, three (`r,g,b`, or named with
 // valueColumns) a Vec3f grid. Fields may be quoted as RFC 4180 says, on one line. Rows are either
 // sparse (any order, any subset of cells) or a dense box in a stated order. The file is streamed
-// in chunks and parsed in parallel; the grid is built in file order, so errors name the first
-// bad row and results do not depend on the thread count.
+// in chunks that are parsed and built in parallel and merged in file order, so errors name the
+// first bad row and results do not depend on the thread count.
 
 #include <array>
 #include <cstdint>
