@@ -184,7 +184,9 @@ GridNaming chooseGridName(const ColumnPlan& plan, const CsvImportOptions& opt) {
   const std::string& column = plan.names[plan.valueColumns[0]];
   static const char* const kKnown[] = {"temperature", "heat", "density", "emission", "Le"};
   for (const char* known : kKnown) {
-    if (findColumn({column}, known) == 0) return {known, "named after the value column '" + column + "'"};
+    if (findColumn({column}, known) == 0) {
+      return {known, "named after the value column '" + column + "'"};
+    }
   }
   return {"emission", "the default: the value column '" + column +
                           "' is not a known grid name (temperature, heat, density, emission, Le); "

@@ -55,7 +55,8 @@ bool FieldSplitter::next(Field& field) {
     while (true) {
       close = line_.find('"', close);
       if (close == std::string_view::npos) {
-        return fail(field.column, "a quoted field is not closed on its line (fields may not span lines)");
+        return fail(field.column,
+                    "a quoted field is not closed on its line (fields may not span lines)");
       }
       if (close + 1 < line_.size() && line_[close + 1] == '"') {
         close += 2;
@@ -155,7 +156,9 @@ void TextBuffer::reserve(std::size_t n) {
 }
 
 ChunkReader::ChunkReader(const std::filesystem::path& path, std::uint64_t dataOffset)
-    : path_(path.string()), fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)), dataOffset_(dataOffset) {
+    : path_(path.string()),
+      fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)),
+      dataOffset_(dataOffset) {
   struct stat st {};
   if (fd_ < 0 || ::fstat(fd_, &st) != 0) {
     const int error = errno;

@@ -248,6 +248,12 @@ void cutAt(Chunk<NV>& chunk, std::size_t r, std::string what) {
 // ---------------------------------------------------------------------------------------------
 // The importer.
 
+constexpr const char* kNoRows = "no data rows after the header";
+
+std::uint64_t cellsOf(const std::array<std::int64_t, 3>& dims) {
+  return std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]);
+}
+
 struct Layout {
   bool hasCoords = false;
   bool dense = false;
@@ -257,7 +263,8 @@ struct Layout {
 Layout chooseLayout(const ColumnPlan& plan, const CsvImportOptions& opt) {
   Layout layout;
   layout.hasCoords = plan.coords != CoordKind::None;
-  layout.dense = opt.layout == CsvLayout::Dense || (opt.layout == CsvLayout::Auto && !layout.hasCoords);
+  layout.dense =
+      opt.layout == CsvLayout::Dense || (opt.layout == CsvLayout::Auto && !layout.hasCoords);
   if (!layout.hasCoords && !layout.dense) {
     throw UsageError("sparse rows need coordinate columns i,j,k or x,y,z; columns seen: " +
                      joinQuoted(plan.names));
@@ -287,7 +294,8 @@ struct Source {
 };
 
 template <int NV>
-[[noreturn]] void throwChunkError(const Source& src, const Chunk<NV>& chunk, std::int64_t firstLine) {
+[[noreturn]] void throwChunkError(const Source& src, const Chunk<NV>& chunk,
+                                  std::int64_t firstLine) {
   const PendingError& e = *chunk.error;
   throw InputError(src.at(firstLine + e.line, e.column), e.what, e.got);
 }
@@ -319,7 +327,7 @@ InferredLattice fixLattice(const Source& src, const ParseSettings& settings,
                           progress.set(consumed += piece->range.end - piece->range.begin);
                           pool.release(piece);
                         }));
-  if (distinct.empty()) throw InputError(src.at(src.header.line, 0), "no data rows after the header");
+  if (distinct.empty()) throw InputError(src.at(src.header.line, 0), kNoRows);
   return inferLattice(distinct, opt);
 }
 
@@ -338,9 +346,7 @@ class RowPlacer {
       for (int l = 0; l < 3; ++l) levelDims[l] = (*opt.dims)[layout.axes[l]];
     }
     if (layout.dense && layout.hasCoords) order.emplace(layout.axes, levelDims);
-    if (opt.dims) {
-      denseCells_ = std::uint64_t((*opt.dims)[0]) * std::uint64_t((*opt.dims)[1]) * std::uint64_t((*opt.dims)[2]);
-    }
+    if (opt.dims) denseCells_ = cellsOf(*opt.dims);
   }
 
   void place(Piece<NV>& piece) {
@@ -350,7 +356,8 @@ class RowPlacer {
       Row<NV>& row = chunk.rows[r];
       if (!layout_.hasCoords) {
         if (rows >= denseCells_) {
-          return cutAt(chunk, r, "more rows than the " + std::to_string(denseCells_) + " cells of the --dims box");
+          return cutAt(chunk, r, "more rows than the " + std::to_string(denseCells_) +
+                                     " cells of the --dims box");
         }
         row.cell = denseCell(rows, layout_.axes, *opt_.dims);
       } else if (order) {
@@ -414,7 +421,7 @@ RowPlacer<NV> buildRows(const Source& src, const ParseSettings& settings, const 
             pool.release(piece);
           }));
   progress.finish();
-  if (placer.rows == 0) throw InputError(src.at(src.header.line, 0), "no data rows after the header");
+  if (placer.rows == 0) throw InputError(src.at(src.header.line, 0), kNoRows);
   return placer;
 }
 
@@ -430,7 +437,7 @@ std::string checkLayout(const Source& src, const Layout& layout, const CsvImport
   const auto& axes = layout.axes;
   if (!layout.hasCoords) {
     const std::array<std::int64_t, 3>& dims = *opt.dims;
-    const std::uint64_t cells = std::uint64_t(dims[0]) * std::uint64_t(dims[1]) * std::uint64_t(dims[2]);
+    const std::uint64_t cells = cellsOf(dims);
     if (built.rows < cells) {
       const auto c = denseCell(built.rows, axes, dims);
       throw InputError(src.at(built.lastLine, 0),
@@ -438,12 +445,16 @@ std::string checkLayout(const Source& src, const Layout& layout, const CsvImport
                            ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + "] (" +
                            std::to_string(cells) + " cells, " + std::to_string(built.rows) + " rows)");
     }
-    return std::string("dense ") + "xyz"[axes[0]] + "xyz"[axes[1]] + "xyz"[axes[2]] + " " + boxName(dims);
+    return std::string("dense ") + "xyz"[axes[0]] + "xyz"[axes[1]] + "xyz"[axes[2]] + " " +
+           boxName(dims);
   }
   std::array<std::int64_t, 3> dims{};
-  if (std::string e = built.order->finish(dims); !e.empty()) throw InputError(src.at(built.lastLine, 0), e);
+  if (std::string e = built.order->finish(dims); !e.empty()) {
+    throw InputError(src.at(built.lastLine, 0), e);
+  }
   if (opt.dims && dims != *opt.dims) {
-    throw InputError(src.at(built.lastLine, 0), "the rows form a " + boxName(dims) + " box, not the --dims box");
+    throw InputError(src.at(built.lastLine, 0),
+                     "the rows form a " + boxName(dims) + " box, not the --dims box");
   }
   return "dense " + built.order->orderName() + " " + boxName(dims);
 }
@@ -461,7 +472,9 @@ CsvImportResult importWith(const Source& src, const CsvImportOptions& opt, const
   if (plan.coords == CoordKind::World) {
     lattice = fixLattice<NV>(src, settings, opt);
     settings.lattice = lattice.lattice;
-    if (!lattice.spacingWarning.empty()) result.warnings.push_back(src.file + ": warning: " + lattice.spacingWarning);
+    if (!lattice.spacingWarning.empty()) {
+      result.warnings.push_back(src.file + ": warning: " + lattice.spacingWarning);
+    }
   }
   const Vec3d& spacing = lattice.lattice.spacing;
   for (int a = 0; a < 3; ++a) {
@@ -510,13 +523,15 @@ CsvImportResult importCsv(const std::filesystem::path& path, const CsvImportOpti
   if (!std::filesystem::is_regular_file(path)) {
     throw InputError(path.string() + ": no such file");
   }
-  Source src{path, path.string(), std::uint64_t(std::filesystem::file_size(path)), readHeader(path, opt)};
+  Source src{path, path.string(), std::uint64_t(std::filesystem::file_size(path)),
+             readHeader(path, opt)};
   if (opt.decimalComma && src.header.delimiter == ',') {
     throw UsageError("--decimal-comma needs a delimiter other than ',' (" + src.file +
                      " is comma-separated; semicolons usually go with decimal commas)");
   }
   const ColumnPlan plan = planColumns(src.header.names, opt, src.at(src.header.line, 1));
-  return plan.valueColumns.size() == 1 ? importWith<1>(src, opt, plan) : importWith<3>(src, opt, plan);
+  return plan.valueColumns.size() == 1 ? importWith<1>(src, opt, plan)
+                                       : importWith<3>(src, opt, plan);
 }
 
 }  // namespace molten

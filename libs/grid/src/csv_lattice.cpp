@@ -72,7 +72,9 @@ InferredLattice inferLattice(const DistinctCoordinates& seen, const CsvImportOpt
   }
   Vec3d spacing;
   for (int a = 0; a < 3; ++a) {  // an axis with one value takes the finest other spacing
-    spacing[a] = std::isfinite(axes[a].spacing) ? axes[a].spacing : std::isfinite(finest) ? finest : 1.0;
+    spacing[a] = std::isfinite(axes[a].spacing) ? axes[a].spacing
+                 : std::isfinite(finest)         ? finest
+                                                 : 1.0;
   }
   // Equal spacings printed with rounding noise make one uniform voxel size.
   const double mean = (spacing[0] + spacing[1] + spacing[2]) / 3;
@@ -88,7 +90,9 @@ InferredLattice inferLattice(const DistinctCoordinates& seen, const CsvImportOpt
     lattice.origin[a] = opt.voxelSize ? *std::min_element(seen.axis[a].begin(), seen.axis[a].end())
                                       : axes[a].origin;
   }
-  if (opt.origin) lattice.origin = *opt.origin + (opt.cellCentered ? lattice.spacing * 0.5 : Vec3d(0, 0, 0));
+  if (opt.origin) {
+    lattice.origin = *opt.origin + (opt.cellCentered ? lattice.spacing * 0.5 : Vec3d(0, 0, 0));
+  }
   for (int a = 0; a < 3; ++a) {
     const double cells = std::nearbyint(extent[a] / lattice.spacing[a]) + 1;
     out.boxDims[a] = cells < 1e15 ? std::int64_t(cells) : std::int64_t(1e15);

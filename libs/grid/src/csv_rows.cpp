@@ -39,7 +39,8 @@ std::string parseIndex(const Field& field, const std::string& name, const ParseS
   const std::string_view t = withoutSingleQuotes(field.text);
   std::int64_t v = 0;
   const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-  const std::string beyond = "index coordinate in column '" + name + "' is beyond the 32-bit index range";
+  const std::string beyond =
+      "index coordinate in column '" + name + "' is beyond the 32-bit index range";
   if (ec != std::errc() || end != t.data() + t.size() || t.empty()) {
     double d;
     if (!parseDouble(t, s.decimalComma, d)) return notANumber(name, t, s);
@@ -100,7 +101,8 @@ PendingError wrongFieldCount(std::string_view line, const ParseSettings& s) {
   }
   PendingError err;
   err.column = count > expected ? extraColumn : line.size() + 1;
-  err.what = "row has " + std::to_string(count) + " columns, the header names " + std::to_string(expected);
+  err.what = "row has " + std::to_string(count) + " columns, the header names " +
+             std::to_string(expected);
   err.got = std::string(line);
   return err;
 }
