@@ -21,8 +21,8 @@
 #include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
 
-// The importer driver: the header's plan, the lattice of world coordinates, and the grid built
-// in file order from chunks parsed in parallel.
+// The importer driver: the header's plan, the lattice of world coordinates, and the grid: each
+// chunk of the file parsed and built in parallel, the chunks' grids merged in file order.
 
 namespace molten {
 
