@@ -32,6 +32,7 @@ add_subdirectory(libs/render)
 add_subdirectory(apps/csv2vdb)
 add_subdirectory(apps/snail)
 add_subdirectory(apps/voxelize)
+add_subdirectory(apps/mesh)
 add_subdirectory(apps/render)
 add_subdirectory(apps/imgtool)
 

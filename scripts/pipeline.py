@@ -5,17 +5,21 @@
   scripts/pipeline.py csv  [options] [-- molten-csv2vdb options]
 
 Each run copies the scene into the output folder (default out/<scene name>/) together with the
-static files it names (textures), generates the files the scene names but the repository does
-not hold (the .ply mesh of its "plymesh" shape, the .vdb of its "volume" area light) beside the
-copy, and renders the copy to <scene>.exr, <scene>.png and <scene>-stats.json. Every command,
-its output, wall and CPU time go to <out>/pipeline.log; the first failing step stops the run
-with its exit code and the end of its output.
+files it names that sit beside it (textures, meshes), makes the .vdb of its one
+AreaLightSource "volume" (always, even when one sits beside the scene) and, in the mesh
+pipeline, the .ply of the Shape "plymesh" that light is on (unless it sits beside the scene and
+no --mesh is given), and renders the copy to <scene>.exr, <scene>.png and <scene>-stats.json.
+Every command, its output, wall and CPU time go to <out>/pipeline.log; the first failing step
+stops the run with its exit code and the end of its output.
 
-mesh: the mesh is --mesh FILE (copied), or else a procedural snail from molten-snail
-      (--triangles, default 120000). The voxel size comes from the camera of the (resolution-
-      adjusted) scene copy: molten-voxelize --camera <copy> --pixels-per-voxel K (default %(ppv)s),
-      unless --voxel-size or --voxel-resolution is given. Arguments after "--" go to
-      molten-voxelize (the emission rule); without them: the height rule, brighter at the bottom.
+mesh: the glowing mesh is --mesh FILE (.ply copied; .obj, .off, .stl converted to PLY by
+      molten-mesh convert, which --normals asks for area-weighted vertex normals), else the
+      scene's own .ply beside it, else a procedural snail from molten-snail (--triangles,
+      default 120000). The voxel size comes from the camera of the (resolution-adjusted) scene
+      copy: molten-voxelize --camera <copy> --pixels-per-voxel K (default %(ppv)s), with the
+      mesh placed as the scene places it, unless --voxel-size or --voxel-resolution is given.
+      Arguments after "--" go to molten-voxelize (the emission rule); without them: the height
+      rule, brighter at the bottom.
 csv:  the grid is --csv FILE (default data/grids/sphere_3x3x3.csv with its conversion options
       when no "--" options are given); arguments after "--" go to molten-csv2vdb.
 
@@ -47,7 +51,8 @@ DEFAULT_HEIGHT_RULE = ["--rule", "height", "--axis", "y", "--bottom-value", "1",
                        "--ramp", "smoothstep"]
 DEFAULT_CSV = os.path.join(ROOT, "data/grids/sphere_3x3x3.csv")
 DEFAULT_CSV_ARGS = ["--voxel-size", "0.6666667", "--origin", "-1", "-1", "-1", "--cell-centered"]
-TOOLS = ["snail", "voxelize", "csv2vdb", "render", "imgtool"]
+TOOLS = ["snail", "voxelize", "csv2vdb", "render", "imgtool", "mesh"]
+MESH_FORMATS = (".ply", ".obj", ".off", ".stl")
 
 
 class StepFailed(Exception):
@@ -119,21 +124,6 @@ def scene_tokens(text):
     return re.findall(r'"[^"]*"|\[|\]|[^\s\[\]"]+', text)
 
 
-def scene_files(text):
-    """(directive, type, filename) for every "string filename" parameter of the scene."""
-    tokens = scene_tokens(text)
-    found, directive, kind = [], None, None
-    for i, tok in enumerate(tokens):
-        if not tok.startswith('"') and tok[:1].isupper():
-            directive = tok
-            kind = tokens[i + 1].strip('"') if i + 1 < len(tokens) and tokens[i + 1].startswith('"') else None
-        elif tok == '"string filename"':
-            j = i + 1 + (tokens[i + 1] == "[" if i + 1 < len(tokens) else 0)
-            if j < len(tokens) and tokens[j].startswith('"'):
-                found.append((directive, kind, tokens[j].strip('"')))
-    return found
-
-
 def set_resolution(text, width, height, scene):
     """The scene text with its Film's x/y resolution replaced; fails when the Film lacks them."""
     for axis, value in (("x", width), ("y", height)):
@@ -144,43 +134,69 @@ def set_resolution(text, width, height, scene):
     return text
 
 
-def prepare_scene(args, log):
-    """Copies the scene (with --resolution applied) and its static files into args.out.
-
-    Returns (scene copy path, [(directive, type, filename) of files the run must generate]).
-    """
+def read_scene(args):
+    """The scene's text, with --resolution applied."""
     with open(args.scene, encoding="utf-8") as f:
         text = f.read()
     if args.resolution:
         text = set_resolution(text, args.resolution[0], args.resolution[1], args.scene)
+    return text
+
+
+def glowing_files(text, scene):
+    """(grid, shape type, shape's filename or None) of the scene's one AreaLightSource "volume":
+    its "string filename" and the first Shape after it, which it lights."""
+    lights, grid, pending = [], None, False
+    for directive, kind, name in scene_directives(text):
+        if directive == "AreaLightSource":
+            pending = kind == "volume"
+            grid = name
+        elif directive == "Shape" and pending:
+            lights.append((grid, kind, name))
+            pending = False
+    if len(lights) != 1 or lights[0][0] is None:
+        sys.exit(f"pipeline: {scene} must have exactly one AreaLightSource \"volume\" with a "
+                 f"\"string filename\" before the Shape it lights; found {len(lights)}")
+    return lights[0]
+
+
+def scene_directives(text):
+    """(directive, type, "string filename" or None) for every directive of the scene."""
+    tokens = scene_tokens(text)
+    found = []
+    for i, tok in enumerate(tokens):
+        if not tok.startswith('"') and tok[:1].isupper():
+            kind = tokens[i + 1].strip('"') if i + 1 < len(tokens) and tokens[i + 1].startswith('"') else None
+            found.append([tok, kind, None])
+        elif tok == '"string filename"' and found:
+            j = i + 1 + (tokens[i + 1] == "[" if i + 1 < len(tokens) else 0)
+            if j < len(tokens) and tokens[j].startswith('"'):
+                found[-1][2] = tokens[j].strip('"')
+    return [tuple(d) for d in found]
+
+
+def prepare_scene(args, log, text, made):
+    """Copies the scene text and the files it names that sit beside it into args.out, except
+    `made` (the names this run makes). Fails on a named file that is neither. Returns the copy."""
     source_dir = os.path.dirname(os.path.abspath(args.scene))
-    generated = []
-    for directive, kind, name in scene_files(text):
-        if directive == "Film":
+    for directive, kind, name in scene_directives(text):
+        if name is None or directive == "Film" or os.path.isabs(name) or name in made:
             continue
         source = os.path.join(source_dir, name)
-        if os.path.isabs(name):
-            continue
-        if os.path.exists(source):
-            target = os.path.join(args.out, name)
-            os.makedirs(os.path.dirname(target), exist_ok=True)
-            shutil.copyfile(source, target)
-            log.note(f"copied {os.path.relpath(source, ROOT)} -> {target}")
-        else:
-            generated.append((directive, kind, name))
+        if not os.path.exists(source):
+            sys.exit(f"pipeline: {args.scene} names {name} ({directive} \"{kind}\"), which is not "
+                     f"beside it and which the pipeline does not make")
+        target = os.path.join(args.out, name)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        shutil.copyfile(source, target)
+        log.note(f"copied {os.path.relpath(source, ROOT)} -> {target}")
+    for name in made:
+        os.makedirs(os.path.dirname(os.path.join(args.out, name)), exist_ok=True)
     copy = os.path.join(args.out, os.path.basename(args.scene))
     with open(copy, "w", encoding="utf-8") as f:
         f.write(text)
     log.note(f"scene: {copy}" + (f" (Film {args.resolution[0]}x{args.resolution[1]})" if args.resolution else ""))
-    return copy, generated
-
-
-def one_target(generated, directive, kind, what, scene):
-    names = [n for d, k, n in generated if d == directive and k == kind]
-    if len(names) != 1:
-        sys.exit(f"pipeline: {scene} must name exactly one {what} that the pipeline generates "
-                 f"({directive} \"{kind}\" with a \"string filename\" not in the repository); found {names}")
-    return names[0]
+    return copy
 
 
 def render(args, build, log, scene_copy):
@@ -209,18 +225,34 @@ def render(args, build, log, scene_copy):
     return exr
 
 
-def run_mesh(args, extra, build, log):
-    scene_copy, generated = prepare_scene(args, log)
-    mesh_name = one_target(generated, "Shape", "plymesh", "mesh", args.scene)
-    grid_name = one_target(generated, "AreaLightSource", "volume", "emission grid", args.scene)
-    mesh = os.path.join(args.out, mesh_name)
-    grid = os.path.join(args.out, grid_name)
-    if args.mesh:
-        if not args.mesh.lower().endswith(".ply"):
-            sys.exit(f"pipeline: --mesh {args.mesh}: the scene's plymesh needs a .ply file")
+def place_mesh(args, build, log, mesh):
+    """--mesh into the scene's .ply: copied, or converted by molten-mesh (other formats, --normals)."""
+    ext = os.path.splitext(args.mesh)[1].lower()
+    if ext not in MESH_FORMATS:
+        sys.exit(f"pipeline: --mesh {args.mesh}: not a mesh format the tools read "
+                 f"({', '.join(MESH_FORMATS)})")
+    if ext == ".ply" and not args.normals:
         shutil.copyfile(args.mesh, mesh)
         log.note(f"mesh: copied {args.mesh} -> {mesh}")
     else:
+        log.run("mesh", [tool_path(build, "mesh"), "convert", args.mesh, mesh]
+                + (["--normals"] if args.normals else []))
+
+
+def run_mesh(args, extra, build, log):
+    text = read_scene(args)
+    grid_name, shape, mesh_name = glowing_files(text, args.scene)
+    if shape != "plymesh" or mesh_name is None:
+        sys.exit(f"pipeline: {args.scene}: the mesh pipeline needs its AreaLightSource \"volume\" "
+                 f"on a Shape \"plymesh\" with a \"string filename\" (found Shape \"{shape}\")")
+    beside = os.path.join(os.path.dirname(os.path.abspath(args.scene)), mesh_name)
+    make_mesh = bool(args.mesh) or not os.path.exists(beside)
+    scene_copy = prepare_scene(args, log, text, {grid_name} | ({mesh_name} if make_mesh else set()))
+    mesh = os.path.join(args.out, mesh_name)
+    grid = os.path.join(args.out, grid_name)
+    if args.mesh:
+        place_mesh(args, build, log, mesh)
+    elif make_mesh:
         log.run("snail", [tool_path(build, "snail"), "-o", mesh, "--triangles", str(args.triangles)])
     if args.voxel_size:
         size = ["--voxel-size", str(args.voxel_size)]
@@ -236,8 +268,9 @@ def run_mesh(args, extra, build, log):
 
 
 def run_csv(args, extra, build, log):
-    scene_copy, generated = prepare_scene(args, log)
-    grid_name = one_target(generated, "AreaLightSource", "volume", "emission grid", args.scene)
+    text = read_scene(args)
+    grid_name = glowing_files(text, args.scene)[0]
+    scene_copy = prepare_scene(args, log, text, {grid_name})
     csv = args.csv or DEFAULT_CSV
     options = extra if (extra or args.csv) else DEFAULT_CSV_ARGS
     log.run("csv2vdb", [tool_path(build, "csv2vdb"), csv, os.path.join(args.out, grid_name),
@@ -270,7 +303,10 @@ def parser():
     mesh = sub.add_parser("mesh", parents=[common], help="mesh -> molten-voxelize -> molten-render",
                           description="mesh -> molten-voxelize -> molten-render; arguments after "
                           "'--' go to molten-voxelize (default: " + " ".join(DEFAULT_HEIGHT_RULE) + ")")
-    mesh.add_argument("--mesh", help="closed mesh to voxelize (default: generate the snail)")
+    mesh.add_argument("--mesh", help="closed mesh to voxelize and render: .ply, .obj, .off or .stl "
+                      "(default: the scene's .ply beside it, else generate the snail)")
+    mesh.add_argument("--normals", action="store_true",
+                      help="give --mesh area-weighted vertex normals (molten-mesh convert --normals)")
     mesh.add_argument("--triangles", type=int, default=120000, help="snail triangles (default 120000)")
     mesh.add_argument("--pixels-per-voxel", type=float, default=DEFAULT_PIXELS_PER_VOXEL,
                       help="voxel width in pixels at the mesh's nearest point (default %(default)s)")

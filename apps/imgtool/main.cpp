@@ -1,6 +1,7 @@
 // molten-imgtool: OpenEXR utilities for renders: stats, diff, merge (of --spp-range pieces), topng.
 
 #include <cstdio>
+#include <filesystem>
 
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
@@ -14,8 +15,10 @@ int main(int argc, char** argv) {
 
   std::string statsFile;
   auto* stats =
-      app.add_subcommand("stats", "per-channel min/max/mean, NaN/Inf counts and metadata");
-  stats->add_option("image", statsFile, "EXR image")->required()->check(CLI::ExistingFile);
+      app.add_subcommand("stats", "per-channel min/max/mean, NaN/Inf counts and metadata (EXR; PNG too)");
+  stats->add_option("image", statsFile, "EXR image, or PNG (its stored sRGB values in [0, 1])")
+      ->required()
+      ->check(CLI::ExistingFile);
 
   std::string diffA, diffB, metric = "rmse";
   std::vector<int> crop;
@@ -52,9 +55,11 @@ int main(int argc, char** argv) {
   int exitCode = 0;
   const int rc = molten::runTool(app, argc, argv, [&] {
     if (stats->parsed()) {
-      const Image image = readExr(statsFile);
-      std::printf("%s: %dx%d (data window at %d,%d of %dx%d)\n", statsFile.c_str(), image.width,
-                  image.height, image.x0, image.y0, image.fullWidth, image.fullHeight);
+      const bool png = std::filesystem::path(statsFile).extension() == ".png";
+      const Image image = png ? readPng(statsFile) : readExr(statsFile);
+      std::printf("%s: %dx%d (data window at %d,%d of %dx%d)%s\n", statsFile.c_str(), image.width,
+                  image.height, image.x0, image.y0, image.fullWidth, image.fullHeight,
+                  png ? ", PNG: the stored sRGB-encoded values in [0, 1]" : "");
       std::printf("%-10s %14s %14s %14s %8s %8s\n", "channel", "min", "max", "mean", "NaN", "Inf");
       for (const ChannelStats& s : imageStats(image))
         std::printf("%-10s %14.6g %14.6g %14.6g %8llu %8llu\n", s.name.c_str(), s.min, s.max,

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
+#include <vector>
 
 #include "molten/core/atomic_file.h"
 #include "molten/core/cli.h"
@@ -17,6 +19,10 @@
 #include "molten/render/renderer.h"
 
 namespace {
+
+namespace fs = std::filesystem;
+using molten::render::RenderOptions;
+using molten::render::Scene;
 
 std::string jsonString(const std::string& s) {
   std::string out = "\"";
@@ -36,7 +42,8 @@ std::string jsonString(const std::string& s) {
 constexpr double kMiB = 1024.0 * 1024.0;
 
 void writeStats(const std::string& file, const molten::render::Scene& scene,
-                const molten::render::RenderStats& s, int threads) {
+                const molten::render::RenderStats& s, int threads,
+                const std::vector<std::string>& warnings) {
   const auto summary = scene.summary();
   molten::AtomicFile out(file);
   {
@@ -61,7 +68,7 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         "%.1f, \"film\": %.1f},\n"
         "  \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
         "  \"stopped_by_time_limit\": %s, \"interrupted\": %s, \"resumed_samples\": %llu, "
-        "\"checkpoints\": %d\n}\n",
+        "\"checkpoints\": %d,\n",
         jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
         summary.powerSeconds, s.renderSeconds, summary.gridLoadSeconds, summary.lightCache.c_str(),
         s.renderCpuSeconds, summary.volumePower, relativeError, summary.shapes, summary.triangles,
@@ -75,10 +82,31 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         s.filmMemoryBytes / kMiB, (unsigned long long)s.nonFiniteSamples,
         (unsigned long long)s.interiorEscapes, s.stoppedByTimeLimit ? "true" : "false",
         s.interrupted ? "true" : "false", (unsigned long long)s.resumedSamples, s.checkpoints);
-    json << buf;
+    json << buf << "  \"warnings\": [";
+    for (std::size_t i = 0; i < warnings.size(); ++i)
+      json << (i ? ",\n    " : "\n    ") << jsonString(warnings[i]);
+    json << (warnings.empty() ? "]\n}\n" : "\n  ]\n}\n");
     if (!json) throw molten::InputError(file + ": cannot write the statistics");
   }
   out.commit();
+}
+
+// Where a partial image of this render goes (interrupted, time-limited or a checkpoint): over
+// `out` only when that holds nothing or a partial image of this same render, else beside it as
+// STEM.partial.exr under the same rule, else nowhere, so that a finished image or another
+// render's is never replaced. A PNG cannot say what it holds: its partial image always goes to
+// the .partial.exr. `kept` receives why `out` (and the other file) were not used.
+std::optional<fs::path> partialImageFile(const fs::path& out, const Scene& scene,
+                                         const RenderOptions& options, std::string& kept) {
+  std::string why;
+  if (out.extension() != ".png" && partialMayReplace(out, scene, options, &why)) return out;
+  kept = out.string() + " (" +
+         (why.empty() ? "a PNG cannot hold a resumable partial image" : why) + ")";
+  fs::path beside = out;
+  beside.replace_extension(".partial.exr");
+  if (partialMayReplace(beside, scene, options, &why)) return beside;
+  kept += " and " + beside.string() + " (" + why + ")";
+  return std::nullopt;
 }
 
 }  // namespace
@@ -92,10 +120,14 @@ int main(int argc, char** argv) {
       "the same image for any --nthreads, and --spp-range pieces merged with\n"
       "'molten-imgtool merge' equal the whole render.\n"
       "Interruption: on SIGINT (Ctrl-C) or SIGTERM the tiles in flight finish and the image so\n"
-      "far is written (atomically) to the output with a per-pixel 'samples' channel; the exit\n"
-      "code is then 130 (SIGINT) or 143 (SIGTERM). A second signal ends the run at once without\n"
-      "writing (and without leaving a partial file). '--resume OUT.exr' continues such an image\n"
-      "to the requested spp, equal to the uninterrupted render to float round-off.\n"
+      "far is written (atomically) with a per-pixel 'samples' channel: to the output when that\n"
+      "is absent or a partial image of this same render, else to OUT.partial.exr beside it (a\n"
+      "finished image or another render's is never replaced); the exit code is then 130\n"
+      "(SIGINT) or 143 (SIGTERM). During set-up (parsing, grids, BVH, light power) a signal\n"
+      "stops the run within a second without writing anything. A second signal ends the run at\n"
+      "once without writing (and without leaving a partial file). '--resume OUT.exr' continues\n"
+      "such an image to the requested spp, equal to the uninterrupted render to float\n"
+      "round-off.\n"
       "Exit codes: 0 done, 1 usage error, 2 bad input (or too big for --max-memory),\n"
       "130/143 interrupted.",
       "molten-render"};
@@ -135,10 +167,11 @@ int main(int argc, char** argv) {
                  "more, e.g. 8G or 512M (default: the available memory, MemAvailable)");
   app.add_option("--png", pngFile, "also write an sRGB PNG preview to this file");
   app.add_option("--exposure", exposure, "exposure in stops for PNG output (default 0)");
-  app.add_option("--stats", statsFile, "write statistics (phases, rays, Mrays/s, memory) as JSON");
+  app.add_option("--stats", statsFile,
+                 "write statistics (phases, rays, Mrays/s, memory, warnings) as JSON");
   app.add_flag("--aovs", aovs, "add albedo, normal and depth (Z) channels to the EXR");
   app.add_flag("--lenient", lenient, "warn about unsupported scene parameters instead of failing");
-  app.add_flag("--quiet", quiet, "no progress bar or warnings");
+  app.add_flag("--quiet", quiet, "no progress bar or warnings (--stats still lists the warnings)");
   app.add_option("--light-cache", lightCache,
                  "read the VolumeLights' per-face power from FILE, or estimate and write it there "
                  "when FILE is absent; a FILE made for another mesh, grid or light is an error");
@@ -147,6 +180,11 @@ int main(int argc, char** argv) {
                "rewritten), write --stats and exit without rendering");
 
   int interruptedBy = 0;
+  std::vector<std::string> warnings;
+  auto warn = [&](const std::string& message) {
+    warnings.push_back(message);
+    if (!quiet) std::fprintf(stderr, "%s\n", message.c_str());
+  };
   const int exitCode = molten::runTool(app, argc, argv, [&] {
     molten::installInterruptHandlers();
     RenderOptions options;
@@ -175,8 +213,9 @@ int main(int argc, char** argv) {
     SceneLoadOptions load;
     load.lenient = lenient;
     load.maxMemoryBytes = options.maxMemoryBytes;
-    if (quiet) load.warn = [](const std::string&) {};
+    load.warn = warn;
     load.quiet = quiet;
+    load.stopRequested = options.stopRequested;
     load.lightCache = lightCache;
     load.rewriteLightCache = setupOnly;
     Scene scene = Scene::load(sceneFile, load);
@@ -193,7 +232,8 @@ int main(int argc, char** argv) {
     }
     const int usedThreads = threads > 0 ? threads : tbb::info::default_concurrency();
     if (setupOnly) {
-      if (!statsFile.empty()) writeStats(statsFile, scene, RenderStats{}, usedThreads);
+      if (!statsFile.empty())
+        writeStats(statsFile, scene, RenderStats{}, usedThreads, warnings);
       return;
     }
     const std::string out = outfile.empty() ? scene.summary().filmFilename : outfile;
@@ -209,29 +249,55 @@ int main(int argc, char** argv) {
       options.resumeFrom = &resumed;
     }
     options.checkpointSeconds = checkpointInterval;
-    options.onCheckpoint = [&](const Image& partial) { writeExr(partial, out); };
+    bool checkpointNoted = false;
+    options.onCheckpoint = [&](const Image& partial) {
+      std::string kept;
+      const std::optional<fs::path> target = partialImageFile(out, scene, options, kept);
+      if (target) writeExr(partial, *target);
+      if (!kept.empty() && !checkpointNoted)
+        warn("molten-render: warning: checkpoints " +
+             (target ? "go to " + target->string() : std::string("are not written")) +
+             ": kept " + kept);
+      checkpointNoted = true;
+    };
 
     RenderStats stats;
     Image image = render(scene, options, &stats);
-    if (ext == ".exr")
-      writeExr(image, out);
-    else
-      writePng(image, out, exposure);
-    if (!pngFile.empty()) writePng(image, pngFile, exposure);
-    if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads);
-    if (stats.interrupted) {
-      interruptedBy = molten::interruptSignal();
-      std::fprintf(stderr,
-                   "molten-render: interrupted by %s: wrote the partial image %s (every pixel has "
-                   "at least %d samples)%s\n",
-                   molten::signalName(interruptedBy), out.c_str(), stats.samplesPerPixel,
-                   ext == ".exr" ? ("; continue it with --resume " + out).c_str() : "");
+    if (stats.interrupted && stats.paths == 0)
+      throw molten::Interrupted("before the first sample was rendered");
+    const bool partial = image.metadata[kStatusKey] == "partial";
+    std::string kept;
+    const std::optional<fs::path> target =
+        partial ? partialImageFile(out, scene, options, kept) : std::optional<fs::path>(out);
+    if (target && target->extension() == ".exr")
+      writeExr(image, *target);
+    else if (target)
+      writePng(image, *target, exposure);
+    // The preview of a partial image only goes where the partial image itself went.
+    if (!pngFile.empty() && target == fs::path(out)) writePng(image, pngFile, exposure);
+    if (stats.interiorEscapes)
+      warn("molten-render: warning: " + std::to_string(stats.interiorEscapes) +
+           " VolumeLight interior rays escaped (an open mesh?); their segments end at the "
+           "emission field's bounds");
+    if (!statsFile.empty()) writeStats(statsFile, scene, stats, usedThreads, warnings);
+    if (stats.interrupted) interruptedBy = molten::interruptSignal();
+    if (partial && (stats.interrupted || !kept.empty())) {
+      const std::string cause = stats.interrupted ? std::string("interrupted by ") +
+                                                        molten::signalName(interruptedBy)
+                                                  : std::string("stopped by --time-limit");
+      const std::string keptNote = kept.empty() ? "" : " kept " + kept + ";";
+      if (target)
+        std::fprintf(stderr,
+                     "molten-render: %s:%s wrote the partial image %s (every pixel has at least "
+                     "%d samples); continue it with --resume %s%s\n",
+                     cause.c_str(), keptNote.c_str(), target->c_str(), stats.samplesPerPixel,
+                     target->c_str(), ext == ".png" ? (" --outfile " + target->string()).c_str() : "");
+      else
+        std::fprintf(stderr,
+                     "molten-render: %s:%s the partial image (%d samples in every pixel) was not "
+                     "written\n",
+                     cause.c_str(), keptNote.c_str(), stats.samplesPerPixel);
     }
-    if (!quiet && stats.interiorEscapes)
-      std::fprintf(stderr,
-                   "molten-render: warning: %llu VolumeLight interior rays escaped (an open mesh?); "
-                   "their segments end at the emission field's bounds\n",
-                   (unsigned long long)stats.interiorEscapes);
     if (!quiet)
       std::fprintf(stderr, "molten-render: %s: %d spp, %.2f s, %.2f Mrays/s%s\n", out.c_str(),
                    stats.samplesPerPixel, stats.renderSeconds,

@@ -77,8 +77,10 @@ int main(int argc, char** argv) {
   sizeGroup->add_option("--resolution", resolution, "Voxels across the mesh's largest extent");
   sizeGroup->add_option("--camera", cameraPath,
                         "pbrt-v4 scene: voxel = --pixels-per-voxel pixels at the mesh vertex "
-                        "nearest the camera (reads LookAt/Transform, perspective fov, Film "
-                        "resolution; the mesh is taken in world space as is)");
+                        "nearest the camera, with the mesh placed by the transform in force at "
+                        "the Shape \"plymesh\" that names it (a minimal reader: LookAt, "
+                        "Transform, perspective fov, Film resolution, attribute blocks; no "
+                        "Include)");
   sizeGroup->require_option(0, 1);
   app.add_option("--pixels-per-voxel", pixelsPerVoxel, "With --camera")->capture_default_str();
   app.add_option("--axis", axisName, "Height axis: x, y or z")->capture_default_str();
@@ -115,7 +117,7 @@ int main(int argc, char** argv) {
                  "more, e.g. 8G or 512M (default: the available memory, MemAvailable)");
   app.add_flag("-q,--quiet", quiet, "No progress bar");
 
-  return molten::runTool(app, argc, argv, [&] {
+  const auto voxelize = [&] {
     std::optional<tbb::global_control> threadLimit;
     if (threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, threads);
 
@@ -148,7 +150,7 @@ int main(int argc, char** argv) {
       voxelSize = molten::voxelSizeForResolution(mesh, resolution);
       sizeFrom = "resolution " + std::to_string(resolution);
     } else if (!cameraPath.empty()) {
-      const molten::PbrtCamera camera = molten::readPbrtCamera(cameraPath);
+      const molten::PbrtCamera camera = molten::readPbrtCamera(cameraPath, meshPath);
       voxelSize = molten::voxelSizeForCamera(camera, mesh, pixelsPerVoxel);
       sizeFrom = "camera " + cameraPath + ", " + formatNumber(pixelsPerVoxel) + " pixels per voxel";
     } else if (voxelSize > 0) {
@@ -221,5 +223,17 @@ int main(int argc, char** argv) {
                 "peak memory %.0f MiB\n",
                 loadSeconds, voxelizeSeconds, ruleSeconds, writeSeconds, secondsSince(start),
                 molten::peakMemoryMiB());
+  };
+  return molten::runTool(app, argc, argv, [&] {
+    try {
+      voxelize();
+    } catch (const molten::InputError& e) {
+      // Every error names the mesh; those about voxel sizes and the scene's camera do not.
+      const std::string mesh = checkPath.empty() ? meshPath : checkPath;
+      const std::string what = e.what();
+      if (mesh.empty() || what.find(mesh) != std::string::npos) throw;
+      if (!e.where().file.empty()) throw molten::InputError(what + " (voxelizing " + mesh + ")");
+      throw molten::InputError(mesh + ": " + what);
+    }
   });
 }

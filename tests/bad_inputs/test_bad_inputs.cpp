@@ -521,7 +521,23 @@ TEST_F(BadInput, ImgtoolTruncatedExr) {
 TEST_F(BadInput, ImgtoolTextFileAsImage) {
   write("text.exr", "not an image\n");
   expectRefused(run(MOLTEN_IMGTOOL, "topng text.exr out.png"), 2,
-                {"text.exr: cannot read the OpenEXR image"}, dir_ / "out.png");
+                {"text.exr: not an OpenEXR image"}, dir_ / "out.png");
+}
+
+TEST_F(BadInput, ImgtoolPngWhereAnExrBelongsSaysSo) {
+  write("s.pbrt", std::string(kHeader) + "LightSource \"infinite\"\nShape \"sphere\"\n");
+  ASSERT_EQ(run(MOLTEN_RENDER, "s.pbrt --outfile x.png --quiet").exitCode, 0);
+  expectRefused(run(MOLTEN_IMGTOOL, "topng x.png out.png"), 2,
+                {"x.png: not an OpenEXR image (molten-render and molten-imgtool read .exr files; "
+                 "'molten-imgtool stats' also reads PNG)"},
+                dir_ / "out.png");
+  // stats reads the PNG itself: 4x4 pixels of the sphere's white environment.
+  const Outcome r = run(MOLTEN_IMGTOOL, "stats x.png");
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("x.png: 4x4 (data window at 0,0 of 4x4), PNG: the stored sRGB-encoded "
+                          "values in [0, 1]"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST_F(BadInput, ImgtoolMergeOfDifferentSizes) {
@@ -538,6 +554,132 @@ TEST_F(BadInput, ImgtoolMergeOfDifferentSizes) {
 
 TEST_F(BadInput, ImgtoolMissingImageIsAUsageError) {
   expectRefused(run(MOLTEN_IMGTOOL, "topng none.exr out.png"), 1, {"none.exr"}, dir_ / "out.png");
+}
+
+// ---------------------------------------------------------------- warnings (issue 18)
+
+// What loads but is probably not meant: one line each at the light's file:line:column.
+class Warning : public BadInput {
+ protected:
+  // Renders `scene` (s.pbrt) without --quiet; it must succeed.
+  std::string renderWarnings(const std::string& scene, const std::string& extra = "") {
+    write("s.pbrt", scene);
+    const Outcome r = run(MOLTEN_RENDER, "s.pbrt --outfile out.exr --nthreads 1 " + extra);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    return r.output;
+  }
+  std::string at(const std::string& scene) {
+    return "s.pbrt:" + locationOf(scene, "AreaLightSource") + ": warning: VolumeLight: ";
+  }
+  // `grid` written to g.vdb, lighting the unit sphere, gives the warning `what`.
+  void expectWarning(const openvdb::GridBase::Ptr& grid, const std::string& what) {
+    molten::writeGrids(dir_ / "g.vdb", {grid});
+    const std::string scene = volumeScene("g.vdb", grid->getName());
+    const std::string out = renderWarnings(scene);
+    EXPECT_NE(out.find(at(scene) + what), std::string::npos) << out;
+  }
+};
+
+TEST_F(Warning, NoneForAGridThatFillsTheGlass) {
+  molten::writeGrids(dir_ / "g.vdb", {filledGrid<openvdb::FloatGrid>("emission", 1.f)});
+  const std::string out = renderWarnings(volumeScene("g.vdb", "emission"));
+  EXPECT_EQ(out.find("warning"), std::string::npos) << out;
+}
+
+TEST_F(Warning, GridCoveringLittleOfTheShapeShowsBothBoxes) {
+  // A sphere of radius 80 around a grid over [-0.85, 0.85]^3: the grid lives in object space.
+  molten::writeGrids(dir_ / "g.vdb", {filledGrid<openvdb::FloatGrid>("emission", 1.f)});
+  std::string scene = volumeScene("g.vdb", "emission");
+  const std::string radius = "\"float radius\" 1\n";
+  scene.replace(scene.find(radius), radius.size(), "\"float radius\" 80\n");
+  const std::string out = renderWarnings(scene);
+  EXPECT_NE(out.find(at(scene) + "the active box [-0.85 -0.85 -0.85] .. [0.85 0.85 0.85] of the "
+                                 "grid 'emission' covers 0% of the shape's bounds [-80 -80 -80] "
+                                 ".. [80 80 80] (the grid lives in the shape's object space"),
+            std::string::npos)
+      << out;
+  // One line each: this, the zero power (64 power samples on the sphere all miss the grid), the
+  // power and the image.
+  EXPECT_NE(out.find("s.pbrt:" + locationOf(scene, "AreaLightSource") +
+                     ": warning: VolumeLight power is 0"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 4) << out;
+}
+
+TEST_F(Warning, ZeroPowerIsNamed) {
+  auto grid = filledGrid<openvdb::FloatGrid>("emission", 1.f);
+  grid->transform().postTranslate(openvdb::Vec3d(5, 0, 0));  // beside the unit sphere
+  molten::writeGrids(dir_ / "g.vdb", {grid});
+  const std::string scene = volumeScene("g.vdb", "emission");
+  const std::string out = renderWarnings(scene);
+  EXPECT_NE(out.find("s.pbrt:" + locationOf(scene, "AreaLightSource") +
+                     ": warning: VolumeLight power is 0: no emission reaches the glass's surface"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("covers 0% of the shape's bounds [-1 -1 -1] .. [1 1 1]"), std::string::npos)
+      << out;
+}
+
+// "rgb L" on grids that ignore it, kelvin in an emission grid and emission in a temperature grid.
+TEST_F(Warning, ValuesAndParametersThatDoNotFitTheGrid) {
+  const std::vector<std::pair<openvdb::GridBase::Ptr, std::string>> cases = {
+      {filledGrid<openvdb::Vec3SGrid>("Le", openvdb::Vec3s(1, 0.5f, 0.2f)),
+       "\"rgb L\" is ignored: the grid 'Le' is a Vec3f grid, whose values are the colour "
+       "(\"float scale\" applies)"},
+      {filledGrid<openvdb::FloatGrid>("temperature", 1500.f),
+       "\"rgb L\" is ignored: the grid 'temperature' holds temperatures, whose colour is the "
+       "blackbody's"},
+      {filledGrid<openvdb::FloatGrid>("emission", 1200.f),
+       "the grid 'emission' holds 1200 to 1200, values that look like temperatures in kelvin "
+       "but are rendered as emission"},
+      {filledGrid<openvdb::FloatGrid>("temperature", 2.f),
+       "the grid 'temperature' holds 2 to 2, no voxel above the temperaturecutoff of 100 K "
+       "after temperatureoffset and temperaturescale: values that look like emission"}};
+  for (const auto& [grid, what] : cases) expectWarning(grid, what);
+}
+
+TEST_F(Warning, QuietSilencesThemAndStatsListsThem) {
+  molten::writeGrids(dir_ / "e.vdb", {filledGrid<openvdb::FloatGrid>("emission", 1200.f)});
+  const std::string scene = volumeScene("e.vdb", "emission");
+  const std::string out = renderWarnings(scene, "--quiet --stats stats.json");
+  EXPECT_EQ(out, "");
+  std::ifstream in(dir_ / "stats.json");
+  const std::string json{std::istreambuf_iterator<char>(in), {}};
+  EXPECT_NE(json.find("\"warnings\": [\n    \"" + at(scene) + "the grid 'emission' holds 1200"),
+            std::string::npos)
+      << json;
+  molten::writeGrids(dir_ / "g.vdb", {filledGrid<openvdb::FloatGrid>("emission", 1.f)});
+  renderWarnings(volumeScene("g.vdb", "emission"), "--quiet --stats ok.json");
+  std::ifstream ok(dir_ / "ok.json");
+  const std::string none{std::istreambuf_iterator<char>(ok), {}};
+  EXPECT_NE(none.find("\"warnings\": []\n}"), std::string::npos) << none;
+}
+
+// ---------------------------------------------------------------- molten-voxelize errors name
+// the mesh (issue 18)
+
+TEST_F(BadInput, VoxelizeErrorsNameTheMesh) {
+  write("tetra.ply", binaryPly(kTetraPoints, kTetraFaces));
+  const std::string header = "LookAt 0 0 5  0 0 0  0 1 0\nCamera \"perspective\"\nWorldBegin\n";
+  write("elsewhere.pbrt", header + "Shape \"plymesh\" \"string filename\" \"other.ply\"\n");
+  expectRefused(run(MOLTEN_VOXELIZE, "tetra.ply -o out.vdb --camera elsewhere.pbrt"), 2,
+                {"elsewhere.pbrt: no Shape \"plymesh\" names tetra.ply, so --camera cannot tell "
+                 "where the mesh is"},
+                dir_ / "out.vdb");
+  write("include.pbrt", header + "Include \"more.pbrt\"\n");
+  expectRefused(run(MOLTEN_VOXELIZE, "tetra.ply -o out.vdb --camera include.pbrt"), 2,
+                {"include.pbrt:4:1: the --camera reader does not follow Include; give "
+                 "--voxel-size or --resolution instead (voxelizing tetra.ply)"},
+                dir_ / "out.vdb");
+  write("on.pbrt", "LookAt 0 0 0  0 0 1  0 1 0\nCamera \"perspective\"\nWorldBegin\n"
+                   "Shape \"plymesh\" \"string filename\" \"tetra.ply\"\n");
+  expectRefused(run(MOLTEN_VOXELIZE, "tetra.ply -o out.vdb --camera on.pbrt"), 2,
+                {"tetra.ply: the camera sits on the mesh"}, dir_ / "out.vdb");
+  // Between the voxel centres 0 and 10: no voxel lies inside.
+  write("far.ply", binaryPly({5, 5, 5, 6, 5, 5, 5, 6, 5, 5, 5, 6}, kTetraFaces));
+  expectRefused(run(MOLTEN_VOXELIZE, "far.ply -o out.vdb --voxel-size 10"), 2,
+                {"far.ply: ", "no voxel centre lies inside"}, dir_ / "out.vdb");
 }
 
 // ---------------------------------------------------------------- molten-snail

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -36,6 +37,25 @@ class MeshIo : public ::testing::Test {
 
   fs::path dir_;
 };
+
+// At a vertex shared by a triangle of area 2 in the plane z = 0 and one of area 1/2 in the plane
+// x = 0, the area-weighted normal is (1/2·x̂ + 2·ẑ)/|…| (an angle-weighted one, with two right
+// angles, would be (x̂ + ẑ)/√2).
+TEST(VertexNormals, AreAreaWeighted) {
+  TriangleMesh m;
+  m.points = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 1}, {0, -1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 3, 4}};
+  const std::vector<Vec3f> n = vertexNormals(m);
+  ASSERT_EQ(n.size(), 5u);
+  const float l = std::sqrt(0.25f + 4.f);
+  EXPECT_NEAR(n[0].x, 0.5f / l, 1e-6);
+  EXPECT_NEAR(n[0].y, 0.f, 1e-6);
+  EXPECT_NEAR(n[0].z, 2.f / l, 1e-6);
+  EXPECT_NEAR(n[1].z, 1.f, 1e-6);  // only in the first triangle
+  EXPECT_NEAR(n[3].x, 1.f, 1e-6);  // only in the second
+  flipOrientation(m);
+  EXPECT_NEAR(vertexNormals(m)[0].z, -2.f / l, 1e-6);
+}
 
 TEST_F(MeshIo, RoundTripKeepsTopologyAndVolumeInEveryFormat) {
   const TriangleMesh sphere = test::makeSphere(1.5, 2);

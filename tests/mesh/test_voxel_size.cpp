@@ -80,5 +80,68 @@ TEST(VoxelSize, UnsupportedCameraIsAnErrorWithItsLocation) {
   fs::remove(none);
 }
 
+// The voxel follows the transform in force at the shape: Translate 0 0 -3 and Scale 2 move the
+// unit sphere away from the camera and make each mesh unit 2 world units long.
+TEST(VoxelSize, CameraAppliesTheShapesTransform) {
+  const fs::path dir = fs::temp_directory_path() / "molten_camera_placed";
+  fs::create_directories(dir);
+  const TriangleMesh sphere = test::makeSphere(1.0, 2);
+  // The distance from the camera at z = 5 to the nearest vertex, scaled by s and moved by dz.
+  auto nearestPlaced = [&](double s, double dz) {
+    double nearest = 1e30;
+    for (const Vec3f& p : sphere.points)
+      nearest = std::min(nearest, length(Vec3d(s * p.x, s * p.y, dz + s * p.z) - Vec3d(0, 0, 5)));
+    return nearest;
+  };
+  const std::string header =
+      "LookAt 0 0 5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 45\n"
+      "Film \"rgb\" \"integer xresolution\" 400 \"integer yresolution\" 200\nWorldBegin\n";
+  std::ofstream(dir / "placed.pbrt")
+      << header << "Translate 5 0 0\nAttributeBegin\n  Identity\n  Translate 0 0 -3\n"
+      << "  Scale 2 2 2\n  Shape \"plymesh\" \"string filename\" \"sphere.ply\"\nAttributeEnd\n"
+      << "Shape \"plymesh\" \"string filename\" \"other.ply\"\n";
+  const PbrtCamera camera = readPbrtCamera(dir / "placed.pbrt", dir / "sphere.ply");
+  ASSERT_EQ(camera.meshPlacements.size(), 1u);
+  EXPECT_NEAR(voxelSizeForCamera(camera, sphere, 2.0),
+              2 * pixelFootprint(camera, nearestPlaced(2, -3)) / 2, 1e-9);
+  // Placed twice: the nearer placement decides.
+  std::ofstream(dir / "twice.pbrt")
+      << header << "Shape \"plymesh\" \"string filename\" \"sphere.ply\"\n"
+      << "Translate 0 0 3\nShape \"plymesh\" \"string filename\" \"./sphere.ply\"\n";
+  const PbrtCamera twice = readPbrtCamera(dir / "twice.pbrt", dir / "sphere.ply");
+  ASSERT_EQ(twice.meshPlacements.size(), 2u);
+  EXPECT_NEAR(voxelSizeForCamera(twice, sphere, 1.0), pixelFootprint(twice, nearestPlaced(1, 3)),
+              1e-9);
+  fs::remove_all(dir);
+}
+
+TEST(VoxelSize, CameraRefusesWhatItCannotPlace) {
+  const fs::path dir = fs::temp_directory_path() / "molten_camera_refused";
+  fs::create_directories(dir);
+  const std::string header = "LookAt 0 0 5  0 0 0  0 1 0\nCamera \"perspective\"\nWorldBegin\n";
+  auto error = [&](const std::string& name, const std::string& world) {
+    std::ofstream(dir / name) << header << world;
+    try {
+      readPbrtCamera(dir / name, dir / "mesh.ply");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_NE(error("none.pbrt", "Shape \"sphere\"\n")
+                .find("none.pbrt: no Shape \"plymesh\" names " + (dir / "mesh.ply").string()),
+            std::string::npos);
+  EXPECT_NE(error("include.pbrt", "Include \"more.pbrt\"\n")
+                .find("include.pbrt:4:1: the --camera reader does not follow Include"),
+            std::string::npos);
+  EXPECT_NE(error("object.pbrt",
+                  "ObjectBegin \"glass\"\n  Shape \"plymesh\" \"string filename\" \"mesh.ply\"\n"
+                  "ObjectEnd\n")
+                .find("object.pbrt:5:3: the --camera reader does not place shapes inside "
+                      "ObjectBegin/ObjectEnd"),
+            std::string::npos);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace molten

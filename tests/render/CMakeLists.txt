@@ -9,12 +9,17 @@ target_include_directories(test_light_sampler PRIVATE ${MOLTEN_RENDER_INTERNAL_D
 add_test(NAME render_cli_split_merge
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_split_merge.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-imgtool>)
-molten_test(test_interrupt SOURCES test_interrupt.cpp DEPS molten::render)
-foreach(mode sigint sigterm kill9 twice)
+molten_test(test_interrupt SOURCES test_interrupt.cpp DEPS molten::render molten::grid)
+foreach(mode sigint sigterm kill9 twice setup protect)
   add_test(NAME render_interrupt_${mode}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_interrupt_cli.sh $<TARGET_FILE:molten-render>
-                   $<TARGET_FILE:molten-imgtool> ${mode})
+                   $<TARGET_FILE:molten-imgtool> ${mode} $<TARGET_FILE:molten-voxelize>
+                   ${CMAKE_SOURCE_DIR}/data/meshes/snail_10k.ply)
 endforeach()
 add_test(NAME render_sizes_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sizes_cli.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-voxelize> ${CMAKE_SOURCE_DIR}/data/meshes/snail_10k.ply)
+molten_test(test_mesh_convert SOURCES test_mesh_convert.cpp DEPS molten::render molten::mesh)
+target_include_directories(test_mesh_convert PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+target_compile_definitions(test_mesh_convert PRIVATE MOLTEN_MESH="$<TARGET_FILE:molten-mesh>")
+add_dependencies(test_mesh_convert molten-mesh)

@@ -9,9 +9,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "molten/core/error.h"
+#include "molten/core/interrupt.h"
 #include "molten/render/renderer.h"
+#include "test_fields.h"
 
 using namespace molten::render;
 
@@ -299,6 +302,53 @@ TEST(MemoryLimit, GeometryIsRefusedWhileLoading) {
   load.maxMemoryBytes = 1 << 20;
   const Scene scene = Scene::fromString(sceneText(), "interrupt.pbrt", ".", load);
   EXPECT_DOUBLE_EQ(scene.summary().geometryBytes, 4 * 48 + 2 * 160);
+}
+
+// Set-up (parsing with its mesh and grid, hashing, BVH, the per-face power estimate, the light
+// sampler) stops at whichever poll sees the request, and never leaves the light cache behind.
+TEST(Interrupt, SetUpStopsAtEveryPollWithoutWritingTheLightCache) {
+  const std::filesystem::path field =
+      test::fieldFile("interrupt_uniform", [](double, double, double) { return 1.f; });
+  const std::string text =
+      sceneText().substr(0, sceneText().find("WorldBegin")) +
+      "WorldBegin\nAttributeBegin\n  Material \"dielectric\"\n"
+      "  AreaLightSource \"volume\" \"string filename\" \"" + field.string() +
+      "\" \"integer powersamples\" 16\n"
+      "  Shape \"plymesh\" \"string filename\" \"" MOLTEN_SOURCE_DIR "/data/meshes/snail_10k.ply\"\n"
+      "AttributeEnd\n";
+  const std::filesystem::path cache = tempExr("setup_cache");
+  std::filesystem::remove(cache);
+  std::set<std::string> stages;
+  int polls = 0;
+  for (;; ++polls) {
+    ASSERT_LT(polls, 1000) << "set-up never finished";
+    SceneLoadOptions load;
+    load.quiet = true;
+    load.warn = [](const std::string&) {};
+    load.lightCache = cache;
+    auto calls = std::make_shared<std::atomic<int>>(0);
+    load.stopRequested = [calls, polls] { return calls->fetch_add(1) >= polls; };
+    try {
+      Scene::fromString(text, "setup.pbrt", ".", load);
+      break;
+    } catch (const molten::Interrupted& e) {
+      stages.insert(e.what());
+      // Only a finished estimate is kept (the light sampler is built after it).
+      if (std::string(e.what()) != "while building the light sampler") {
+        ASSERT_FALSE(std::filesystem::exists(cache)) << "written although stopped " << e.what();
+      }
+      std::filesystem::remove(cache);
+    }
+  }
+  EXPECT_TRUE(std::filesystem::exists(cache)) << "not written by the uninterrupted set-up";
+  for (const char* stage :
+       {"while loading the scene", "while hashing the scene's input files",
+        "while building the BVH", "while estimating the per-face light power",
+        "while building the light sampler"})
+    EXPECT_EQ(stages.count(stage), 1u) << stage << " was never seen in " << polls << " polls";
+  // 9772 faces at 16 samples: 1024 faces a chunk, so the estimate was polled 10 times.
+  EXPECT_GT(polls, 10);
+  std::filesystem::remove(cache);
 }
 
 }  // namespace

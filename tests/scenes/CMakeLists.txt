@@ -16,10 +16,13 @@ add_test(NAME scene_blue_glass COMMAND ${scene_check} blue-glass "0.45 0.6 0.68 
          --rule height --axis y --bottom-value 1 --top-value 0.3 --color 0.1 0.35 1)
 add_test(NAME pipeline_failures
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_failures.sh ${CMAKE_BINARY_DIR})
+add_test(NAME pipeline_user_files
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_user_files.sh ${CMAKE_BINARY_DIR})
 add_test(NAME render_hero_small COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hero_small.sh ${CMAKE_BINARY_DIR})
 add_test(NAME chart_voxel_size_quick
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/voxel_size_chart.py --quick
                  --build ${CMAKE_BINARY_DIR} --out-dir ${CMAKE_CURRENT_BINARY_DIR}/charts)
 set_tests_properties(scene_snail scene_sphere_grid scene_area_vs_volume scene_blue_glass
-                     pipeline_failures render_hero_small chart_voxel_size_quick
+                     pipeline_failures pipeline_user_files render_hero_small
+                     chart_voxel_size_quick
                      PROPERTIES LABELS scenes)

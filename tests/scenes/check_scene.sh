@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One scene of data/scenes/ end to end at a tiny size: its pipeline (scripts/pipeline.py) makes the
 # files it needs and renders it; the render must have no NaN/Inf (molten-render --stats and
-# molten-imgtool stats) and the glass must glow: a render of a crop window inside the glass has a
-# mean above MIN_MEAN in CHANNEL (R, G or B: the glow's colour).
+# molten-imgtool stats) and no warning (issue 18), and the glass must glow: a render of a crop
+# window inside the glass has a mean above MIN_MEAN in CHANNEL (R, G or B: the glow's colour).
 # Usage: check_scene.sh BUILD_DIR SCENE_NAME "X0 X1 Y0 Y1" CHANNEL MIN_MEAN mesh|csv [PIPELINE_ARGS...]
 set -euo pipefail
 build=$1 name=$2 glass=$3 channel=$4 min_mean=$5 pipeline=$6
@@ -15,6 +15,8 @@ trap 'rm -rf "$dir"' EXIT
 test -s "$dir/pipeline.log" && test -s "$dir/$name.png"
 grep -q "picture: $dir/$name.png" "$dir/stdout.txt"
 grep -q '"nonfinite_samples": 0' "$dir/$name-stats.json"
+# The bundled scenes are what they mean: molten-render warns about nothing in them.
+grep -q '"warnings": \[\]' "$dir/$name-stats.json" || { cat "$dir/$name-stats.json"; exit 1; }
 "$build/apps/imgtool/molten-imgtool" stats "$dir/$name.exr" > "$dir/stats.txt"
 # channel min max mean NaN Inf: no NaN or Inf in any channel
 awk 'NF == 6 && $1 ~ /^[RGBA]$/ { rows++; if ($5 != 0 || $6 != 0) bad = 1 }

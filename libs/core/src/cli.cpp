@@ -1,10 +1,12 @@
 #include "molten/core/cli.h"
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <new>
 
 #include "molten/core/error.h"
+#include "molten/core/interrupt.h"
 
 namespace molten {
 
@@ -26,6 +28,12 @@ int runTool(CLI::App& app, int argc, char** argv, const std::function<void()>& r
   try {
     run();
     return 0;
+  } catch (const Interrupted& e) {
+    // A stop request that did not come from a signal (none arrived) counts as Ctrl-C.
+    const int signal = interruptSignal() != 0 ? interruptSignal() : SIGINT;
+    std::fprintf(stderr, "%s: interrupted by %s %s; nothing was written\n", tool.c_str(),
+                 signalName(signal), e.what());
+    return exitCodeForSignal(signal);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s: %s\nRun '%s --help' for usage.\n", tool.c_str(), e.what(),
                  tool.c_str());

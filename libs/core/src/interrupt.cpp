@@ -36,6 +36,10 @@ void installInterruptHandlers() {
 
 int interruptSignal() { return received.load(); }
 
+void stopIfRequested(const std::function<bool()>& stopRequested, const char* what) {
+  if (stopRequested && stopRequested()) throw Interrupted(std::string("while ") + what);
+}
+
 const char* signalName(int signal) {
   if (signal == SIGINT) return "SIGINT";
   if (signal == SIGTERM) return "SIGTERM";

@@ -1,6 +1,7 @@
 #include "molten/grid/grid_summary.h"
 
 #include <openvdb/openvdb.h>
+#include <openvdb/tools/Count.h>
 
 #include <cstdio>
 
@@ -8,23 +9,23 @@ namespace molten {
 
 namespace {
 
-template <typename GridT>
-void valueRange(const GridT& grid, GridSummary& s) {
+void valueRange(const openvdb::FloatGrid& grid, GridSummary& s) {
+  if (s.empty) return;
+  // In parallel: molten-render summarizes every emission grid it loads, some of 10^8 voxels.
+  const auto range = openvdb::tools::minMax(grid.tree());
+  s.minValue = range.min();
+  s.maxValue = range.max();
+}
+
+void valueRange(const openvdb::Vec3SGrid& grid, GridSummary& s) {
   bool first = true;
   for (auto it = grid.cbeginValueOn(); it; ++it) {
-    if constexpr (std::is_arithmetic_v<typename GridT::ValueType>) {
-      const double v = double(*it);
-      if (first || v < s.minValue) s.minValue = v;
-      if (first || v > s.maxValue) s.maxValue = v;
-    } else {
-      const auto v = *it;
-      for (int c = 0; c < 3; ++c) {
-        if (first || v[c] < s.minValue) s.minValue = v[c];
-        if (first || v[c] > s.maxValue) s.maxValue = v[c];
-        first = false;
-      }
+    const auto v = *it;
+    for (int c = 0; c < 3; ++c) {
+      if (first || v[c] < s.minValue) s.minValue = v[c];
+      if (first || v[c] > s.maxValue) s.maxValue = v[c];
+      first = false;
     }
-    first = false;
   }
 }
 

@@ -329,10 +329,18 @@ void writeMesh(const std::filesystem::path& file, const TriangleMesh& mesh) {
       throw InputError(file.string() + ": cannot write a non-manifold mesh through OpenMesh");
     }
   }
+  OM::IO::Options options;
+  if (!mesh.normals.empty()) {
+    om.request_vertex_normals();
+    for (std::size_t v = 0; v < mesh.normals.size(); ++v) {
+      const Vec3f& n = mesh.normals[v];
+      om.set_normal(OM::VertexHandle(int(v)), {n.x, n.y, n.z});
+    }
+    options += OM::IO::Options::VertexNormal;
+  }
   AtomicFile out(file);
   ::omlog().disable();  // OpenMesh's writers announce themselves on stdout otherwise
   ::omout().disable();
-  OM::IO::Options options;
   if (ext == "ply") options += OM::IO::Options::Binary;
   if (!OM::IO::write_mesh(om, out.tempPath().string(), options)) {
     throw InputError(file.string() + ": cannot write the mesh");

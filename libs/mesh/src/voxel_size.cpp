@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <sstream>
 
@@ -246,7 +247,14 @@ double voxelSizeForResolution(const TriangleMesh& mesh, int voxelsAcross) {
   return mesh.bounds().maxExtent() / voxelsAcross;
 }
 
-PbrtCamera readPbrtCamera(const std::filesystem::path& scene) {
+// The file a scene's "string filename" names, comparable with another path to the same file.
+std::filesystem::path sameFile(const std::filesystem::path& file) {
+  std::error_code ec;
+  const std::filesystem::path canonical = std::filesystem::weakly_canonical(file, ec);
+  return ec ? file.lexically_normal() : canonical;
+}
+
+PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesystem::path& mesh) {
   std::ifstream in(scene, std::ios::binary);
   if (!in) throw InputError(scene.string() + ": cannot open the scene file");
   std::stringstream text;
@@ -255,13 +263,23 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene) {
   SceneReader reader(tokens);
 
   PbrtCamera camera;
-  bool haveCamera = false;
+  bool haveCamera = false, inWorld = false;
+  const std::filesystem::path meshFile = mesh.empty() ? mesh : sameFile(mesh);
+  const std::filesystem::path sceneDir = scene.parent_path();
+  if (!mesh.empty()) camera.meshPlacements.clear();
   Matrix ctm = identity();
+  std::vector<Matrix> saved;  // AttributeBegin/TransformBegin
+  std::map<std::string, Matrix> coordinateSystems;
+  int objectDepth = 0;  // inside ObjectBegin/End
   Token d;
   while (reader.nextDirective(d)) {
     const std::string& name = d.text;
-    if (name == "WorldBegin") break;
-    if (name == "LookAt") {
+    if (name == "WorldBegin") {
+      if (mesh.empty()) break;
+      inWorld = true;
+      ctm = identity();
+      coordinateSystems["world"] = ctm;
+    } else if (name == "LookAt") {
       ctm = ctm * lookAt(numbers(reader.looseValues(), 9, d), d.where);
     } else if (name == "Transform") {
       ctm = fromPbrt(numbers(reader.looseValues(), 16, d));
@@ -280,6 +298,26 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene) {
       ctm = ctm * rotation(v[0], {v[1], v[2], v[3]}, d.where);
     } else if (name == "Identity") {
       ctm = identity();
+    } else if (name == "AttributeBegin" || name == "TransformBegin") {
+      saved.push_back(ctm);
+    } else if (name == "AttributeEnd" || name == "TransformEnd") {
+      if (saved.empty()) throw InputError(d.where, name + " without a matching begin");
+      ctm = saved.back();
+      saved.pop_back();
+    } else if (name == "ObjectBegin") {
+      reader.quoted(d);
+      ++objectDepth;
+    } else if (name == "ObjectEnd") {
+      --objectDepth;
+    } else if (name == "CoordinateSystem") {
+      coordinateSystems[reader.quoted(d)] = ctm;
+    } else if (name == "CoordSysTransform") {
+      const std::string system = reader.quoted(d);
+      const auto it = coordinateSystems.find(system);
+      if (it == coordinateSystems.end())
+        throw InputError(d.where, "the --camera reader knows no coordinate system '" + system +
+                                      "' here (it defines 'world' and those of CoordinateSystem)");
+      ctm = it->second;
     } else if (name == "Camera") {
       const std::string type = reader.quoted(d);
       if (type != "perspective") {
@@ -296,12 +334,21 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene) {
         if (p.name == "xresolution") camera.xResolution = int(singleNumber(p));
         if (p.name == "yresolution") camera.yResolution = int(singleNumber(p));
       }
-    } else if (name == "Include" || name == "Import" || name == "CoordSysTransform" ||
-               name == "AttributeBegin" || name == "TransformBegin" || name == "ActiveTransform") {
+    } else if (name == "Shape" && inWorld) {
+      const std::string type = reader.quoted(d);
+      for (const Parameter& p : reader.parameters()) {
+        if (type != "plymesh" || p.name != "filename" || p.values.size() != 1) continue;
+        if (sameFile(sceneDir / p.values[0].text) != meshFile) continue;
+        if (objectDepth > 0)
+          throw InputError(d.where, "the --camera reader does not place shapes inside "
+                                    "ObjectBegin/ObjectEnd; give --voxel-size or --resolution");
+        camera.meshPlacements.push_back(ctm);
+      }
+    } else if (name == "Include" || name == "Import" || name == "ActiveTransform") {
       throw InputError(d.where, "the --camera reader does not follow " + name +
-                                    " before WorldBegin; render with molten-render's parser instead");
+                                    "; give --voxel-size or --resolution instead");
     } else {
-      reader.skipArguments();  // e.g. Sampler, Integrator, PixelFilter, ColorSpace, Option
+      reader.skipArguments();  // e.g. Sampler, Integrator, Material, LightSource, other shapes
     }
   }
   if (!haveCamera) throw InputError(scene.string() + ": no Camera directive before WorldBegin");
@@ -309,6 +356,10 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene) {
       camera.yResolution < 1) {
     throw InputError(scene.string() + ": camera fov must lie in (0, 180) and resolutions be positive");
   }
+  if (camera.meshPlacements.empty())
+    throw InputError(scene.string() + ": no Shape \"plymesh\" names " + mesh.string() +
+                     ", so --camera cannot tell where the mesh is; give --voxel-size or "
+                     "--resolution instead");
   return camera;
 }
 
@@ -319,12 +370,24 @@ double pixelFootprint(const PbrtCamera& camera, double distance) {
 
 double voxelSizeForCamera(const PbrtCamera& camera, const TriangleMesh& mesh, double pixelsPerVoxel) {
   if (!(pixelsPerVoxel > 0)) throw UsageError("--pixels-per-voxel must be positive");
-  double nearest = std::numeric_limits<double>::infinity();
-  for (const Vec3f& p : mesh.points) nearest = std::min(nearest, length(Vec3d(p) - camera.position));
-  if (!(nearest > 0) || !std::isfinite(nearest)) {
-    throw InputError("the camera sits on the mesh: no pixel footprint to derive a voxel size from");
+  double voxel = std::numeric_limits<double>::infinity();
+  for (const Matrix& m : camera.meshPlacements) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Vec3f& p : mesh.points) {
+      Vec3d world;
+      for (int i = 0; i < 3; ++i) world[i] = m[i][0] * p.x + m[i][1] * p.y + m[i][2] * p.z + m[i][3];
+      nearest = std::min(nearest, length(world - camera.position));
+    }
+    if (!(nearest > 0) || !std::isfinite(nearest)) {
+      throw InputError("the camera sits on the mesh: no pixel footprint to derive a voxel size from");
+    }
+    // A mesh unit along axis j is this long in the world; the longest bounds a voxel's width.
+    double stretch = 0;
+    for (int j = 0; j < 3; ++j)
+      stretch = std::max(stretch, length(Vec3d(m[0][j], m[1][j], m[2][j])));
+    voxel = std::min(voxel, pixelsPerVoxel * pixelFootprint(camera, nearest) / stretch);
   }
-  return pixelsPerVoxel * pixelFootprint(camera, nearest);
+  return voxel;
 }
 
 }  // namespace molten

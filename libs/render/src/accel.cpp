@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "molten/core/interrupt.h"
+
 namespace molten::render {
 namespace {
 
@@ -95,7 +97,14 @@ struct Accel::Impl {
   }
 };
 
-Accel::Accel(const std::deque<Shape>& shapes) : impl_(std::make_unique<Impl>()) {
+// Embree calls this during the build; returning false cancels it.
+bool buildMayContinue(void* stopRequested, double) {
+  const auto& stop = *static_cast<const std::function<bool()>*>(stopRequested);
+  return !stop();
+}
+
+Accel::Accel(const std::deque<Shape>& shapes, const std::function<bool()>& stopRequested)
+    : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
   impl_->scene = rtcNewScene(impl_->device);
@@ -133,7 +142,11 @@ Accel::Accel(const std::deque<Shape>& shapes) : impl_(std::make_unique<Impl>()) 
     rtcAttachGeometryByID(impl_->scene, geom, unsigned(id));
     rtcReleaseGeometry(geom);
   }
+  if (stopRequested)
+    rtcSetSceneProgressMonitorFunction(impl_->scene, buildMayContinue,
+                                       const_cast<std::function<bool()>*>(&stopRequested));
   rtcCommitScene(impl_->scene);
+  stopIfRequested(stopRequested, "building the BVH");
   if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
     throw std::runtime_error("Embree failed to build the scene");
 }

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 
 #include "shapes.h"
@@ -18,7 +19,10 @@ struct RayHit {
 
 class Accel {
  public:
-  explicit Accel(const std::deque<Shape>& shapes);
+  // Throws molten::Interrupted when `stopRequested` returns true during the build (Embree's
+  // progress monitor asks it, so a long build stops soon).
+  explicit Accel(const std::deque<Shape>& shapes,
+                 const std::function<bool()>& stopRequested = {});
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;

@@ -6,6 +6,7 @@
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
+#include <ImfTestFile.h>
 #include <png.h>
 
 #include <algorithm>
@@ -31,7 +32,12 @@ int Image::channelIndex(const std::string& name) const {
   return -1;
 }
 
-Image readExr(const std::filesystem::path& file) {
+namespace {
+
+Image readExrImage(const std::filesystem::path& file, bool pixels) {
+  if (!Imf::isOpenExrFile(file.c_str()))
+    throw InputError(file.string() + ": not an OpenEXR image (molten-render and molten-imgtool "
+                                     "read .exr files; 'molten-imgtool stats' also reads PNG)");
   try {
     Imf::InputFile in(file.c_str());
     const Imf::Header& header = in.header();
@@ -45,21 +51,26 @@ Image readExr(const std::filesystem::path& file) {
       if (std::find(names.begin(), names.end(), c) != names.end()) ordered.push_back(c);
     for (const std::string& n : names)
       if (std::find(ordered.begin(), ordered.end(), n) == ordered.end()) ordered.push_back(n);
-    Image image(data.max.x - data.min.x + 1, data.max.y - data.min.y + 1, ordered);
+    Image image(pixels ? data.max.x - data.min.x + 1 : 0, pixels ? data.max.y - data.min.y + 1 : 0,
+                ordered);
+    image.width = data.max.x - data.min.x + 1;
+    image.height = data.max.y - data.min.y + 1;
     image.fullWidth = display.max.x - display.min.x + 1;
     image.fullHeight = display.max.y - display.min.y + 1;
     image.x0 = data.min.x - display.min.x;
     image.y0 = data.min.y - display.min.y;
-    const std::size_t nc = ordered.size();
-    Imf::FrameBuffer fb;
-    char* base = reinterpret_cast<char*>(image.pixels.data()) -
-                 (std::ptrdiff_t(data.min.x) + std::ptrdiff_t(data.min.y) * image.width) *
-                     std::ptrdiff_t(nc * sizeof(float));
-    for (std::size_t c = 0; c < nc; ++c)
-      fb.insert(ordered[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), nc * sizeof(float),
-                                       nc * sizeof(float) * std::size_t(image.width)));
-    in.setFrameBuffer(fb);
-    in.readPixels(data.min.y, data.max.y);
+    if (pixels) {
+      const std::size_t nc = ordered.size();
+      Imf::FrameBuffer fb;
+      char* base = reinterpret_cast<char*>(image.pixels.data()) -
+                   (std::ptrdiff_t(data.min.x) + std::ptrdiff_t(data.min.y) * image.width) *
+                       std::ptrdiff_t(nc * sizeof(float));
+      for (std::size_t c = 0; c < nc; ++c)
+        fb.insert(ordered[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), nc * sizeof(float),
+                                         nc * sizeof(float) * std::size_t(image.width)));
+      in.setFrameBuffer(fb);
+      in.readPixels(data.min.y, data.max.y);
+    }
     for (auto it = header.begin(); it != header.end(); ++it)
       if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute()))
         image.metadata[it.name()] = s->value();
@@ -68,6 +79,12 @@ Image readExr(const std::filesystem::path& file) {
     throw InputError(file.string() + ": cannot read the OpenEXR image: " + e.what());
   }
 }
+
+}  // namespace
+
+Image readExr(const std::filesystem::path& file) { return readExrImage(file, true); }
+
+Image readExrHeader(const std::filesystem::path& file) { return readExrImage(file, false); }
 
 Image readPng(const std::filesystem::path& file) {
   png_image png{};

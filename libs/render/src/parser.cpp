@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "light_cache.h"
+#include "molten/core/interrupt.h"
 #include "scene_data.h"
 #include "tokenizer.h"
 
@@ -39,8 +40,9 @@ struct Source {
 
 class Parser {
  public:
-  Parser(SceneData& scene, bool lenient, const WarningSink& warn)
-      : scene_(scene), lenient_(lenient), warn_(warn) {
+  Parser(SceneData& scene, bool lenient, const WarningSink& warn,
+         const std::function<bool()>& stopRequested)
+      : scene_(scene), lenient_(lenient), warn_(warn), stopRequested_(stopRequested) {
     scene_.materials.push_back(createMaterial("diffuse", {}, {}, textures_));
     state_.material = scene_.materials.back().get();
   }
@@ -50,7 +52,10 @@ class Parser {
     const std::filesystem::path self =
         std::filesystem::is_regular_file(name, ec) ? std::filesystem::canonical(name, ec) : "";
     sources_.push_back({Tokenizer(text, name), dir, ec ? "" : self});
-    while (auto token = next()) directive(*token);
+    while (auto token = next()) {
+      stopIfRequested(stopRequested_, "loading the scene");  // also after each mesh and grid
+      directive(*token);
+    }
     if (!stack_.empty())
       throw InputError(stack_.back().where, "AttributeBegin without a matching AttributeEnd");
     if (currentObject_) throw InputError(objectWhere_, "ObjectBegin without a matching ObjectEnd");
@@ -450,7 +455,7 @@ class Parser {
   // The grid readers' errors name the .vdb file but not the scene line that asked for it.
   std::unique_ptr<VolumeEmitter> volumeEmitter(const AreaLightSpec& spec, const Shape& shape) {
     try {
-      return createVolumeEmitter(spec, shape, state_.ctm, &scene_.memory);
+      return createVolumeEmitter(spec, shape, state_.ctm, &scene_.memory, warn_);
     } catch (const InputError& e) {
       if (!e.where().file.empty()) throw;
       const Param* file = spec.params.find("filename");
@@ -571,6 +576,7 @@ class Parser {
   SceneData& scene_;
   bool lenient_;
   WarningSink warn_;
+  const std::function<bool()>& stopRequested_;
   std::vector<Source> sources_;
   std::optional<Token> peeked_;
   GraphicsState state_;
@@ -587,7 +593,8 @@ class Parser {
 // The VolumeLights' face powers, estimated or through the cache file (light_cache.h) keyed by
 // the scene's geometry, the light's grid file and its settings; their total and its error.
 void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::path& lightCache,
-                          bool rewrite) {
+                          bool rewrite, const std::function<bool()>& stopRequested,
+                          const WarningSink& warn) {
   std::optional<LightCache> cache;
   std::uint64_t geometry = 0;
   if (!lightCache.empty()) {
@@ -598,7 +605,7 @@ void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::p
   for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
     VolumeEmitter& volume = *scene.volumes[i];
     volume.attach(*scene.accel);
-    const auto estimate = [&] { return volume.estimateFacePowers(quiet); };
+    const auto estimate = [&] { return volume.estimateFacePowers(quiet, stopRequested); };
     if (cache) {
       const std::uint64_t key = ContentHash()
                                     .value(geometry)
@@ -611,6 +618,10 @@ void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::p
       volume.setFacePowers(estimate());
     }
     const FacePowers& powers = volume.facePowers();
+    if (powers.total == 0 && warn)
+      warn(volume.where.str() +
+           ": warning: VolumeLight power is 0: no emission reaches the glass's surface (is the "
+           "grid inside the shape? it lives in the shape's object space)");
     scene.volumePower += powers.total;
     const double standardError = powers.relativeStandardError * powers.total;
     powerVariance += standardError * standardError;
@@ -629,16 +640,18 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
                                       const std::filesystem::path& dir, bool lenient,
                                       const WarningSink& warn, bool quiet,
                                       const std::filesystem::path& lightCache,
-                                      bool rewriteLightCache, std::uint64_t maxMemoryBytes) {
+                                      bool rewriteLightCache, std::uint64_t maxMemoryBytes,
+                                      const std::function<bool()>& stopRequested) {
   using Clock = std::chrono::steady_clock;
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
   scene->memory = MemoryBudget(maxMemoryBytes);
   const auto start = Clock::now();
-  Parser(*scene, lenient, warn).parse(text, name, dir);
+  Parser(*scene, lenient, warn, stopRequested).parse(text, name, dir);
   ContentHash source;
   source.text(text);
   for (const std::filesystem::path& file : scene->inputFiles) {
+    stopIfRequested(stopRequested, "hashing the scene's input files");
     auto [it, first] = scene->inputFileHashes.try_emplace(file, 0);
     if (first) it->second = ContentHash().file(file).digest();
     source.value(it->second);
@@ -646,14 +659,15 @@ std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string
   scene->sourceHash = source.digest();
   const auto parsed = Clock::now();
 
-  scene->accel = std::make_unique<Accel>(scene->shapes);
+  scene->accel = std::make_unique<Accel>(scene->shapes, stopRequested);
   const auto built = Clock::now();
-  estimateVolumePowers(*scene, quiet, lightCache, rewriteLightCache);
+  estimateVolumePowers(*scene, quiet, lightCache, rewriteLightCache, stopRequested, warn);
   const auto powered = Clock::now();
   for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
   std::vector<const Light*> lights;
   for (const auto& light : scene->lights) lights.push_back(light.get());
   scene->lightSampler = createLightSampler(scene->integrator.lightSampler, lights, {name});
+  stopIfRequested(stopRequested, "building the light sampler");
   scene->parseSeconds = std::chrono::duration<double>(parsed - start).count();
   scene->powerSeconds = std::chrono::duration<double>(powered - built).count();
   scene->buildSeconds =

@@ -189,22 +189,24 @@ std::uint64_t takeOver(const Image& partial, const FilmLayout& f,
   return taken;
 }
 
-}  // namespace
+// The metadata `key` of `image` read from `file`; an InputError when it has none.
+std::string requiredMetadata(const Image& image, const std::string& file, const std::string& key) {
+  auto it = image.metadata.find(key);
+  if (it == image.metadata.end())
+    throw InputError(file + ": cannot resume from it: it has no '" + key +
+                     "' metadata (was it written by molten-render?)");
+  return it->second;
+}
 
-void checkResumable(const Image& partial, const std::string& file, const Scene& scene,
-                    const RenderOptions& options) {
-  const FilmLayout f = frameOf(scene.data(), options);
+// Throws InputError naming `file` and the first field in which the image `partial` (only its
+// header is needed) was made by another render than `f`: scene, settings, window, channels,
+// range start.
+void checkSameRender(const Image& partial, const std::string& file, const FilmLayout& f) {
   auto refuse = [&](const std::string& field, const std::string& theirs, const std::string& ours) {
     throw InputError(file + ": cannot resume this render from it: its " + field + " is '" + theirs +
                      "' but this render's is '" + ours + "'");
   };
-  auto meta = [&](const std::string& key) {
-    auto it = partial.metadata.find(key);
-    if (it == partial.metadata.end())
-      throw InputError(file + ": cannot resume from it: it has no '" + key +
-                       "' metadata (was it written by molten-render?)");
-    return it->second;
-  };
+  auto meta = [&](const std::string& key) { return requiredMetadata(partial, file, key); };
   for (const auto& [key, value] : f.identity)
     if (meta(key) != value) refuse(key, meta(key), value);
   auto window = [](int x0, int y0, int w, int h) {
@@ -225,8 +227,16 @@ void checkResumable(const Image& partial, const std::string& file, const Scene& 
   if (range[0] != f.range[0])
     refuse("sample range start (" + std::string(kRequestedRangeKey) + ")", rangeText,
            describeRange(f.range[0], f.range[1]));
+}
+
+}  // namespace
+
+void checkResumable(const Image& partial, const std::string& file, const Scene& scene,
+                    const RenderOptions& options) {
+  const FilmLayout f = frameOf(scene.data(), options);
+  checkSameRender(partial, file, f);
   const int countChannel = partial.channelIndex(kSampleCountChannel);
-  const int uniform = std::atoi(meta(kSamplesKey).c_str());
+  const int uniform = std::atoi(requiredMetadata(partial, file, kSamplesKey).c_str());
   for (int y = 0; y < partial.height; ++y)
     for (int x = 0; x < partial.width; ++x) {
       const float n = countChannel >= 0 ? partial.at(x, y, countChannel) : float(uniform);
@@ -236,6 +246,27 @@ void checkResumable(const Image& partial, const std::string& file, const Scene& 
                          " samples, outside 0.." + std::to_string(f.range[1] - f.range[0]) +
                          " for the sample range " + describeRange(f.range[0], f.range[1]));
     }
+}
+
+bool partialMayReplace(const std::filesystem::path& file, const Scene& scene,
+                       const RenderOptions& options, std::string* why) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return true;
+  try {
+    const Image header = readExrHeader(file);
+    const auto status = header.metadata.find(kStatusKey);
+    if (status == header.metadata.end() || status->second != "partial") {
+      if (why)
+        *why = status == header.metadata.end() ? "it is no molten-render image"
+                                                : "it holds a " + status->second + " image";
+      return false;
+    }
+    checkSameRender(header, file.string(), frameOf(scene.data(), options));
+    return true;
+  } catch (const InputError& e) {
+    if (why) *why = e.what();
+    return false;
+  }
 }
 
 Image render(const Scene& scene, const RenderOptions& options, RenderStats* statsOut) {

@@ -28,13 +28,15 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   return Scene(parseScene(text.str(), file.string(),
                           file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
                           warningSink(options), options.quiet, options.lightCache,
-                          options.rewriteLightCache, options.maxMemoryBytes));
+                          options.rewriteLightCache, options.maxMemoryBytes,
+                          options.stopRequested));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
   return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet,
-                          options.lightCache, options.rewriteLightCache, options.maxMemoryBytes));
+                          options.lightCache, options.rewriteLightCache, options.maxMemoryBytes,
+                          options.stopRequested));
 }
 
 SceneSummary Scene::summary() const {

@@ -4,6 +4,7 @@
 #include <array>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -94,12 +95,14 @@ struct SceneData {
 
 // Parses a scene (Include/Import resolved), builds its acceleration structure, estimates the
 // VolumeLights' face powers (progress on stderr unless quiet; through the cache file
-// `lightCache` when it is not empty, light_cache.h) and builds the light sampler.
+// `lightCache` when it is not empty, light_cache.h) and builds the light sampler. Throws
+// molten::Interrupted soon after `stopRequested` returns true, before the cache is written.
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
                                       const std::filesystem::path& dir, bool lenient,
                                       const WarningSink& warn, bool quiet = false,
                                       const std::filesystem::path& lightCache = {},
                                       bool rewriteLightCache = false,
-                                      std::uint64_t maxMemoryBytes = 0);
+                                      std::uint64_t maxMemoryBytes = 0,
+                                      const std::function<bool()>& stopRequested = {});
 
 }  // namespace molten::render

@@ -1,6 +1,7 @@
 #include "volume_light.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -13,6 +14,7 @@
 #include "area_lights.h"
 #include "light_cache.h"
 #include "materials.h"
+#include "molten/core/interrupt.h"
 #include "molten/core/progress.h"
 #include "molten/grid/vdb_io.h"
 #include "sampler.h"
@@ -152,14 +154,23 @@ std::pair<double, double> VolumeEmitter::luminanceMoments(std::uint32_t prim) co
 
 void VolumeEmitter::attach(const Accel& accel) { accel_ = &accel; }
 
-FacePowers VolumeEmitter::estimateFacePowers(bool quiet) const {
+FacePowers VolumeEmitter::estimateFacePowers(bool quiet,
+                                             const std::function<bool()>& stopRequested) const {
   const std::size_t n = shape_->primitiveCount();
   FacePowers out;
   out.power.assign(n, 0.f);
   std::vector<double> variance(n, 0.0);
   Progress progress("light power", n, "faces", 1, quiet || n < 10000);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 256),
+  std::atomic<bool> stopped{false};
+  // Chunks of about 16K Le evaluations (256 faces at the default 64 samples): milliseconds,
+  // so that a stop request is seen soon.
+  const std::size_t grain = std::max<std::size_t>(1, 16384 / std::size_t(powerSamples_));
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
+                      if (stopped || (stopRequested && stopRequested())) {
+                        stopped = true;
+                        return;
+                      }
                       for (std::size_t prim = r.begin(); prim != r.end(); ++prim) {
                         const auto [mean, var] = luminanceMoments(std::uint32_t(prim));
                         const double scale = kPi * shape_->area(std::uint32_t(prim));
@@ -167,8 +178,10 @@ FacePowers VolumeEmitter::estimateFacePowers(bool quiet) const {
                         variance[prim] = scale * scale * var / powerSamples_;
                       }
                       progress.add(r.size());
-                    });
+                    },
+                    tbb::simple_partitioner());
   progress.finish();
+  if (stopped) throw Interrupted("while estimating the per-face light power");
   double totalVariance = 0;
   for (std::size_t prim = 0; prim < n; ++prim) {
     out.total += out.power[prim];
@@ -193,9 +206,80 @@ float VolumeEmitter::phi(std::uint32_t prim) const {
   return powerEstimate(prim) + 0.1f * meanPowerPerArea_ * shape_->area(prim);
 }
 
+// The shape's bounds in its object space, where the grid lives.
+Bounds3f objectBounds(const Shape& shape, const Transform& objectFromWorld) {
+  Bounds3f b;
+  if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
+    for (const Vec3f& p : mesh->p) b.extend(objectFromWorld.point(p));
+  } else {
+    const Sphere& sphere = std::get<Sphere>(shape.geometry);
+    const Vec3f center = objectFromWorld.point(sphere.center);
+    const float radius = sphere.radius * length(objectFromWorld.vector({1, 0, 0}));
+    b.extend(center - Vec3f(radius, radius, radius));
+    b.extend(center + Vec3f(radius, radius, radius));
+  }
+  return b;
+}
+
+std::string describeBox(const Vec3f& lo, const Vec3f& hi) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "[%g %g %g] .. [%g %g %g]", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+  return buf;
+}
+
+std::vector<std::string> volumeLightWarnings(const AreaLightSpec& spec, const Shape& shape,
+                                             const Transform& objectFromWorld,
+                                             const GridSummary& grid, FieldKind kind,
+                                             const EmissionParams& emission) {
+  std::vector<std::string> warnings;
+  auto warn = [&](const std::string& what) {
+    warnings.push_back(spec.where.str() + ": warning: VolumeLight: " + what);
+  };
+  const std::string gridName = "the grid '" + grid.name + "'";
+  const Bounds3f shapeBox = objectBounds(shape, objectFromWorld);
+  const Vec3f gridLo(float(grid.worldBounds[0]), float(grid.worldBounds[1]),
+                     float(grid.worldBounds[2]));
+  const Vec3f gridHi(float(grid.worldBounds[3]), float(grid.worldBounds[4]),
+                     float(grid.worldBounds[5]));
+  double shapeVolume = 1, covered = 1;
+  for (int i = 0; i < 3; ++i) {
+    shapeVolume *= double(shapeBox.hi[i]) - shapeBox.lo[i];
+    covered *= std::max(0.0, double(std::min(gridHi[i], shapeBox.hi[i])) -
+                                 double(std::max(gridLo[i], shapeBox.lo[i])));
+  }
+  if (grid.empty)
+    warn(gridName + " has no active voxels: the glass stays dark");
+  else if (shapeVolume > 0 && covered < 0.5 * shapeVolume)
+    warn("the active box " + describeBox(gridLo, gridHi) + " of " + gridName + " covers " +
+         std::to_string(int(std::floor(100 * covered / shapeVolume))) +
+         "% of the shape's bounds " + describeBox(shapeBox.lo, shapeBox.hi) +
+         " (the grid lives in the shape's object space, before its transform)");
+  if (spec.params.find("L") && kind != FieldKind::Scalar)
+    warn(std::string("\"rgb L\" is ignored: ") + gridName +
+         (kind == FieldKind::Rgb ? " is a Vec3f grid, whose values are the colour"
+                                 : " holds temperatures, whose colour is the blackbody's") +
+         " (\"float scale\" applies)");
+  char range[96];
+  std::snprintf(range, sizeof range, "%g to %g", grid.minValue, grid.maxValue);
+  if (kind == FieldKind::Scalar && !grid.empty && grid.minValue > 100)
+    warn(gridName + " holds " + range +
+         ", values that look like temperatures in kelvin but are rendered as emission (a "
+         "temperature grid must be named 'temperature')");
+  const auto kelvin = [&](double v) {
+    return (v - emission.temperatureOffset) * emission.temperatureScale;
+  };
+  if (kind == FieldKind::Temperature && !grid.empty &&
+      std::max(kelvin(grid.minValue), kelvin(grid.maxValue)) <= emission.temperatureCutoff)
+    warn(gridName + " holds " + range + ", no voxel above the temperaturecutoff of " +
+         std::to_string(int(emission.temperatureCutoff)) +
+         " K after temperatureoffset and temperaturescale: values that look like emission, "
+         "which a float grid named 'emission' would render");
+  return warnings;
+}
+
 std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
                                                    const Transform& worldFromObject,
-                                                   MemoryBudget* memory) {
+                                                   MemoryBudget* memory, const WarningSink& warn) {
   const ParamList& params = spec.params;
   float eta = 1;  // "interface"
   if (shape.material) {
@@ -258,12 +342,19 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
     memory->addGrid(gridMemoryEstimate(file, gridName), where,
                     "the grid '" + gridName + "' of " + file.string());
   }
-  EmissionField field(readGrid(file, gridName), emission);
+  const GridPtr grid = readGrid(file, gridName);
+  const GridSummary summary = summarizeGrid(*grid);
+  EmissionField field(grid, emission);
+  if (warn)
+    for (const std::string& line : volumeLightWarnings(spec, shape, worldFromObject.inverse(),
+                                                       summary, field.kind(), emission))
+      warn(line);
   auto emitter = std::make_unique<VolumeEmitter>(shape, std::move(field), integrator,
                                                  worldFromObject.inverse(), eta, sigmaA,
                                                  internalEmission, powerSamples);
   emitter->gridFile = file;
   emitter->settingsKey = volumeLightKey(params, eta, worldFromObject);
+  emitter->where = spec.where;
   return emitter;
 }
 

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "lights.h"
 #include "memory_budget.h"
 #include "molten/grid/emission_field.h"
+#include "molten/grid/grid_summary.h"
 
 namespace molten::render {
 
@@ -50,8 +52,10 @@ class VolumeEmitter {
   void attach(const Accel& accel);
   // Φ_f ≈ A_f·π·mean(luminance(Le_s)) for every primitive, over `powerSamples` Halton points on
   // the face and cosine-distributed directions (DESIGN §5), in parallel (TBB), with a progress
-  // bar on stderr for large meshes unless `quiet`. Deterministic. Call after attach().
-  FacePowers estimateFacePowers(bool quiet = false) const;
+  // bar on stderr for large meshes unless `quiet`. Deterministic. Call after attach(). Throws
+  // molten::Interrupted soon after `stopRequested` returns true (polled every few ms).
+  FacePowers estimateFacePowers(bool quiet = false,
+                                const std::function<bool()>& stopRequested = {}) const;
   // Installs the estimates (from estimateFacePowers or a cache of it) that phi() uses.
   void setFacePowers(FacePowers powers);
   const FacePowers& facePowers() const { return powers_; }
@@ -71,6 +75,7 @@ class VolumeEmitter {
   // createVolumeEmitter: the grid file and a hash of the light's settings.
   std::filesystem::path gridFile;
   std::uint64_t settingsKey = 0;
+  FileLocation where;  // of its AreaLightSource line, for warnings
 
  private:
   float interiorLength(const SurfaceInteraction& si, const Vec3f& wi) const;
@@ -93,10 +98,21 @@ class VolumeEmitter {
 };
 
 // AreaLightSource "volume" on `shape` (placed by `worldFromObject`): reads the grid and the
-// parameters; the shape's material must be "dielectric" or "interface".
+// parameters; the shape's material must be "dielectric" or "interface". `warn` receives
+// volumeLightWarnings' lines.
 std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
                                                    const Transform& worldFromObject,
-                                                   MemoryBudget* memory = nullptr);
+                                                   MemoryBudget* memory = nullptr,
+                                                   const WarningSink& warn = {});
+// One line each ("file:line:column: warning: ...", at the light) for what loads but probably
+// is not what was meant: a grid whose active box covers less than half of the shape's
+// object-space bounds, "rgb L" on an Le or temperature grid (which ignore it), a scalar grid
+// whose every value exceeds 100 (kelvin?) or a temperature grid none of whose voxels is above
+// the cutoff (emission?).
+std::vector<std::string> volumeLightWarnings(const AreaLightSpec& spec, const Shape& shape,
+                                             const Transform& objectFromWorld,
+                                             const GridSummary& grid, FieldKind kind,
+                                             const EmissionParams& emission);
 // One light per primitive of the emitter's shape.
 std::vector<std::unique_ptr<Light>> createVolumeLights(const Shape& shape,
                                                        const VolumeEmitter& emitter);

@@ -12,7 +12,8 @@ namespace molten {
 // fans. An unreadable file, an unknown format or a file without faces is an InputError.
 TriangleMesh readMesh(const std::filesystem::path& file);
 
-// Writes `mesh` atomically: binary little-endian PLY for .ply, ASCII for .obj, .off and .stl.
+// Writes `mesh` atomically: binary little-endian PLY for .ply, ASCII for .obj, .off and .stl;
+// its vertex normals too when it has them (PLY nx/ny/nz, OBJ vn).
 void writeMesh(const std::filesystem::path& file, const TriangleMesh& mesh);
 
 }  // namespace molten

@@ -39,7 +39,10 @@ inline constexpr const char* kSamplesKey = "molten:samples";  // samples per pix
 // kSamplesKey is then the smallest of them.
 inline constexpr const char* kSampleCountChannel = "samples";
 
+// A file that is no OpenEXR image is an InputError that says so (e.g. a PNG given by mistake).
 Image readExr(const std::filesystem::path& file);
+// The size, channels and metadata of an EXR, without its pixels.
+Image readExrHeader(const std::filesystem::path& file);
 // An 8- or 16-bit PNG as R, G, B, A floats in [0, 1], still in its sRGB encoding.
 Image readPng(const std::filesystem::path& file);
 void writeExr(const Image& image, const std::filesystem::path& file);

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -80,5 +81,12 @@ Image render(const Scene& scene, const RenderOptions& options, RenderStats* stat
 // could not give the uninterrupted image: scene, resolution, window, spp, seed, settings, range.
 void checkResumable(const Image& partial, const std::string& file, const Scene& scene,
                     const RenderOptions& options);
+
+// Whether a partial image of render(scene, options) may be written over `file`: when there is
+// no such file or it holds a partial image of this same render (the fields checkResumable
+// compares, read from its header). Never over a complete image, another render's or a file
+// that is no molten EXR; then `why` receives the reason.
+bool partialMayReplace(const std::filesystem::path& file, const Scene& scene,
+                       const RenderOptions& options, std::string* why = nullptr);
 
 }  // namespace molten::render

@@ -23,6 +23,10 @@ struct SceneLoadOptions {
   // > 0: a scene whose grids and meshes, estimated from their file headers before they are
   // read, would need more bytes is refused with an InputError that shows the estimate.
   std::uint64_t maxMemoryBytes = 0;
+  // Polled while the scene is parsed (with its meshes and grids), its BVH built and the light
+  // power estimated: once it returns true, load() throws molten::Interrupted within a fraction
+  // of a second and writes nothing (no light cache).
+  std::function<bool()> stopRequested;
 };
 
 struct SceneSummary {

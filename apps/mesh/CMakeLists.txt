@@ -1,0 +1,1 @@
+molten_app(molten-mesh SOURCES main.cpp DEPS molten::mesh)
