@@ -234,8 +234,10 @@ def efficiency(rows, method, region):
 
 
 def equal_time_ratio(rows, a, b, region):
-    """MSE of method a over MSE of method b at the same render CPU time (both unbiased: c_a/c_b)."""
-    return efficiency(rows, a, region)[1] / efficiency(rows, b, region)[1]
+    """MSE of method a over MSE of method b at the same render CPU time (both unbiased: c_a/c_b);
+    NaN when b's fit has no 1/t term (too few or too fast points, as in --quick)."""
+    c_b = efficiency(rows, b, region)[1]
+    return efficiency(rows, a, region)[1] / c_b if c_b > 0 else float("nan")
 
 
 def plot(rows, regions, path, title):
