@@ -94,14 +94,17 @@ def write_text(path, text):
     write_atomically(path, write)
 
 
-def render(build_dir, scene, exr, spp, seed, threads, aovs=False):
+def render(build_dir, scene, exr, spp, seed, threads, aovs=False, light_cache=None):
     """Renders `scene` into `exr`; returns the --stats dictionary, with 'cpu_seconds' set to the
-    CPU time of the render phase (all threads; less sensitive to other jobs than wall time)."""
+    CPU time of the render phase (all threads; less sensitive to other jobs than wall time).
+    `light_cache`: molten-render's --light-cache file (the per-face power, estimated once)."""
     stats_file = exr + ".stats.json"
     cmd = [tool(build_dir, "render"), scene, "--outfile", exr, "--spp", str(spp), "--seed", str(seed),
            "--nthreads", str(threads), "--quiet", "--stats", stats_file]
     if aovs:
         cmd.append("--aovs")
+    if light_cache:
+        cmd += ["--light-cache", light_cache]
     run(cmd)
     with open(stats_file) as f:
         stats = json.load(f)

@@ -94,11 +94,18 @@ def parse_args():
                         "README command (1); regions: whole image, glass, other surfaces")
     p.add_argument("--resolution", type=int, nargs=2, metavar=("W", "H"), default=None,
                    help="override the Film resolution (the ball's is 160 120)")
+    p.add_argument("--modes", nargs="+", choices=[m[0] for m in MODES], default=[m[0] for m in MODES],
+                   help="modes to measure (light and reference are always needed; default: all three)")
+    p.add_argument("--maxdepth", type=int, default=None,
+                   help="override the Integrator's maxdepth (the ball's is the default, 5): reference mode "
+                        "follows the interior chain only that deep, light mode's Le_s to its end")
     p.add_argument("--threads", type=int, default=2, help="render threads (2)")
     p.add_argument("--csv", default=None, help="output CSV (default docs/charts/small_ball[_quick].csv)")
     p.add_argument("--keep", metavar="DIR", default=None,
                    help="render in DIR and keep the scenes and images there (default: a temporary directory)")
     args = p.parse_args()
+    if not {"light", "reference"} <= set(args.modes):
+        p.error("--modes needs light and reference (the check and the efficiency ratio use them)")
     if args.quick:
         args.spp, args.seeds, args.reference_spp, args.check_spp, args.faces = 4, 2, 512, 64, 400
         args.resolution = args.resolution or [48, 36]
@@ -116,7 +123,9 @@ def ball_scene(args, work):
 
 
 def write_scenes(args, work):
-    """One scene file per mode; returns {mode name: path}."""
+    """One scene file and one light-cache file per mode: {mode name: (scene, light cache)}. Modes
+    with the same VolumeLight parameters share the cache, so that each per-face power estimate
+    (setup, not render time, but minutes of wall time on a 120K-face mesh) is made once."""
     if args.scene:
         with open(args.scene) as f:
             text = chartlib.resolve_files(f.read(), [os.path.dirname(os.path.abspath(args.scene))])
@@ -124,22 +133,33 @@ def write_scenes(args, work):
         text = ball_scene(args, work)
     if args.resolution:
         text = chartlib.set_resolution(text, *args.resolution)
+    if args.maxdepth:
+        text = chartlib.set_params(text, INTEGRATOR, {"integer maxdepth": f"[{args.maxdepth}]"})
     scenes = {}
     for name, integrator, volume in MODES:
+        if name not in args.modes:
+            continue
         variant = chartlib.set_params(text, INTEGRATOR, integrator)
         if volume:
             variant = chartlib.set_params(variant, VOLUME, volume)
-        scenes[name] = os.path.join(work, f"scene_{name.replace(' ', '_')}.pbrt")
-        chartlib.write_text(scenes[name], variant)
+        scene = os.path.join(work, f"scene_{name.replace(' ', '_')}.pbrt")
+        chartlib.write_text(scene, variant)
+        cache = "_".join(f"{k.split()[-1]}_{v}" for k, v in volume.items()) or "default"
+        scenes[name] = (scene, os.path.join(work, f"light_{cache}.cache"))
     return scenes
 
 
-def render_halves(args, scene, spp, label, work, aovs=False):
+def render(args, mode_files, exr, spp, seed, aovs=False):
+    scene, light_cache = mode_files
+    return chartlib.render(args.build_dir, scene, exr, spp, seed, args.threads, aovs=aovs, light_cache=light_cache)
+
+
+def render_halves(args, mode_files, spp, label, work, aovs=False):
     """Two independent renders of spp/2 each: (A, B, image A with its channel names)."""
     halves = []
     for seed in (1001, 1002):
-        exr = os.path.join(work, f"{label}_{seed}.exr")
-        stats = chartlib.render(args.build_dir, scene, exr, spp // 2, seed, args.threads, aovs=aovs)
+        exr = os.path.join(work, f"{label.replace(' ', '_')}_{seed}.exr")
+        stats = render(args, mode_files, exr, spp // 2, seed, aovs=aovs)
         print(f"{label}: half of {spp} spp, {stats['cpu_seconds']:.1f} CPU s", file=sys.stderr)
         halves.append(chartlib.read_exr(args.build_dir, exr))
     return chartlib.rgb(*halves[0]), chartlib.rgb(*halves[1]), halves[0]
@@ -182,13 +202,12 @@ def main():
             agreement[r] = ((region_mean(check, m) - mean) / mean, sigma / mean)
 
         rows = []
-        for name, _, _ in MODES:
+        for name in scenes:
             errors = {r: [] for r in regions}
             cpu, means = [], {r: [] for r in regions}
             for seed in range(1, args.seeds + 1):
                 exr = os.path.join(work, f"{name.replace(' ', '_')}_{seed}.exr")
-                cpu.append(chartlib.render(args.build_dir, scenes[name], exr, args.spp, seed,
-                                           args.threads)["cpu_seconds"])
+                cpu.append(render(args, scenes[name], exr, args.spp, seed)["cpu_seconds"])
                 image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
                 for r, m in regions.items():
                     errors[r].append(chartlib.mse(image, reference, m))
