@@ -26,7 +26,9 @@ image: the relative difference of the region means, with its 1-sigma from the ha
 
 --scene FILE runs the same comparison on another scene with VolumeLights (regions: the whole
 image, the glass and the other surfaces), e.g. README command (1)'s snail preview:
-    /usr/bin/python3 bench/render/small_ball.py --scene out/snail/snail.pbrt --csv docs/charts/snail_modes.csv
+    /usr/bin/python3 bench/render/small_ball.py --scene out/snail/snail.pbrt --resolution 240 160 --spp 16 \
+        --seeds 2 --modes light reference --reference-spp 512 --check-spp 128 --maxdepth 64 \
+        --csv docs/charts/small_ball_snail.csv
 
 Prints a Markdown table and writes it as CSV (docs/charts/small_ball.csv; with --quick
 docs/charts/small_ball_quick.csv).
