@@ -1,7 +1,8 @@
 """What the render chart scripts share: finding the molten executables, writing scene variants by
 text substitution, running molten-render with --stats, reading its EXR as numpy, error metrics.
 
-Used by scripts/speed_accuracy_chart.py and scripts/stability_charts.py (system /usr/bin/python3).
+Used by scripts/speed_accuracy_chart.py, scripts/stability_charts.py and bench/render/small_ball.py
+(system /usr/bin/python3).
 """
 
 import csv

@@ -6,7 +6,7 @@ Usage (from the repository root, after building molten-render and molten-exr2npy
     /usr/bin/python3 bench/render/small_ball.py                 # the benchmark, ~5 CPU minutes
     /usr/bin/python3 bench/render/small_ball.py --quick         # toy settings, a few seconds
 
-The scene: a UV-sphere mesh of about 19,800 faces (radius 0.2, centre 1.2 above the floor), a
+The scene: a UV-sphere mesh of 19,880 faces (radius 0.2, centre 1.2 above the floor), a
 smooth dielectric of eta 1.5 holding a uniform emission 1 per world unit with "rgb L" [1 0.5 0.2],
 the only light; a grey diffuse floor (reflectance 0.5), nothing else; 160x120, 32 spp, the
 default integration (stratified) and light sampler (bvh). Modes:
