@@ -367,7 +367,10 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
     throw InputError(integration ? integration->where : spec.where, e.what());
   }
   const bool internalEmission = params.getBool("internalemission", true);
-  const int powerSamples = params.getInt("powersamples", 64);
+  // 16 per face: the estimate only steers light selection (image noise did not change from 1
+  // to 256 samples, docs/BENCHMARKS.md), while each sample traces the interior chain: on the
+  // 118K-face snail 64 samples took 22.7 s of set-up, 16 take 6.2 s (total power within 5e-5).
+  const int powerSamples = params.getInt("powersamples", 16);
   if (powerSamples < 1)
     throw InputError(params.find("powersamples")->where, "volume light: powersamples must be >= 1");
 
