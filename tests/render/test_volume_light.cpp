@@ -679,7 +679,8 @@ TEST(VolumeLight, FullChainCostsTheFloorLittleVariance) {
 
 // A small diffuse area light above a floor, with an "interface" sphere between them (or not).
 Image renderInterfaceScene(bool withInterface, const std::string& interfaceLight,
-                           LightStrategy strategy, std::uint64_t seed) {
+                           LightStrategy strategy, std::uint64_t seed,
+                           const std::string& shape = "Shape \"sphere\" \"float radius\" 0.5\n") {
   std::string text =
       "LookAt 0 3 -3  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 40\n"
       "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
@@ -692,7 +693,7 @@ Image renderInterfaceScene(bool withInterface, const std::string& interfaceLight
       "Shape \"sphere\" \"float radius\" 0.1\nAttributeEnd\n";
   if (withInterface)
     text += "AttributeBegin\nTranslate 0 1 0\nMaterial \"interface\"\n" + interfaceLight +
-            "Shape \"sphere\" \"float radius\" 0.5\nAttributeEnd\n";
+            shape + "AttributeEnd\n";
   RenderOptions options;
   options.quiet = true;
   options.seed = seed;
@@ -741,6 +742,23 @@ TEST(VolumeLight, ShadowRaysThroughAnAbsorbingInterfaceAreAttenuated) {
       },
       regions, 3);
   EXPECT_LT(nee[0].first, 0.6 * open[0].first) << "the absorbing sphere shades the floor";
+
+  // The same ball glowing as a VolumeLight (a mesh): its faces' shadow rays end on its surface,
+  // outside it, and must not be attenuated as if they ran inside.
+  const std::string glowing = volumeLightLine("\"float sigma_a\" 1.5");
+  const std::string ball = test::sphereMesh(0, 0, 0, 0.5, 8, 12);
+  const auto glowNee = regionEstimates(
+      [&](std::uint64_t seed) {
+        return renderInterfaceScene(true, glowing, LightStrategy::LightSamplingOnly, seed, ball);
+      },
+      regions, 6);
+  const auto glowBsdf = regionEstimates(
+      [&](std::uint64_t seed) {
+        return renderInterfaceScene(true, glowing, LightStrategy::BsdfSamplingOnly, 50 + seed,
+                                    ball);
+      },
+      regions, 6);
+  expectAgreement(glowNee, glowBsdf, regions, "glowing absorbing interface, NEE vs BSDF", 4);
 }
 
 TEST(VolumeLight, RoughGlassIsRefused) {

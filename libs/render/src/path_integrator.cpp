@@ -34,6 +34,7 @@ Rgb PathIntegrator::shadowTransmittance(const Vec3f& origin, const Vec3f& target
   // Follow the segment through the "interface" surfaces on it, attenuating by σa inside each.
   Rgb T(1);
   Vec3f o = origin, entry = origin;  // where the segment entered the volume it is in (or began)
+  const VolumeEmitter* entered = nullptr;  // the volume the last crossing entered, if any
   const Vec3f dir = normalize(target - origin);
   for (int crossings = 0; crossings <= kMaxInterfaceCrossings; ++crossings) {
     const float remaining = length(target - o) * (1 - kShadowEpsilon);
@@ -42,19 +43,15 @@ Rgb PathIntegrator::shadowTransmittance(const Vec3f& origin, const Vec3f& target
     const Shape& shape = scene_.shapes[hit.shape];
     if (shape.material) return {};
     const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, o, dir, hit.t, false);
-    if (shape.volume && dot(si.n, dir) > 0) T *= shape.volume->transmittance(length(si.p - entry));
+    const bool leaving = dot(si.n, dir) > 0;
+    if (shape.volume && leaving) T *= shape.volume->transmittance(length(si.p - entry));
+    entered = shape.volume && !leaving ? shape.volume : nullptr;
     entry = si.p;
     o = si.spawnOrigin(dir);
     ++rays.shadow;
   }
-  // A target inside an absorbing interface volume: the last piece ran inside it.
-  RayHit hit;
-  if (scene_.accel->intersect(target, dir, std::numeric_limits<float>::infinity(), &hit)) {
-    const Shape& shape = scene_.shapes[hit.shape];
-    if (!shape.material && shape.volume &&
-        dot(shape.interaction(hit.prim, hit.u, hit.v, target, dir, hit.t, false).n, dir) > 0)
-      T *= shape.volume->transmittance(length(target - entry));
-  }
+  // A target inside the volume the segment last entered: its last piece ran inside.
+  if (entered) T *= entered->transmittance(length(target - entry));
   return T;
 }
 

@@ -26,8 +26,9 @@ namespace {
 // traced; below it Russian roulette keeps the sum unbiased at the cost of a little noise (a
 // sphere's second segment, weight F ≈ 0.04, survives 40 % of the time).
 constexpr float kChainRouletteWeight = 0.1f;
-// A chain trapped by total internal reflection ends after this many segments (its remaining
-// terms are lost: a bias only on measure-zero periodic orbits and their neighbourhood).
+// A chain trapped by total internal reflection ends after this many segments and loses the
+// rest: rare on flat-shaded glass, but shading normals can let light into orbits that TIR then
+// keeps (README: reference mode agrees at maxdepth >= 64).
 constexpr int kMaxChainSegments = 64;
 
 // The k-th uniform number of a chain from the caller's sample u (segment jitter and roulette).
@@ -190,7 +191,7 @@ FacePowers VolumeEmitter::estimateFacePowers(bool quiet,
   std::vector<double> variance(n, 0.0);
   Progress progress("light power", n, "faces", 1, quiet || n < 10000);
   std::atomic<bool> stopped{false};
-  // Chunks of about 16K Le evaluations (256 faces at the default 64 samples): milliseconds,
+  // Chunks of about 16K Le evaluations (1024 faces at the default 16 samples): milliseconds,
   // so that a stop request is seen soon.
   const std::size_t grain = std::max<std::size_t>(1, 16384 / std::size_t(powerSamples_));
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
@@ -321,10 +322,10 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
     // microfacet BSDF inside the chain, which it does not model, so it is refused.
     if (!dielectric->distribution.effectivelySmooth())
       throw InputError(spec.where,
-                       "AreaLightSource \"volume\" needs smooth glass, but the shape's dielectric "
-                       "(Material at " + shape.material->where.str() +
-                           ") is rough: the VolumeLight refracts through smooth glass only; remove its "
-                           "\"float roughness\" (or uroughness, vroughness)");
+                       "AreaLightSource \"volume\" needs smooth glass, but the shape's "
+                       "dielectric (Material at " + shape.material->where.str() +
+                           ") is rough: the VolumeLight refracts through smooth glass only; "
+                           "remove its \"float roughness\" (or uroughness, vroughness)");
     eta = dielectric->eta;
   }
   const std::string name = params.getString("filename", "");
