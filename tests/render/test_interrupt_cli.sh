@@ -32,12 +32,14 @@ fail() {
   echo "test_interrupt_cli $mode: $*" >&2
   exit 1
 }
-# About 1.2 s on one idle core (more under load): rough glass and metal on a floor, 256 spp.
+# About 2.8 s on one idle core (more under load): rough glass and metal on a floor, 2048 spp. The
+# signals below come up to 0.6 s after a render starts: at 256 spp (0.36 s) a fast machine finished
+# first.
 cat > "$dir/scene.pbrt" <<'SCENE'
 LookAt 0.3 1.2 -4  0 0.4 0  0 1 0
 Camera "perspective" "float fov" 45
 Film "rgb" "integer xresolution" 64 "integer yresolution" 48
-Sampler "paddedsobol" "integer pixelsamples" 256
+Sampler "paddedsobol" "integer pixelsamples" 2048
 Integrator "path" "integer maxdepth" 8
 WorldBegin
 LightSource "infinite" "rgb L" [0.5 0.6 0.7]
@@ -85,7 +87,7 @@ resume_and_compare() {
 
 # Sends signal $1 (INT or TERM) to the render started in the background; its exit code in rc.
 signal_and_wait() {
-  kill -s "$1" "$pid"
+  kill -s "$1" "$pid" 2> /dev/null || fail "the render ended before SIG$1: $(cat "$dir/stderr.txt")"
   set +e
   wait "$pid"
   rc=$?
