@@ -150,22 +150,19 @@ float dequantizeBound(std::uint16_t q, float lo, float hi) {
 
 }  // namespace
 
-float LightBounds::importance(const Vec3f& p, const Vec3f& n) const {
-  const Vec3f pc = (bounds.lo + bounds.hi) * 0.5f;
-  const float d2 = lengthSquared(p - pc);
-  const float r2 = lengthSquared(bounds.hi - bounds.lo) / 4;  // of the bounding sphere
+float BvhLightSampler::NodeBounds::importance(const Vec3f& p, const Vec3f& n) const {
+  const float d2 = lengthSquared(p - center);
   // Inside the bounding sphere every direction and distance down to 0 is possible; the
   // distance is clamped to the radius (pbrt-v4 clamps too), so importance stays finite.
-  if (d2 <= r2) return std::min(phi / std::max(r2, std::numeric_limits<float>::min()),
-                                std::numeric_limits<float>::max());
-  const Vec3f wi = (p - pc) / std::sqrt(d2);
+  if (d2 <= radius2) return std::min(phi / std::max(radius2, std::numeric_limits<float>::min()),
+                                     std::numeric_limits<float>::max());
+  const Vec3f wi = (p - center) / std::sqrt(d2);
   float cosThetaW = dot(w, wi);
   if (twoSided) cosThetaW = std::fabs(cosThetaW);
   const float sinThetaW = safeSqrt(1 - sqr(cosThetaW));
-  // The cone of directions from pc that the bounds subtend around p: half angle θb.
-  const float cosThetaB = safeSqrt(1 - r2 / d2), sinThetaB = std::sqrt(r2 / d2);
+  // The cone of directions from the centre that the bounds subtend around p: half angle θb.
+  const float cosThetaB = safeSqrt(1 - radius2 / d2), sinThetaB = std::sqrt(radius2 / d2);
   // θ' = max(0, θw − θo − θb): the smallest angle between an emitter normal and p.
-  const float sinThetaO = safeSqrt(1 - sqr(cosThetaO));
   const float cosThetaX = cosSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
   const float sinThetaX = sinSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
   const float cosThetaP = cosSubClamped(sinThetaX, cosThetaX, sinThetaB, cosThetaB);
@@ -212,7 +209,7 @@ BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
 BvhLightSampler::BuildBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
                                    std::uint64_t trail, int depth) {
   if (count == 1) {
-    nodes_[nodeIndex] = {compact(items[0].bounds), items[0].light, 1};
+    nodes_[nodeIndex] = {rounded(items[0].bounds), items[0].light, 1};
     trails_[lights_[items[0].light]->index] = trail;
     return items[0].bounds;
   }
@@ -280,12 +277,19 @@ BvhLightSampler::BuildBounds BvhLightSampler::build(BuildItem* items, std::uint3
   else
     buildLeft(), buildRight();
   extend(left, right);
-  nodes_[nodeIndex] = {compact(left), second, 0};
+  nodes_[nodeIndex] = {rounded(left), second, 0};
   return left;
 }
 
-BvhLightSampler::CompactBounds BvhLightSampler::compact(const BuildBounds& b) const {
-  CompactBounds c;
+BvhLightSampler::NodeBounds BvhLightSampler::rounded(const BuildBounds& b) const {
+  // pbrt-v4's node layout: 16-bit bounds relative to the root's, an octahedral axis and 15-bit
+  // cosines, all rounded outward so that a node's importance never drops below its lights'.
+  struct {
+    float phi = 0;
+    std::uint16_t w[2] = {0, 0};
+    std::uint16_t cosThetaO = 0, cosThetaE = 0;  // top bit of cosThetaO: two-sided
+    std::uint16_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  } c;
   c.phi = b.phi;
   encodeOctahedral(b.w, c.w);
   // Widen the normal cone by the angle the axis moved in quantization.
@@ -301,22 +305,25 @@ BvhLightSampler::CompactBounds BvhLightSampler::compact(const BuildBounds& b) co
     c.lo[i] = std::uint16_t(std::clamp(std::floor(lo) - 1, 0.f, 65535.f));
     c.hi[i] = std::uint16_t(std::clamp(std::ceil(hi) + 1, 0.f, 65535.f));
   }
-  return c;
+  Bounds3f box;
+  for (int i = 0; i < 3; ++i) {
+    box.lo[i] = dequantizeBound(c.lo[i], allBounds_.lo[i], allBounds_.hi[i]);
+    box.hi[i] = dequantizeBound(c.hi[i], allBounds_.lo[i], allBounds_.hi[i]);
+  }
+  NodeBounds n;
+  n.center = (box.lo + box.hi) * 0.5f;
+  n.radius2 = lengthSquared(box.hi - box.lo) / 4;
+  n.w = decodeOctahedral(c.w);
+  n.phi = c.phi;
+  n.cosThetaO = dequantizeCos(c.cosThetaO & 0x7fff);
+  n.sinThetaO = safeSqrt(1 - sqr(n.cosThetaO));
+  n.cosThetaE = dequantizeCos(c.cosThetaE);
+  n.twoSided = (c.cosThetaO & 0x8000) != 0;
+  return n;
 }
 
 float BvhLightSampler::importance(const Node& node, const LightSampleContext& ctx) const {
-  const CompactBounds& c = node.bounds;
-  LightBounds b;
-  for (int i = 0; i < 3; ++i) {
-    b.bounds.lo[i] = dequantizeBound(c.lo[i], allBounds_.lo[i], allBounds_.hi[i]);
-    b.bounds.hi[i] = dequantizeBound(c.hi[i], allBounds_.lo[i], allBounds_.hi[i]);
-  }
-  b.phi = c.phi;
-  b.w = decodeOctahedral(c.w);
-  b.cosThetaO = dequantizeCos(c.cosThetaO & 0x7fff);
-  b.cosThetaE = dequantizeCos(c.cosThetaE);
-  b.twoSided = (c.cosThetaO & 0x8000) != 0;
-  return b.importance(ctx.p, ctx.n);
+  return node.bounds.importance(ctx.p, ctx.n);
 }
 
 float BvhLightSampler::firstChildProbability(std::uint32_t node,

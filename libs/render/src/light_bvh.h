@@ -25,16 +25,23 @@ class BvhLightSampler final : public LightSampler {
   std::size_t nodeCount() const { return nodes_.size(); }
   std::size_t memoryBytes() const;
 
-  // pbrt-v4's node layout: 16-bit bounds relative to the root's, an octahedral axis and 15-bit
-  // cosines, all rounded outward so that a node's importance never drops below its lights'.
-  struct CompactBounds {
+  // A node's bounds as its importance reads them. They are rounded outward as pbrt-v4's compact
+  // 16-bit node layout rounds them (so that sampling is what it was with that layout) but kept
+  // decoded: decoding at every visit cost a fifth of a sample + pmf (docs/BENCHMARKS.md).
+  struct NodeBounds {
+    Vec3f center;  // of the bounding sphere of the box
+    float radius2 = 0;
+    Vec3f w{0, 0, 1};
     float phi = 0;
-    std::uint16_t w[2] = {0, 0};
-    std::uint16_t cosThetaO = 0, cosThetaE = 0;  // top bit of cosThetaO: two-sided
-    std::uint16_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    float cosThetaO = 1, sinThetaO = 0, cosThetaE = 0;
+    bool twoSided = false;
+
+    // An upper bound of phi·cos θ'/d² · |cos θi| over the bounded emitters, seen from p (surface
+    // normal n, or zero off surfaces): zero only where no bounded emitter can reach p.
+    float importance(const Vec3f& p, const Vec3f& n) const;
   };
   struct Node {
-    CompactBounds bounds;
+    NodeBounds bounds;
     std::uint32_t childOrLight : 31;  // second child (the first follows the node) or the light
     std::uint32_t isLeaf : 1;
   };
@@ -44,7 +51,7 @@ class BvhLightSampler final : public LightSampler {
   struct BuildItem;
   BuildBounds build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
                     std::uint64_t trail, int depth);
-  CompactBounds compact(const BuildBounds& b) const;
+  NodeBounds rounded(const BuildBounds& b) const;
   float importance(const Node& node, const LightSampleContext& ctx) const;
   // Probability of descending to the first child of interior node `node`.
   float firstChildProbability(std::uint32_t node, const LightSampleContext& ctx) const;

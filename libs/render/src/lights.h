@@ -42,10 +42,6 @@ struct LightBounds {
   Vec3f w{0, 0, 1};
   float cosThetaO = 1, cosThetaE = 0;
   bool twoSided = false;
-
-  // An upper bound of phi·cos θ'/d² · |cos θi| over the bounded emitters, seen from p (surface
-  // normal n, or zero off surfaces): zero only where no bounded emitter can reach p.
-  float importance(const Vec3f& p, const Vec3f& n) const;
 };
 
 class Light {

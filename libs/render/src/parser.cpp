@@ -701,6 +701,14 @@ class Parser {
 void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::path& lightCache,
                           bool rewrite, const std::function<bool()>& stopRequested,
                           const WarningSink& warn) {
+  if (scene.integrator.volumeReference) {
+    // Reference mode samples no VolumeLight faces, so their powers would steer nothing.
+    for (const auto& volume : scene.volumes) volume->attach(*scene.accel);
+    if (!lightCache.empty() && !scene.volumes.empty() && warn)
+      warn("warning: --light-cache " + lightCache.string() +
+           " is not used: Integrator \"string volumemode\" \"reference\" needs no face powers");
+    return;
+  }
   std::optional<LightCache> cache;
   std::uint64_t geometry = 0;
   if (!lightCache.empty()) {
