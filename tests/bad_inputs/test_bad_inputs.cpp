@@ -645,6 +645,19 @@ TEST_F(Warning, ZeroPowerIsNamed) {
       << out;
 }
 
+// Reference mode samples no VolumeLight faces: no power estimate, and a light cache is unused.
+TEST_F(Warning, ReferenceModeNamesAnUnusedLightCache) {
+  molten::writeGrids(dir_ / "g.vdb", {filledGrid<openvdb::FloatGrid>("emission", 1.f)});
+  std::string scene = volumeScene("g.vdb", "emission");
+  scene.insert(0, "Integrator \"path\" \"string volumemode\" \"reference\"\n");
+  const std::string out = renderWarnings(scene, "--light-cache l.cache");
+  EXPECT_NE(out.find("warning: --light-cache l.cache is not used: Integrator \"string volumemode\" "
+                     "\"reference\" needs no face powers"),
+            std::string::npos)
+      << out;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "l.cache"));
+}
+
 // "rgb L" on grids that ignore it, kelvin in an emission grid and emission in a temperature grid.
 TEST_F(Warning, ValuesAndParametersThatDoNotFitTheGrid) {
   const std::vector<std::pair<openvdb::GridBase::Ptr, std::string>> cases = {
