@@ -1,4 +1,5 @@
-# What `cmake --install` puts under the prefix: the tools of apps/ and molten-farm in bin/, the
+# What `cmake --install` puts under the prefix: the tools of apps/ and molten-farm in bin/ (with
+# the scripts' helper moltenlib.py in share/molten/, where molten-farm looks for it), the
 # libraries in lib/, their public headers in include/molten/, and the CMake package
 # lib/cmake/molten (find_package(molten CONFIG) gives molten::core, molten::grid, ...).
 include(GNUInstallDirs)
@@ -24,6 +25,7 @@ function(molten_install_app exe)
 endfunction()
 
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/molten-farm DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/moltenlib.py DESTINATION ${CMAKE_INSTALL_DATADIR}/molten)
 
 install(EXPORT moltenTargets NAMESPACE molten:: DESTINATION ${MOLTEN_INSTALL_CMAKEDIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/moltenConfig.cmake.in

@@ -20,68 +20,48 @@ machine is shared with other jobs, so wall time here overstates a dedicated node
 import argparse
 import json
 import os
-import resource
 import shutil
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+import moltenlib
+
+ROOT = Path(moltenlib.ROOT)
 
 
-def run(cmd, **kw):
+def run(cmd):
     """Runs cmd; returns (wall seconds, CPU seconds of the child)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.monotonic()
-    subprocess.run(cmd, check=True, **kw)
-    wall = time.monotonic() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    _, wall, cpu = moltenlib.run_timed(cmd, check=True)
     return wall, cpu
 
 
-def tool(name, subdir):
-    for preset in ("release", "ci"):
-        p = ROOT / "build" / preset / "apps" / subdir / name
-        if p.is_file():
-            return str(p)
-    sys.exit(f"farm_scaling: {name} is not built (cmake --build --preset release)")
-
-
-def hero_scene(out, spp_hint, given):
-    """`given`, else data/scenes/snail.pbrt when it exists, else the preview scene at 2880x1920;
-    copied into `out` with its textures and the snail of scripts/run-default.sh (out/)."""
+def hero_scene(out, given):
+    """`given`, else data/scenes/snail.pbrt, copied into `out` with its textures and the snail of
+    scripts/run-default.sh (out/)."""
     out.mkdir(parents=True, exist_ok=True)
-    hero = Path(given) if given else ROOT / "data" / "scenes" / "snail.pbrt"
-    source = hero if hero.is_file() else ROOT / "data" / "scenes" / "snail-preview.pbrt"
+    source = Path(given) if given else ROOT / "data" / "scenes" / "snail.pbrt"
+    if not source.is_file():
+        moltenlib.fail(f"{source}: no such scene")
     text = source.read_text()
     if (source.parent / "textures").is_dir():
         shutil.copytree(source.parent / "textures", out / "textures", dirs_exist_ok=True)
-    if not hero.is_file():
-        text = text.replace('"integer xresolution" 480 "integer yresolution" 320',
-                            '"integer xresolution" 2880 "integer yresolution" 1920')
-        text = text.replace('"integer powersamples" 16', '"integer powersamples" 64')
-        text = text.replace('"integer pixelsamples" 16', f'"integer pixelsamples" {spp_hint}')
     scene = out / "hero.pbrt"
-    scene.write_text(text)
+    moltenlib.write_text(scene, text)
     # A quarter-resolution copy for the tile cost map (molten-farm --tiles 8x8, then tilecost).
-    (out / "tilecost.pbrt").write_text(
-        text.replace('"integer xresolution" 2880 "integer yresolution" 1920',
-                     '"integer xresolution" 720 "integer yresolution" 480'))
+    moltenlib.write_text(out / "tilecost.pbrt", moltenlib.set_resolution(text, 720, 480, source))
     for f in ("snail.ply", "snail_emission.vdb"):
         if not (out / f).exists():
             src = ROOT / "out" / f
             if not src.exists():
-                sys.exit(f"farm_scaling: {src} is missing: run scripts/run-default.sh first")
+                moltenlib.fail(f"{src} is missing: run scripts/run-default.sh first")
             shutil.copy(src, out / f)
     return scene, source
 
 
 def measure(args):
     out = Path(args.out).resolve()
-    render, imgtool = tool("molten-render", "render"), tool("molten-imgtool", "imgtool")
-    scene, source = hero_scene(out, 1024, args.scene)
+    build = moltenlib.find_build(needs=["render", "imgtool"])
+    render, imgtool = moltenlib.tool_path(build, "render"), moltenlib.tool_path(build, "imgtool")
+    scene, source = hero_scene(out, args.scene)
     cache = out / "light.cache"
     m = {"scene": str(source), "machine_cores": os.cpu_count(),
          "load_average_at_start": os.getloadavg()[0]}
@@ -122,7 +102,7 @@ def measure(args):
     m["merges"] = merges
     for p in out.glob("copy-*.exr"):
         p.unlink()
-    (out / "measurements.json").write_text(json.dumps(m, indent=1) + "\n")
+    moltenlib.write_json(out / "measurements.json", m)
     print(json.dumps({key: (v if key == "merges" else {"wall": v.get("wall"), "cpu": v.get("cpu")})
                       for key, v in m.items() if isinstance(v, (dict, list))}, indent=1))
 
@@ -139,7 +119,7 @@ def tilecost(args):
     m = json.loads(Path(args.measurements).read_text())
     m["tile_rays"] = {"scene": plan["scene"], "spp": plan["spp"], "tiles": [tx, ty],
                       "rays": rays}
-    Path(args.measurements).write_text(json.dumps(m, indent=1) + "\n")
+    moltenlib.write_json(args.measurements, m)
     print(f"tile cost map {tx}x{ty} added to {args.measurements}")
 
 
@@ -245,9 +225,8 @@ def model(args):
         if tiled:
             r["tiled_efficiency"] = t1 / r["tiled_wall_s"] / r["nodes"]
     csv = Path(args.csv)
-    csv.parent.mkdir(parents=True, exist_ok=True)
     keys = list(rows[0].keys())
-    csv.write_text(",".join(keys) + "\n" + "".join(
+    moltenlib.write_text(csv, ",".join(keys) + "\n" + "".join(
         ",".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys) + "\n"
         for r in rows))
     under = next((r["nodes"] for r in rows if r["wall_s"] < 60), None)
@@ -303,7 +282,7 @@ def model(args):
     b.set_title("efficiency")
     b.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(args.png, dpi=110)
+    moltenlib.save_figure(fig, args.png)
     print(f"wrote {csv} and {args.png}")
 
 
@@ -314,8 +293,7 @@ def main():
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("measure", help="measure on this machine")
     m.add_argument("--out", default=str(ROOT / "out" / "scaling"))
-    m.add_argument("--scene", help="the hero scene (default: data/scenes/snail.pbrt, else the "
-                   "preview scene at 2880x1920 with powersamples 64)")
+    m.add_argument("--scene", help="the hero scene (default: data/scenes/snail.pbrt)")
     m.add_argument("--spp-sample", type=int, default=2, help="samples per pixel to time")
     m.add_argument("--merge-parts", default="2,8,32", help="part counts to merge")
     m.set_defaults(run=measure)

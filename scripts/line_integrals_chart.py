@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs bench_line_integrals, writes its figures as CSV and plots error versus time per segment.
 
-Usage (from the repository root, after building bench_line_integrals with the preset release or ci):
+Usage (after building bench_line_integrals with the preset release or ci):
     /usr/bin/python3 scripts/line_integrals_chart.py            # full run, a few minutes
     /usr/bin/python3 scripts/line_integrals_chart.py --quick    # toy settings, seconds
 
@@ -12,7 +12,6 @@ estimate, and the pooled bias, over many random numbers).
 """
 
 import argparse
-import csv
 import json
 import os
 import subprocess
@@ -23,6 +22,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+import moltenlib  # noqa: E402
 
 COLUMNS = ["field", "voxels_per_unit", "method", "steps", "ns_per_segment", "real_ns_per_segment",
            "cells_per_segment", "ns_per_cell", "rel_error", "stratified_bias",
@@ -75,27 +76,6 @@ def rows_from(report):
     return rows
 
 
-def write_atomically(path, write):
-    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path) or ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-def write_csv(rows, path):
-    def write(tmp):
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=COLUMNS)
-            w.writeheader()
-            w.writerows(rows)
-    write_atomically(path, write)
-
-
 def plot(rows, path, floor=1e-8):
     fields = sorted({r["field"] for r in rows}, reverse=True)  # smooth, noise
     voxels = sorted({r["voxels_per_unit"] for r in rows})
@@ -130,7 +110,7 @@ def plot(rows, path, floor=1e-8):
     fig.suptitle("Line integrals of a trilinear emission field: error versus time "
                  f"(points at {floor:g} are at or below float round-off)", fontsize=10)
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    moltenlib.save_figure(fig, path)
 
 
 def markdown_table(rows):
@@ -162,32 +142,29 @@ def markdown_table(rows):
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    root = os.path.dirname(here)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true", help="toy settings: coarse voxels, few chords (seconds)")
-    candidates = [os.path.join(root, f"build/{preset}/bench/grid/bench_line_integrals")
-                  for preset in ("release", "ci")]
-    default_bench = next((c for c in candidates if os.path.exists(c)), candidates[0])
-    p.add_argument("--bench", default=default_bench,
-                   help="the benchmark executable (default: the release, else the ci build: %(default)s)")
-    p.add_argument("--out-dir", default=os.path.join(root, "docs/charts"), help="where CSV and PNG go")
+    moltenlib.add_build_option(p)
+    p.add_argument("--bench", help="the benchmark executable (default: the build folder's)")
+    p.add_argument("--out-dir", default=os.path.join(moltenlib.ROOT, "docs/charts"),
+                   help="where CSV and PNG go")
     p.add_argument("--min-time", type=float, default=None,
                    help="Google Benchmark min time per benchmark in s (default 0.5, quick 0.01)")
     p.add_argument("--repetitions", type=int, default=3,
                    help="runs of each benchmark; the least CPU time counts (default %(default)s)")
     args = p.parse_args()
-    if not os.path.exists(args.bench):
-        sys.exit(f"{args.bench}: no such file; build it first: "
-                 "cmake --preset ci && cmake --build --preset ci --target bench_line_integrals")
+    if args.bench and not os.access(args.bench, os.X_OK):
+        moltenlib.fail(f"--bench {args.bench}: no such executable")
+    bench = args.bench or moltenlib.tool(moltenlib.find_build(args.build, ["line_integrals"]),
+                                         "line_integrals")
     min_time = args.min_time if args.min_time is not None else (0.01 if args.quick else 0.5)
-    rows = rows_from(run_benchmark(args.bench, args.quick, min_time, max(1, args.repetitions)))
+    rows = rows_from(run_benchmark(bench, args.quick, min_time, max(1, args.repetitions)))
     if not rows:
         sys.exit("the benchmark reported no line/ results")
     suffix = "_quick" if args.quick else ""
     csv_path = os.path.join(args.out_dir, f"line_integrals{suffix}.csv")
     png_path = os.path.join(args.out_dir, f"line_integrals{suffix}.png")
-    write_csv(rows, csv_path)
+    moltenlib.write_rows(csv_path, rows, COLUMNS)
     plot(rows, png_path)
     print(markdown_table(rows))
     print(f"wrote {csv_path} and {png_path}", file=sys.stderr)

@@ -11,6 +11,8 @@ import argparse
 import numpy as np
 from PIL import Image
 
+import moltenlib
+
 
 def value_noise(rng, shape, cells):
     """Smooth noise in [0, 1]: a random lattice of cells[0] x cells[1], bicubically smoothed."""
@@ -62,7 +64,8 @@ def main():
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
     rgb = wood(args.size[0], args.size[1], args.planks, args.seed)
-    Image.fromarray((rgb * 255 + 0.5).astype(np.uint8)).save(args.output, optimize=True)
+    image = Image.fromarray((rgb * 255 + 0.5).astype(np.uint8))
+    moltenlib.write_atomically(args.output, lambda tmp: image.save(tmp, format="PNG", optimize=True))
     print(f"{args.output}: {args.size[0]}x{args.size[1]}, {args.planks} planks, seed {args.seed}")
 
 

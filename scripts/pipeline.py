@@ -30,14 +30,14 @@ Run with /usr/bin/python3 (the system Python).
 
 import argparse
 import os
-import re
-import resource
 import shutil
 import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+import moltenlib
+
+ROOT = moltenlib.ROOT
 
 # The pixels-per-voxel the mesh pipeline uses by default: the voxel is this many pixels wide at
 # the part of the mesh nearest the camera. docs/charts/voxel_size.png (scripts/voxel_size_chart.py)
@@ -51,30 +51,16 @@ DEFAULT_HEIGHT_RULE = ["--rule", "height", "--axis", "y", "--bottom-value", "1",
                        "--ramp", "smoothstep"]
 DEFAULT_CSV = os.path.join(ROOT, "data/grids/sphere_3x3x3.csv")
 DEFAULT_CSV_ARGS = ["--voxel-size", "0.6666667", "--origin", "-1", "-1", "-1", "--cell-centered"]
-TOOLS = ["snail", "voxelize", "csv2vdb", "render", "imgtool", "mesh"]
 MESH_FORMATS = (".ply", ".obj", ".off", ".stl")
+# The tools a build must have to run each pipeline (molten-snail and molten-mesh are checked
+# when a step needs them).
+PIPELINE_TOOLS = {"mesh": ["voxelize", "render"], "csv": ["csv2vdb", "render"]}
 
 
 class StepFailed(Exception):
     def __init__(self, message, code):
         super().__init__(message)
         self.code = code
-
-
-def find_build(explicit):
-    """The build folder whose apps/ holds the tools: --build, else release, else ci."""
-    candidates = [os.path.abspath(explicit)] if explicit else [os.path.join(ROOT, "build/release"),
-                                              os.path.join(ROOT, "build/ci")]
-    for build in candidates:
-        if all(os.access(tool_path(build, t), os.X_OK) for t in ["voxelize", "csv2vdb", "render"]):
-            return build
-    sys.exit("pipeline: no build with molten-voxelize, molten-csv2vdb and molten-render in "
-             + " or ".join(candidates) + "; build first, e.g. cmake --preset release && "
-             "cmake --build --preset release")
-
-
-def tool_path(build, name):
-    return os.path.join(build, "apps", name, "molten-" + name)
 
 
 class Log:
@@ -93,13 +79,8 @@ class Log:
 
     def run(self, name, cmd, cwd=None):
         self.note(f"[{time.strftime('%H:%M:%S')}] {name}: {' '.join(cmd)}")
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        t0 = time.monotonic()
-        proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              text=True, errors="replace")
-        wall = time.monotonic() - t0
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        proc, wall, cpu = moltenlib.run_timed(cmd, cwd=cwd, stdout=subprocess.PIPE,
+                                              stderr=subprocess.STDOUT, text=True, errors="replace")
         self.file.write(proc.stdout)
         self.file.write(f"  -> exit {proc.returncode}, wall {wall:.2f} s, cpu {cpu:.2f} s\n")
         self.file.flush()
@@ -118,28 +99,12 @@ class Log:
                   + ", ".join(f"{n} {w:.1f}/{c:.1f}" for n, w, c in self.steps) + " wall/cpu s)")
 
 
-def scene_tokens(text):
-    """pbrt tokens of a scene text: quoted strings, brackets, bare words; comments dropped."""
-    text = re.sub(r'#[^\n]*', "", text)  # the project's scenes have no '#' inside strings
-    return re.findall(r'"[^"]*"|\[|\]|[^\s\[\]"]+', text)
-
-
-def set_resolution(text, width, height, scene):
-    """The scene text with its Film's x/y resolution replaced; fails when the Film lacks them."""
-    for axis, value in (("x", width), ("y", height)):
-        pattern = r'("integer %sresolution"\s*\[?\s*)\d+' % axis
-        text, n = re.subn(pattern, lambda m: m.group(1) + str(value), text)
-        if n != 1:
-            sys.exit(f"pipeline: {scene}: expected one \"integer {axis}resolution\" to replace, found {n}")
-    return text
-
-
 def read_scene(args):
     """The scene's text, with --resolution applied."""
     with open(args.scene, encoding="utf-8") as f:
         text = f.read()
     if args.resolution:
-        text = set_resolution(text, args.resolution[0], args.resolution[1], args.scene)
+        text = moltenlib.set_resolution(text, args.resolution[0], args.resolution[1], args.scene)
     return text
 
 
@@ -147,7 +112,7 @@ def glowing_files(text, scene):
     """(grid, shape type, shape's filename or None) of the scene's one AreaLightSource "volume":
     its "string filename" and the first Shape after it, which it lights."""
     lights, grid, pending = [], None, False
-    for directive, kind, name in scene_directives(text):
+    for directive, kind, name in moltenlib.scene_directives(text):
         if directive == "AreaLightSource":
             pending = kind == "volume"
             grid = name
@@ -160,26 +125,11 @@ def glowing_files(text, scene):
     return lights[0]
 
 
-def scene_directives(text):
-    """(directive, type, "string filename" or None) for every directive of the scene."""
-    tokens = scene_tokens(text)
-    found = []
-    for i, tok in enumerate(tokens):
-        if not tok.startswith('"') and tok[:1].isupper():
-            kind = tokens[i + 1].strip('"') if i + 1 < len(tokens) and tokens[i + 1].startswith('"') else None
-            found.append([tok, kind, None])
-        elif tok == '"string filename"' and found:
-            j = i + 1 + (tokens[i + 1] == "[" if i + 1 < len(tokens) else 0)
-            if j < len(tokens) and tokens[j].startswith('"'):
-                found[-1][2] = tokens[j].strip('"')
-    return [tuple(d) for d in found]
-
-
 def prepare_scene(args, log, text, made):
     """Copies the scene text and the files it names that sit beside it into args.out, except
     `made` (the names this run makes). Fails on a named file that is neither. Returns the copy."""
     source_dir = os.path.dirname(os.path.abspath(args.scene))
-    for directive, kind, name in scene_directives(text):
+    for directive, kind, name in moltenlib.scene_directives(text):
         if name is None or directive == "Film" or os.path.isabs(name) or name in made:
             continue
         source = os.path.join(source_dir, name)
@@ -193,8 +143,7 @@ def prepare_scene(args, log, text, made):
     for name in made:
         os.makedirs(os.path.dirname(os.path.join(args.out, name)), exist_ok=True)
     copy = os.path.join(args.out, os.path.basename(args.scene))
-    with open(copy, "w", encoding="utf-8") as f:
-        f.write(text)
+    moltenlib.write_text(copy, text)
     log.note(f"scene: {copy}" + (f" (Film {args.resolution[0]}x{args.resolution[1]})" if args.resolution else ""))
     return copy
 
@@ -204,7 +153,7 @@ def render(args, build, log, scene_copy):
     exr = os.path.join(args.out, stem + ".exr")
     png = os.path.join(args.out, stem + ".png")
     stats = os.path.join(args.out, stem + "-stats.json")
-    cmd = [tool_path(build, "render"), scene_copy, "--outfile", exr, "--png", png, "--stats", stats,
+    cmd = [moltenlib.tool(build, "render"), scene_copy, "--outfile", exr, "--png", png, "--stats", stats,
            "--quiet"]
     if args.spp:
         cmd += ["--spp", str(args.spp)]
@@ -235,7 +184,7 @@ def place_mesh(args, build, log, mesh):
         shutil.copyfile(args.mesh, mesh)
         log.note(f"mesh: copied {args.mesh} -> {mesh}")
     else:
-        log.run("mesh", [tool_path(build, "mesh"), "convert", args.mesh, mesh]
+        log.run("mesh", [moltenlib.tool(build, "mesh"), "convert", args.mesh, mesh]
                 + (["--normals"] if args.normals else []))
 
 
@@ -253,14 +202,14 @@ def run_mesh(args, extra, build, log):
     if args.mesh:
         place_mesh(args, build, log, mesh)
     elif make_mesh:
-        log.run("snail", [tool_path(build, "snail"), "-o", mesh, "--triangles", str(args.triangles)])
+        log.run("snail", [moltenlib.tool(build, "snail"), "-o", mesh, "--triangles", str(args.triangles)])
     if args.voxel_size:
         size = ["--voxel-size", str(args.voxel_size)]
     elif args.voxel_resolution:
         size = ["--resolution", str(args.voxel_resolution)]
     else:
         size = ["--camera", scene_copy, "--pixels-per-voxel", str(args.pixels_per_voxel)]
-    cmd = [tool_path(build, "voxelize"), mesh, "-o", grid, "--quiet"] + size + (extra or DEFAULT_HEIGHT_RULE)
+    cmd = [moltenlib.tool(build, "voxelize"), mesh, "-o", grid, "--quiet"] + size + (extra or DEFAULT_HEIGHT_RULE)
     if args.threads:
         cmd += ["--threads", str(args.threads)]
     log.run("voxelize", cmd)
@@ -273,7 +222,7 @@ def run_csv(args, extra, build, log):
     scene_copy = prepare_scene(args, log, text, {grid_name})
     csv = args.csv or DEFAULT_CSV
     options = extra if (extra or args.csv) else DEFAULT_CSV_ARGS
-    log.run("csv2vdb", [tool_path(build, "csv2vdb"), csv, os.path.join(args.out, grid_name),
+    log.run("csv2vdb", [moltenlib.tool(build, "csv2vdb"), csv, os.path.join(args.out, grid_name),
                         "--summary", "--quiet"] + options)
     return render(args, build, log, scene_copy)
 
@@ -299,7 +248,7 @@ def parser():
                         help="molten-render's per-face power cache: written if absent, else read")
     common.add_argument("--checkpoint-interval", type=float, metavar="SECONDS",
                         help="molten-render writes the image so far this often (for --resume)")
-    common.add_argument("--build", help="build folder with apps/ (default: build/release, else build/ci)")
+    moltenlib.add_build_option(common)
     mesh = sub.add_parser("mesh", parents=[common], help="mesh -> molten-voxelize -> molten-render",
                           description="mesh -> molten-voxelize -> molten-render; arguments after "
                           "'--' go to molten-voxelize (default: " + " ".join(DEFAULT_HEIGHT_RULE) + ")")
@@ -330,7 +279,7 @@ def main(argv):
     if not os.path.isfile(args.scene):
         sys.exit(f"pipeline: no scene {args.scene}")
     args.out = args.out or os.path.join(ROOT, "out", os.path.splitext(os.path.basename(args.scene))[0])
-    build = find_build(args.build)
+    build = moltenlib.find_build(args.build, PIPELINE_TOOLS[args.pipeline])
     os.makedirs(args.out, exist_ok=True)
     log = Log(os.path.join(args.out, "pipeline.log"))
     log.note(f"pipeline {args.pipeline}: {' '.join(sys.argv)}\ntools: {build}/apps")

@@ -35,6 +35,7 @@ EOF
 command_line="$*"
 spp=128
 out=$here/out/hero
+build=""
 pipeline_args=()
 render_args=()
 crop=()
@@ -48,7 +49,7 @@ while [ $# -gt 0 ]; do
     --triangles) pipeline_args+=(--triangles "$2"); shift 2 ;;
     --pixels-per-voxel) pipeline_args+=(--pixels-per-voxel "$2"); shift 2 ;;
     --threads) pipeline_args+=(--threads "$2"); render_args+=(--nthreads "$2"); shift 2 ;;
-    --build) pipeline_args+=(--build "$2"); build=$2; shift 2 ;;
+    --build) build=$2; shift 2 ;;
     *) echo "render-hero: unknown option '$1' (see --help)" >&2; exit 1 ;;
   esac
 done
@@ -66,10 +67,9 @@ if [ ${#crop[@]} -gt 0 ]; then
   pipeline_args+=(--cropwindow "${crop[@]}")
   render_args+=(--cropwindow "${crop[@]}")
 fi
-if [ -z "${build:-}" ]; then
-  build=$here/build/release
-  [ -x "$build/apps/render/molten-render" ] || build=$here/build/ci
-fi
+build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${build:+--build "$build"} \
+          snail voxelize render imgtool)
+pipeline_args+=(--build "$build")
 render=$build/apps/render/molten-render
 imgtool=$build/apps/imgtool/molten-imgtool
 mkdir -p "$out"

@@ -31,6 +31,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import NullFormatter, ScalarFormatter  # noqa: E402
 
 import chartlib  # noqa: E402
+import moltenlib  # noqa: E402
 
 SCENE = """# sampler_chart.py: a closed box, a ceiling light, a diffuse and a rough metal sphere
 LookAt 0 1 -3.4  0 1 0  0 1 0
@@ -89,10 +90,10 @@ def scene_text(sampler, width, height):
 def measure(args, work):
     def render(sampler, spp, seed, name):
         scene = os.path.join(work, name + ".pbrt")
-        chartlib.write_text(scene, scene_text(sampler, *args.resolution))
+        moltenlib.write_text(scene, scene_text(sampler, *args.resolution))
         exr = os.path.join(work, name + ".exr")
-        stats = chartlib.render(args.build_dir, scene, exr, spp, seed, args.threads)
-        return chartlib.rgb(*chartlib.read_exr(args.build_dir, exr)), stats["cpu_seconds"]
+        stats = chartlib.render(args.build, scene, exr, spp, seed, args.threads)
+        return chartlib.rgb(*chartlib.read_exr(args.build, exr)), stats["cpu_seconds"]
 
     half = args.reference_spp // 2
     a, _ = render("independent", half, 1001, "reference_a")
@@ -139,7 +140,7 @@ def plot(rows, path):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    chartlib.save_figure(fig, path)
+    moltenlib.save_figure(fig, path)
 
 
 def main():
@@ -147,8 +148,8 @@ def main():
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true",
                    help="toy settings: 32x32, 1..8 spp, reference 64 spp (seconds)")
-    p.add_argument("--out-dir", default=os.path.join(chartlib.ROOT, "docs/charts"))
-    p.add_argument("--build-dir", default=chartlib.default_build_dir())
+    p.add_argument("--out-dir", default=os.path.join(moltenlib.ROOT, "docs/charts"))
+    moltenlib.add_build_option(p)
     p.add_argument("--resolution", type=int, nargs=2, metavar=("W", "H"))
     p.add_argument("--spp", type=int, nargs="+", help="sample counts (default 1 2 4 ... 64)")
     p.add_argument("--reference-spp", type=int)
@@ -158,6 +159,7 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--work", help="folder for the renders (default: a temporary one, removed)")
     args = p.parse_args()
+    args.build = moltenlib.find_build(args.build, ["render", "exr2npy"])
     args.resolution = args.resolution or ([32, 32] if args.quick else [128, 128])
     args.spp = args.spp or ([1, 2, 4, 8] if args.quick else [1, 2, 4, 8, 16, 32, 64])
     args.reference_spp = args.reference_spp or (64 if args.quick else 1024)
@@ -170,7 +172,7 @@ def main():
             shutil.rmtree(work, ignore_errors=True)
     suffix = "_quick" if args.quick else ""
     os.makedirs(args.out_dir, exist_ok=True)
-    chartlib.write_rows(os.path.join(args.out_dir, f"samplers{suffix}.csv"), rows, COLUMNS)
+    moltenlib.write_rows(os.path.join(args.out_dir, f"samplers{suffix}.csv"), rows, COLUMNS)
     plot(rows, os.path.join(args.out_dir, f"samplers{suffix}.png"))
     print(f"sampler_chart: wrote samplers{suffix}.csv and .png in {args.out_dir}", file=sys.stderr)
 

@@ -37,6 +37,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import chartlib  # noqa: E402
+import moltenlib  # noqa: E402
 
 INTEGRATOR = 'Integrator "path"'
 VOLUME = 'AreaLightSource "volume"'
@@ -82,28 +83,17 @@ def configs(best):
     return out
 
 
-def best_light_sampler(build_dir, scene_text, work):
+def best_light_sampler(build, scene_text, work):
     """bvh when this molten-render has it, else power."""
     probe = os.path.join(work, "probe.pbrt")
-    text = chartlib.set_resolution(scene_text, 4, 4)
-    chartlib.write_text(probe, chartlib.set_params(text, INTEGRATOR, {"string lightsampler": '"bvh"'}))
-    p = subprocess.run([chartlib.tool(build_dir, "render"), probe, "--outfile",
+    text = moltenlib.set_resolution(scene_text, 4, 4, "the probe scene")
+    moltenlib.write_text(probe, moltenlib.set_params(text, INTEGRATOR, {"string lightsampler": '"bvh"'}))
+    p = subprocess.run([moltenlib.tool(build, "render"), probe, "--outfile",
                         os.path.join(work, "probe.exr"), "--spp", "1", "--quiet"], capture_output=True)
     if p.returncode == 0:
         return "bvh"
     print("note: this molten-render has no lightsampler bvh; the best sampler is power", file=sys.stderr)
     return "power"
-
-
-def regions_from_albedo(image, names, floor_albedo=None):
-    """Pixel masks from the reference's first-hit albedo AOV: glass (albedo 1), and either the
-    floor (albedo `floor_albedo`) or every other surface hit."""
-    albedo = np.stack([chartlib.channel(image, names, f"albedo.{c}") for c in "RGB"], axis=-1)
-    glass = np.all(np.abs(albedo - 1) < 0.02, axis=-1)
-    if floor_albedo is None:
-        return {"glass": glass, "surfaces": np.all(albedo > 0.01, axis=-1) & ~glass}
-    floor = np.all(np.abs(albedo - floor_albedo) < 0.02, axis=-1)
-    return {"glass": glass, "floor": floor}
 
 
 def sphere_setup(args, work):
@@ -112,25 +102,22 @@ def sphere_setup(args, work):
     text = (SPHERE_SCENE.replace("@SPHERE@", chartlib.trianglemesh(*chartlib.uv_sphere(400 if args.quick else 4000)))
             .replace("@HEIGHT@", f"{args.sphere_height:g}").replace("@RADIUS@", f"{args.sphere_radius:g}"))
     if args.quick:
-        text = chartlib.set_resolution(text, 48, 36)
+        text = moltenlib.set_resolution(text, 48, 36, "the sphere scene")
     return text, [work]
 
 
 def snail_setup(args, work):
-    """The snail scene (data/scenes/snail.pbrt when it exists, else snail-preview.pbrt) with its
-    mesh and emission field: out/snail.ply and out/snail_emission.vdb from scripts/run-default.sh,
-    else generated here the same way (in --quick: a small snail at a coarse voxel size)."""
-    scenes = os.path.join(chartlib.ROOT, "data/scenes")
-    scene = args.snail_scene or next(
-        os.path.join(scenes, f) for f in ("snail.pbrt", "snail-preview.pbrt")
-        if os.path.exists(os.path.join(scenes, f)))
-    out = os.path.join(chartlib.ROOT, "out")
+    """The snail scene (default data/scenes/snail.pbrt) with its mesh and emission field:
+    out/snail.ply and out/snail_emission.vdb from scripts/run-default.sh, else generated here
+    the same way (in --quick: a small snail at a coarse voxel size)."""
+    scene = args.snail_scene or os.path.join(moltenlib.ROOT, "data/scenes/snail.pbrt")
+    out = os.path.join(moltenlib.ROOT, "out")
     have = all(os.path.exists(os.path.join(out, f)) for f in ("snail.ply", "snail_emission.vdb"))
     data = out if have and not args.quick and not args.snail_triangles else work
     if data == work:
-        chartlib.run([chartlib.tool(args.build_dir, "snail"), "-o", os.path.join(work, "snail.ply"),
+        moltenlib.run([moltenlib.tool(args.build, "snail"), "-o", os.path.join(work, "snail.ply"),
                       "--triangles", str(3000 if args.quick else args.snail_triangles or 120000)])
-        chartlib.run([chartlib.tool(args.build_dir, "voxelize"), os.path.join(work, "snail.ply"),
+        moltenlib.run([moltenlib.tool(args.build, "voxelize"), os.path.join(work, "snail.ply"),
                       "-o", os.path.join(work, "snail_emission.vdb"), "--resolution",
                       "32" if args.quick else "256", "--rule", "height", "--axis", "y",
                       "--bottom-value", "1", "--top-value", "0.2", "--ramp", "smoothstep", "--quiet"])
@@ -138,9 +125,9 @@ def snail_setup(args, work):
         text = f.read()
     print(f"snail: {scene} with {data}/snail.ply and snail_emission.vdb", file=sys.stderr)
     if args.quick:
-        text = chartlib.set_resolution(text, 48, 32)
+        text = moltenlib.set_resolution(text, 48, 32, scene)
     elif args.snail_resolution:
-        text = chartlib.set_resolution(text, *args.snail_resolution)
+        text = moltenlib.set_resolution(text, *args.snail_resolution, scene)
     return text, [data, os.path.dirname(os.path.abspath(scene))]
 
 
@@ -161,13 +148,13 @@ def fit_mse(points):
 
 def measure(args, name, setup, work):
     text, search = setup(args, work)
-    text = chartlib.resolve_files(text, search)
-    best = args.light_sampler or best_light_sampler(args.build_dir, text, work)
+    text = moltenlib.resolve_files(text, search)
+    best = args.light_sampler or best_light_sampler(args.build, text, work)
     threads = args.threads
 
     def variant(label, integrator, volume):
         path = os.path.join(work, f"{name}_{label.replace(', ', '_').replace(' ', '_')}.pbrt")
-        chartlib.write_text(path, chartlib.set_params(chartlib.set_params(text, INTEGRATOR, integrator),
+        moltenlib.write_text(path, moltenlib.set_params(moltenlib.set_params(text, INTEGRATOR, integrator),
                                                       VOLUME, volume))
         return path
 
@@ -178,21 +165,21 @@ def measure(args, name, setup, work):
     halves = []
     for seed in (1001, 1002):
         exr = os.path.join(work, f"{name}_reference_{seed}.exr")
-        stats = chartlib.render(args.build_dir, ref_scene, exr, ref_spp // 2, seed, threads, aovs=True)
+        stats = chartlib.render(args.build, ref_scene, exr, ref_spp // 2, seed, threads, aovs=True)
         print(f"{name}: reference half, {ref_spp // 2} spp, {stats['cpu_seconds']:.1f} CPU s",
               file=sys.stderr)
-        halves.append(chartlib.read_exr(args.build_dir, exr))
+        halves.append(chartlib.read_exr(args.build, exr))
     names = halves[0][1]
     a, b = chartlib.rgb(*halves[0]), chartlib.rgb(*halves[1])
     reference = (a + b) / 2
     regions = {"image": np.ones(reference.shape[:2], bool)}
     if name == "sphere":
-        masks = regions_from_albedo(halves[0][0], names, floor_albedo=0.5)
+        masks = chartlib.regions_from_albedo(halves[0][0], names, floor_albedo=0.5)
         floor_lum = (reference @ [0.2126, 0.7152, 0.0722])[masks["floor"]]
         lit = (reference @ [0.2126, 0.7152, 0.0722]) >= 0.1 * np.percentile(floor_lum, 99)
         regions.update({"lit floor": masks["floor"] & lit, "glass": masks["glass"]})
     else:
-        regions.update(regions_from_albedo(halves[0][0], names))
+        regions.update(chartlib.regions_from_albedo(halves[0][0], names))
     ref_noise = {r: chartlib.mse(a, b, m) / 4 for r, m in regions.items()}
     print(f"{name}: regions " + ", ".join(f"{r} {int(m.sum())} px" for r, m in regions.items()),
           file=sys.stderr)
@@ -206,9 +193,9 @@ def measure(args, name, setup, work):
         scene = variant(label, integrator, volume)
         for spp in levels:
             exr = os.path.join(work, f"{name}_variant.exr")
-            stats = chartlib.render(args.build_dir, scene, exr, spp, seed, threads)
+            stats = chartlib.render(args.build, scene, exr, spp, seed, threads)
             seed += 1
-            image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
+            image = chartlib.rgb(*chartlib.read_exr(args.build, exr))
             row = {"scene": name, "method": label, "spp": spp,
                    "width": image.shape[1], "height": image.shape[0],
                    "cpu_seconds": round(stats["cpu_seconds"], 6),
@@ -260,7 +247,7 @@ def plot(rows, regions, path, title):
         ax.legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    chartlib.save_figure(fig, path)
+    moltenlib.save_figure(fig, path)
     plt.close(fig)
 
 
@@ -305,9 +292,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true", help="toy settings (tiny images, few spp): CI")
     p.add_argument("--scenes", nargs="+", default=["sphere", "snail"], choices=["sphere", "snail"])
-    p.add_argument("--build-dir", default=chartlib.default_build_dir(),
-                   help="where molten-render etc. are (default: build/release, else build/ci)")
-    p.add_argument("--out-dir", default=os.path.join(chartlib.ROOT, "docs/charts"))
+    moltenlib.add_build_option(p)
+    p.add_argument("--out-dir", default=os.path.join(moltenlib.ROOT, "docs/charts"))
     p.add_argument("--work-dir", help="keep the scene variants and reference images here "
                                       "(default: a temporary directory, removed)")
     p.add_argument("--threads", type=int, default=2)
@@ -322,12 +308,13 @@ def main():
                    help="of the sphere's centre above the floor (default 0.62: 0.02 above it)")
     p.add_argument("--methods", nargs="+", help="only these methods (names as in the CSV)")
     p.add_argument("--suffix", default="", help="appended to the output file names")
-    p.add_argument("--snail-scene", help="default data/scenes/snail.pbrt, else snail-preview.pbrt")
+    p.add_argument("--snail-scene", help="default data/scenes/snail.pbrt")
     p.add_argument("--snail-resolution", type=int, nargs=2, metavar=("W", "H"),
                    help="override the snail scene's film resolution")
     p.add_argument("--snail-triangles", type=int,
                    help="generate a snail of this many triangles instead of using out/snail.ply")
     args = p.parse_args()
+    args.build = moltenlib.find_build(args.build, ["render", "exr2npy", "snail", "voxelize"])
     suffix = ("_quick" if args.quick else "") + args.suffix
     work = args.work_dir or tempfile.mkdtemp(prefix="molten-speed-accuracy-")
     os.makedirs(work, exist_ok=True)
@@ -338,7 +325,7 @@ def main():
             columns = list(rows[0].keys())
             csv_path = os.path.join(args.out_dir, f"speed_accuracy_{name}{suffix}.csv")
             png_path = os.path.join(args.out_dir, f"speed_accuracy_{name}{suffix}.png")
-            chartlib.write_rows(csv_path, rows, columns)
+            moltenlib.write_rows(csv_path, rows, columns)
             spps = ", ".join(str(s) for s in dict.fromkeys(r["spp"] for r in rows))
             size = f"{rows[0]['width']}x{rows[0]['height']}"
             plot(rows, regions, png_path, f"{name} ({size}): RMSE against a {ref_spp}-spp reference versus "

@@ -20,7 +20,6 @@ import argparse
 import csv
 import io
 import itertools
-import json
 import os
 import shutil
 import sys
@@ -33,6 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import chartlib  # noqa: E402
+import moltenlib  # noqa: E402
 
 # A VolumeLight shape seen against a dim sky, alone (grazing, openmesh) or over a floor (power).
 HEADER = """LookAt @EYE@  @TARGET@  0 1 0
@@ -69,7 +69,7 @@ def relative_rmse(a, b, mask):
 
 
 def mode_scene(text, mode):
-    return chartlib.set_params(text, 'Integrator "path"', {"string volumemode": f'"{mode}"'})
+    return moltenlib.set_params(text, 'Integrator "path"', {"string volumemode": f'"{mode}"'})
 
 
 def finish_twin_axes(fig, ax, ax2, xlabel, title):
@@ -90,18 +90,18 @@ def render_both_modes(args, work, text, spp, ref_spp, aovs=False):
     out = {}
     for mode, n, seed in (("light", spp, 1), ("reference", ref_spp, 2)):
         path = os.path.join(work, f"{mode}.pbrt")
-        chartlib.write_text(path, mode_scene(text, mode))
+        moltenlib.write_text(path, mode_scene(text, mode))
         exr = os.path.join(work, f"{mode}.exr")
-        stats = chartlib.render(args.build_dir, path, exr, n, seed, args.threads, aovs=aovs)
-        out[mode] = chartlib.read_exr(args.build_dir, exr) + (stats,)
+        stats = chartlib.render(args.build, path, exr, n, seed, args.threads, aovs=aovs)
+        out[mode] = chartlib.read_exr(args.build, exr) + (stats,)
     return out
 
 
 # --- midpoint ---------------------------------------------------------------------------------
 
 def midpoint(args, work):
-    cmd = [chartlib.tool(args.build_dir, "midpoint_stability")] + (["--quick"] if args.quick else [])
-    text = chartlib.run(cmd)
+    cmd = [moltenlib.tool(args.build, "midpoint_stability")] + (["--quick"] if args.quick else [])
+    text = moltenlib.run(cmd)
     rows = list(csv.DictReader(io.StringIO(text)))
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
     for key in dict.fromkeys((r["field"], r["period_voxels"]) for r in rows):
@@ -153,27 +153,27 @@ def power(args, work):
         chartlib.emission_vdb(vdb, 8 if args.quick else 24,
                               lambda x, y, z: np.exp(sigma * rng.standard_normal(x.shape) - sigma ** 2 / 2))
         base = scene_text((0, 1.6, -3.6), 40, size, vdb, shape, floor=True)
-        base = chartlib.set_params(base, 'Integrator "path"', {"string lightsampler": f'"{args.light_sampler}"'})
+        base = moltenlib.set_params(base, 'Integrator "path"', {"string lightsampler": f'"{args.light_sampler}"'})
 
         # The power estimate integrates exactly whatever the light's integration; the renders
         # use exact integrals, and the default (stratified 4) beside them for the image panel.
         def with_samples(n, integration="exact"):
             path = os.path.join(work, f"power_{sigma}_{n}_{integration}.pbrt")
-            chartlib.write_text(path, chartlib.set_params(
+            moltenlib.write_text(path, moltenlib.set_params(
                 base, 'AreaLightSource "volume"',
                 {"integer powersamples": f"[{n}]", "string integration": f'"{integration}"'}))
             return path
 
         truth_scene = with_samples(truth_samples)
         ref_exr = os.path.join(work, "power_ref.exr")
-        truth = chartlib.render(args.build_dir, truth_scene, ref_exr, ref_spp, 999, args.threads)
+        truth = chartlib.render(args.build, truth_scene, ref_exr, ref_spp, 999, args.threads)
         truth = truth["volume_light_power"]
-        reference = chartlib.rgb(*chartlib.read_exr(args.build_dir, ref_exr))
+        reference = chartlib.rgb(*chartlib.read_exr(args.build, ref_exr))
         for n, integration in itertools.product(samples, ["exact", "stratified"]):
             exr = os.path.join(work, "power.exr")
-            stats = chartlib.render(args.build_dir, with_samples(n, integration), exr, spp, 1 + n,
+            stats = chartlib.render(args.build, with_samples(n, integration), exr, spp, 1 + n,
                                     args.threads)
-            image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
+            image = chartlib.rgb(*chartlib.read_exr(args.build, exr))
             everything = np.ones(image.shape[:2], bool)
             rows.append({"contrast_sigma": sigma, "powersamples": n, "integration": integration,
                          "total_power": stats["volume_light_power"], "reference_total_power": truth,
@@ -316,13 +316,13 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("chart", choices=list(CHARTS) + ["all"])
     p.add_argument("--quick", action="store_true", help="toy settings (tiny images, few samples): CI")
-    p.add_argument("--build-dir", default=chartlib.default_build_dir(),
-                   help="where molten-render etc. are (default: build/release, else build/ci)")
-    p.add_argument("--out-dir", default=os.path.join(chartlib.ROOT, "docs/charts"))
+    moltenlib.add_build_option(p)
+    p.add_argument("--out-dir", default=os.path.join(moltenlib.ROOT, "docs/charts"))
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--light-sampler", default="power", choices=["power", "bvh", "uniform"],
                    help="for the power chart (default power: it uses the estimates directly)")
     args = p.parse_args()
+    args.build = moltenlib.find_build(args.build, ["render", "exr2npy", "midpoint_stability"])
     suffix = "_quick" if args.quick else ""
     for name in CHARTS if args.chart == "all" else [args.chart]:
         work = tempfile.mkdtemp(prefix=f"molten-stability-{name}-")
@@ -332,8 +332,8 @@ def main():
             shutil.rmtree(work, ignore_errors=True)
         csv_path = os.path.join(args.out_dir, f"stability_{name}{suffix}.csv")
         png_path = os.path.join(args.out_dir, f"stability_{name}{suffix}.png")
-        chartlib.write_rows(csv_path, rows, columns)
-        chartlib.save_figure(fig, png_path)
+        moltenlib.write_rows(csv_path, rows, columns)
+        moltenlib.save_figure(fig, png_path)
         plt.close(fig)
         print(f"### stability: {name}\n{summary}\n")
         print(f"wrote {csv_path} and {png_path}", file=sys.stderr)

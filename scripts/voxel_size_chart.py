@@ -27,7 +27,6 @@ import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 import tempfile
 
@@ -37,35 +36,28 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import NullFormatter, ScalarFormatter  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import moltenlib  # noqa: E402
 import pipeline  # noqa: E402
-from line_integrals_chart import write_atomically  # noqa: E402
 
-ROOT = pipeline.ROOT
+ROOT = moltenlib.ROOT
 COLUMNS = ["pixels_per_voxel", "voxel_size", "active_voxels", "grid_mib", "voxelize_s",
            "setup_s", "render_s", "mse_same_seed", "relmse_same_seed", "mse_independent",
            "relmse_noise_subtracted", "relmse_noise_one_render", "ref_mean_square", "spp",
            "width", "height", "triangles", "reference_pixels_per_voxel"]
 
 
-def run(cmd):
-    print("  " + " ".join(cmd), file=sys.stderr, flush=True)
-    return subprocess.run(cmd, check=True, stdout=subprocess.PIPE, text=True).stdout
-
-
 def mse(imgtool, a, b):
-    out = run([imgtool, "diff", a, b])
+    out = moltenlib.run([imgtool, "diff", a, b], echo=True)
     return float(re.search(r"^MSE (\S+)", out, re.M).group(1))
 
 
 def black_image(render, scene_copy, out):
     """An all-zero image with the scene's Film: the scene up to WorldBegin, and an empty world."""
     with open(scene_copy, encoding="utf-8") as f:
-        head = f.read().split("WorldBegin")[0]
+        text = f.read()
     empty = os.path.join(os.path.dirname(out), "empty.pbrt")
-    with open(empty, "w", encoding="utf-8") as f:
-        f.write(head + "WorldBegin\n")
-    run([render, empty, "--outfile", out, "--spp", "1", "--quiet"])
+    moltenlib.write_text(empty, moltenlib.empty_world(text))
+    moltenlib.run([render, empty, "--outfile", out, "--spp", "1", "--quiet"], echo=True)
     return out
 
 
@@ -79,7 +71,7 @@ def voxelize_figures(log_path):
 
 
 def measure(args, build):
-    render, imgtool = pipeline.tool_path(build, "render"), pipeline.tool_path(build, "imgtool")
+    render, imgtool = moltenlib.tool(build, "render"), moltenlib.tool(build, "imgtool")
     ks = sorted(args.ppv)
     reference = ks[0]
     mesh = args.mesh
@@ -92,7 +84,7 @@ def measure(args, build):
         cmd += ["--mesh", mesh] if mesh else ["--triangles", str(args.triangles)]
         if args.threads:
             cmd += ["--threads", str(args.threads)]
-        run(cmd)
+        moltenlib.run(cmd, echo=True)
         if not mesh:
             mesh = os.path.join(out, "snail.ply")  # the others reuse the generated snail
         with open(os.path.join(out, "snail-stats.json"), encoding="utf-8") as f:
@@ -105,7 +97,7 @@ def measure(args, build):
            "--seed", "2", "--quiet"]
     if args.threads:
         cmd += ["--nthreads", str(args.threads)]
-    run(cmd)
+    moltenlib.run(cmd, echo=True)
     black = black_image(render, os.path.join(ref["out"], "snail.pbrt"),
                         os.path.join(args.work, "black.exr"))
     ref_square = mse(imgtool, ref["exr"], black)
@@ -131,13 +123,8 @@ def measure(args, build):
 
 
 def write_csv(rows, path):
-    def write(tmp):
-        with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=COLUMNS)
-            w.writeheader()
-            for r in rows:
-                w.writerow({c: (f"{r[c]:.6g}" if isinstance(r[c], float) else r[c]) for c in COLUMNS})
-    write_atomically(path, write)
+    moltenlib.write_rows(path, [{c: (f"{r[c]:.6g}" if isinstance(r[c], float) else r[c]) for c in COLUMNS}
+                                for r in rows], COLUMNS)
 
 
 def plot(rows, path, default_ppv):
@@ -181,7 +168,7 @@ def plot(rows, path, default_ppv):
         a.xaxis.set_major_formatter(ScalarFormatter())
         a.xaxis.set_minor_formatter(NullFormatter())
     fig.tight_layout()
-    write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    moltenlib.save_figure(fig, path)
 
 
 def main():
@@ -190,8 +177,7 @@ def main():
                    help="toy settings: a 2000-triangle snail, 64x40, 2 spp, two voxel sizes (seconds)")
     p.add_argument("--out-dir", default=os.path.join(ROOT, "docs/charts"), help="where CSV and PNG go")
     p.add_argument("--work", help="folder for the renders (default: a temporary folder, removed)")
-    p.add_argument("--build-dir", "--build", dest="build",
-                   help="build folder (default: build/release, else build/ci)")
+    moltenlib.add_build_option(p)
     p.add_argument("--resolution", type=int, nargs=2, metavar=("W", "H"))
     p.add_argument("--spp", type=int)
     p.add_argument("--triangles", type=int, default=20000, help="snail triangles (default 20000)")
@@ -219,7 +205,7 @@ def main():
     args.ppv = args.ppv or [0.5, 1, 2, 4, 8, 16]
     if len(args.ppv) < 2:
         sys.exit("voxel_size_chart: --ppv needs at least two values (the smallest is the reference)")
-    build = pipeline.find_build(args.build)
+    build = moltenlib.find_build(args.build, ["render", "imgtool", "snail", "voxelize"])
     temporary = args.work is None
     args.work = args.work or tempfile.mkdtemp(prefix="voxel_size_chart.")
     os.makedirs(args.work, exist_ok=True)

@@ -8,7 +8,7 @@ order; radius 73: 1.6 M rows, 30 MB; 136: 10.5 M rows, 199 MB), then times in th
 reporting wall time, MB/s, rows/s, CPU time and peak RSS (from wait4) of each, the output
 grid's in-memory size, and the load average before and after (the machine may be shared).
 
-Usage: bench/csv2vdb/csv2vdb_throughput.py [--build-dir build/release] [--radius 73 136] [--runs 3]
+Usage: bench/csv2vdb/csv2vdb_throughput.py [--build DIR] [--radius 73 136] [--runs 3]
 """
 import argparse
 import os
@@ -17,6 +17,10 @@ import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                "scripts"))
+import moltenlib  # noqa: E402
 
 BASELINE = r"""
 import sys, numpy as np, pyopenvdb as vdb
@@ -78,15 +82,15 @@ def bench_ball(args, tmp, gen, tool, radius):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build-dir", default="build/release")
+    moltenlib.add_build_option(ap)
     ap.add_argument("--radius", type=int, nargs="+", default=[73, 136],
                     help="ball radii in voxels (73: 30 MB, 136: 199 MB)")
     ap.add_argument("--runs", type=int, default=3, help="runs of molten-csv2vdb per thread count (best is reported)")
     ap.add_argument("--skip-baseline", action="store_true")
     args = ap.parse_args()
 
-    gen = os.path.join(args.build_dir, "bench/csv2vdb/molten-bench-gen-sparse-csv")
-    tool = os.path.join(args.build_dir, "apps/csv2vdb/molten-csv2vdb")
+    build = moltenlib.find_build(args.build, ["csv2vdb", "gen_sparse_csv"])
+    gen, tool = moltenlib.tool_path(build, "gen_sparse_csv"), moltenlib.tool_path(build, "csv2vdb")
     print(f"load average before the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     with tempfile.TemporaryDirectory(prefix="molten-bench-") as tmp:
         for radius in args.radius:

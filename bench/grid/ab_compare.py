@@ -11,14 +11,17 @@ with ns per dual cell (CPU time per segment / cells_per_segment) for each binary
 
 import argparse
 import json
-import subprocess
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                "scripts"))
+import moltenlib  # noqa: E402
 
 
 def run(exe, regex, min_time):
-    out = subprocess.run([exe, f"--benchmark_filter={regex}", "--benchmark_format=json",
-                          f"--benchmark_min_time={min_time}"],
-                         capture_output=True, text=True, check=True).stdout
+    out = moltenlib.run([exe, f"--benchmark_filter={regex}", "--benchmark_format=json",
+                         f"--benchmark_min_time={min_time}"])
     return json.loads(out)["benchmarks"]
 
 

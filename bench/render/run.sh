@@ -2,10 +2,10 @@
 # Renderer benchmark (docs/BENCHMARKS.md, section "Renderer"): for each scene, one process that
 # first traces bare incoherent rays with rtcIntersect1 on the scene's own Embree BVH and then
 # renders the scene (molten-bench-render), plus a whole-process molten-render run with --stats.
-# Usage: bench/render/run.sh [build-dir] [threads]
+# Usage: bench/render/run.sh [build-dir] [threads]   (default build/release, else build/ci; 1)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-build=${1:-$here/build/release}
+build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${1:+--build "$1"} render bench_render)
 threads=${2:-1}
 data=${MOLTEN_SHARED_DATA_DIR:-$here/../shared/data}
 out=$(mktemp -d)

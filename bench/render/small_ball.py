@@ -44,7 +44,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
                                 "scripts"))
 import chartlib  # noqa: E402
-from speed_accuracy_chart import regions_from_albedo  # noqa: E402
+import moltenlib  # noqa: E402
 
 INTEGRATOR = 'Integrator "path"'
 VOLUME = 'AreaLightSource "volume"'
@@ -78,8 +78,7 @@ def parse_args():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]))
-    p.add_argument("--build", dest="build_dir", default=None,
-                   help="build directory with apps/render/molten-render (default: build/release, else build/ci)")
+    moltenlib.add_build_option(p)
     p.add_argument("--quick", action="store_true",
                    help="toy settings (48x36, 4 spp, 2 seeds, 512-spp reference, 400 faces): checks the script")
     p.add_argument("--spp", type=int, default=32, help="samples per pixel of the measured renders (32)")
@@ -111,9 +110,9 @@ def parse_args():
     if args.quick:
         args.spp, args.seeds, args.reference_spp, args.check_spp, args.faces = 4, 2, 512, 64, 400
         args.resolution = args.resolution or [48, 36]
-    args.build_dir = args.build_dir or chartlib.default_build_dir()
+    args.build = moltenlib.find_build(args.build, ["render", "exr2npy"])
     suffix = "_quick" if args.quick else ""
-    args.csv = args.csv or os.path.join(chartlib.ROOT, "docs", "charts", f"small_ball{suffix}.csv")
+    args.csv = args.csv or os.path.join(moltenlib.ROOT, "docs", "charts", f"small_ball{suffix}.csv")
     return args
 
 
@@ -121,7 +120,7 @@ def ball_scene(args, work):
     chartlib.emission_vdb(os.path.join(work, "ball_emission.vdb"), 4, lambda x, y, z: np.ones_like(x))
     vertices, faces = chartlib.uv_sphere(args.faces)
     print(f"small ball: {len(faces)} faces", file=sys.stderr)
-    return chartlib.resolve_files(SCENE.replace("@SPHERE@", chartlib.trianglemesh(vertices, faces)), [work])
+    return moltenlib.resolve_files(SCENE.replace("@SPHERE@", chartlib.trianglemesh(vertices, faces)), [work])
 
 
 def write_scenes(args, work):
@@ -130,22 +129,22 @@ def write_scenes(args, work):
     (setup, not render time, but minutes of wall time on a 120K-face mesh) is made once."""
     if args.scene:
         with open(args.scene) as f:
-            text = chartlib.resolve_files(f.read(), [os.path.dirname(os.path.abspath(args.scene))])
+            text = moltenlib.resolve_files(f.read(), [os.path.dirname(os.path.abspath(args.scene))])
     else:
         text = ball_scene(args, work)
     if args.resolution:
-        text = chartlib.set_resolution(text, *args.resolution)
+        text = moltenlib.set_resolution(text, *args.resolution, args.scene or "the ball scene")
     if args.maxdepth:
-        text = chartlib.set_params(text, INTEGRATOR, {"integer maxdepth": f"[{args.maxdepth}]"})
+        text = moltenlib.set_params(text, INTEGRATOR, {"integer maxdepth": f"[{args.maxdepth}]"})
     scenes = {}
     for name, integrator, volume in MODES:
         if name not in args.modes:
             continue
-        variant = chartlib.set_params(text, INTEGRATOR, integrator)
+        variant = moltenlib.set_params(text, INTEGRATOR, integrator)
         if volume:
-            variant = chartlib.set_params(variant, VOLUME, volume)
+            variant = moltenlib.set_params(variant, VOLUME, volume)
         scene = os.path.join(work, f"scene_{name.replace(' ', '_')}.pbrt")
-        chartlib.write_text(scene, variant)
+        moltenlib.write_text(scene, variant)
         cache = "_".join(f"{k.split()[-1]}_{v}" for k, v in volume.items()) or "default"
         scenes[name] = (scene, os.path.join(work, f"light_{cache}.cache"))
     return scenes
@@ -153,7 +152,7 @@ def write_scenes(args, work):
 
 def render(args, mode_files, exr, spp, seed, aovs=False):
     scene, light_cache = mode_files
-    return chartlib.render(args.build_dir, scene, exr, spp, seed, args.threads, aovs=aovs, light_cache=light_cache)
+    return chartlib.render(args.build, scene, exr, spp, seed, args.threads, aovs=aovs, light_cache=light_cache)
 
 
 def render_halves(args, mode_files, spp, label, work, aovs=False):
@@ -163,7 +162,7 @@ def render_halves(args, mode_files, spp, label, work, aovs=False):
         exr = os.path.join(work, f"{label.replace(' ', '_')}_{seed}.exr")
         stats = render(args, mode_files, exr, spp // 2, seed, aovs=aovs)
         print(f"{label}: half of {spp} spp, {stats['cpu_seconds']:.1f} CPU s", file=sys.stderr)
-        halves.append(chartlib.read_exr(args.build_dir, exr))
+        halves.append(chartlib.read_exr(args.build, exr))
     return chartlib.rgb(*halves[0]), chartlib.rgb(*halves[1]), halves[0]
 
 
@@ -189,9 +188,9 @@ def main():
                                                          "reference", work, aovs=True)
         reference = (ref_a + ref_b) / 2
         if args.scene:
-            regions = {"image": np.ones(reference.shape[:2], bool), **regions_from_albedo(ref_image, names)}
+            regions = {"image": np.ones(reference.shape[:2], bool), **chartlib.regions_from_albedo(ref_image, names)}
         else:
-            regions = regions_from_albedo(ref_image, names, floor_albedo=0.5)
+            regions = chartlib.regions_from_albedo(ref_image, names, floor_albedo=0.5)
         ref_noise = {r: chartlib.mse(ref_a, ref_b, m) / 4 for r, m in regions.items()}
         print("regions: " + ", ".join(f"{r} {int(m.sum())} px" for r, m in regions.items()), file=sys.stderr)
 
@@ -210,7 +209,7 @@ def main():
             for seed in range(1, args.seeds + 1):
                 exr = os.path.join(work, f"{name.replace(' ', '_')}_{seed}.exr")
                 cpu.append(render(args, scenes[name], exr, args.spp, seed)["cpu_seconds"])
-                image = chartlib.rgb(*chartlib.read_exr(args.build_dir, exr))
+                image = chartlib.rgb(*chartlib.read_exr(args.build, exr))
                 for r, m in regions.items():
                     errors[r].append(chartlib.mse(image, reference, m))
                     means[r].append(region_mean(image, m))
@@ -237,7 +236,7 @@ def main():
 
     columns = ["mode", "region", "spp", "seeds", "mse_measured", "reference_noise", "mse", "mse_seed_spread",
                "render_cpu_seconds", "efficiency", "efficiency_vs_reference", "mean_relative_to_reference"]
-    chartlib.write_rows(args.csv, rows, columns)
+    moltenlib.write_rows(args.csv, rows, columns)
     print("| " + " | ".join(columns) + " |")
     print("|" + "---|" * len(columns))
     for row in rows:

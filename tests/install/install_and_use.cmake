@@ -1,5 +1,5 @@
-# The install_consumer test (cmake -P): installs the build BUILD_DIR into WORK_DIR/prefix, makes a
-# constant grid with the installed molten-csv2vdb, then configures, builds and runs CONSUMER_DIR
+# The install_consumer test (cmake -P): installs the build BUILD_DIR into WORK_DIR/prefix, runs the
+# installed molten-farm, makes a constant grid with the installed molten-csv2vdb, then configures, builds and runs CONSUMER_DIR
 # against the prefix with the compiler, generator and flags of the build (read from its cache).
 # Any failing step fails the test.
 function(run)
@@ -14,6 +14,8 @@ set(prefix ${WORK_DIR}/prefix)
 set(consumer ${WORK_DIR}/consumer)
 file(REMOVE_RECURSE ${prefix} ${consumer})
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+# The installed molten-farm finds its helper, moltenlib.py, under the prefix.
+run(${prefix}/bin/molten-farm --help OUTPUT_QUIET)
 
 # A dense 4×4×4 box of the value 2, voxel size 1, cell (0,0,0) centred on the origin.
 string(REPEAT "2\n" 64 cells)

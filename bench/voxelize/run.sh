@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Voxelization benchmark (docs/BENCHMARKS.md, "Voxelization"): molten-voxelize against a bare
 # OpenVDB meshToLevelSet call on the same mesh, at 256³ and 512³, with 1 and 2 threads.
-# Usage: scripts/bench-voxelize.sh [BUILD_DIR] [REPEATS]   (default build/release, 3)
+# Usage: bench/voxelize/run.sh [BUILD_DIR] [REPEATS]   (default build/release, else build/ci; 3)
 # Prints a Markdown table; each figure is the median of REPEATS runs.
 set -euo pipefail
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build=${1:-$here/build/release}
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${1:+--build "$1"} snail voxelize \
+          mesh_to_level_set)
 repeats=${2:-3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates every chart (PNG + the CSV behind it) with one command: the line-integral chart,
-# the speed-versus-accuracy charts, the stability charts, the sampler chart and, when it exists,
-# the voxel-size chart.
+# the speed-versus-accuracy charts, the stability charts, the sampler chart and the voxel-size
+# chart. Each chart script finds the build itself (scripts/moltenlib.py) unless --build-dir is given.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 usage() {
   cat <<USAGE
-Usage: scripts/make_charts.sh [--quick] [--out-dir DIR] [--build-dir DIR]
+Usage: scripts/make-charts.sh [--quick] [--out-dir DIR] [--build-dir DIR]
 Regenerates all charts into DIR (default docs/charts/), from executables in the build directory
 (default build/release, else build/ci; build it first: cmake --preset release &&
 cmake --build --preset release):
@@ -15,35 +15,30 @@ cmake --build --preset release):
   scripts/speed_accuracy_chart.py    RMSE versus render CPU time        speed_accuracy_{sphere,snail,sphere_small}.*
   scripts/stability_charts.py all    where methods fail                 stability_{midpoint,power,grazing,openmesh}.*
   scripts/sampler_chart.py           image error versus spp per sampler samplers.*
-  scripts/voxel_size_chart.py        image error versus voxel size      (when the script exists)
+  scripts/voxel_size_chart.py        image error versus voxel size      voxel_size.*
 --quick: toy settings (tiny images, few samples; about a minute or two), files named *_quick.*;
 this is what CTest runs (test charts_quick) so that the charts cannot rot.
 The full run takes about an hour on 2 shared cores. Stops at the first failing step.
 USAGE
 }
 
-quick=() out="$here/docs/charts" build=""
+quick=() out="$here/docs/charts" build=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=(--quick) ;;
     --out-dir) out=$2; shift ;;
-    --build-dir) build=$2; shift ;;
+    --build-dir) build=(--build-dir "$2"); shift ;;
     -h|--help) usage; exit 0 ;;
-    *) echo "make_charts.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
+    *) echo "make-charts.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
   esac
   shift
 done
-if [ -z "$build" ]; then
-  build="$here/build/release"
-  [ -x "$build/apps/render/molten-render" ] || build="$here/build/ci"
-fi
 mkdir -p "$out"
 py=/usr/bin/python3
-step() { echo "== make_charts: $*" >&2; "$@"; }
+step() { echo "== make-charts: $*" >&2; "$@"; }
 
-step "$py" "$here/scripts/line_integrals_chart.py" "${quick[@]}" --out-dir "$out" \
-  --bench "$build/bench/grid/bench_line_integrals"
-speed=("$py" "$here/scripts/speed_accuracy_chart.py" --out-dir "$out" --build-dir "$build")
+step "$py" "$here/scripts/line_integrals_chart.py" "${quick[@]}" --out-dir "$out" "${build[@]}"
+speed=("$py" "$here/scripts/speed_accuracy_chart.py" --out-dir "$out" "${build[@]}")
 if [ ${#quick[@]} -gt 0 ]; then
   step "${speed[@]}" --quick
 else
@@ -53,15 +48,7 @@ else
   step "${speed[@]}" --scenes sphere --sphere-radius 0.2 --sphere-height 1.2 --suffix _small \
     --methods "reference mode" "power, exact" "bvh, exact" --reference-spp 512
 fi
-step "$py" "$here/scripts/stability_charts.py" all "${quick[@]}" --out-dir "$out" --build-dir "$build"
-step "$py" "$here/scripts/sampler_chart.py" "${quick[@]}" --out-dir "$out" --build-dir "$build"
-voxel="$here/scripts/voxel_size_chart.py"
-if [ -f "$voxel" ]; then
-  help=$("$py" "$voxel" --help)
-  args=()
-  case "$help" in *--quick*) args+=("${quick[@]}") ;; esac
-  case "$help" in *--out-dir*) args+=(--out-dir "$out") ;; esac
-  case "$help" in *--build-dir*) args+=(--build-dir "$build") ;; esac
-  step "$py" "$voxel" "${args[@]}"
-fi
-echo "make_charts: charts are in $out" >&2
+step "$py" "$here/scripts/stability_charts.py" all "${quick[@]}" --out-dir "$out" "${build[@]}"
+step "$py" "$here/scripts/sampler_chart.py" "${quick[@]}" --out-dir "$out" "${build[@]}"
+step "$py" "$here/scripts/voxel_size_chart.py" "${quick[@]}" --out-dir "$out" "${build[@]}"
+echo "make-charts: charts are in $out" >&2

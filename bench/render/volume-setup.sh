@@ -2,10 +2,10 @@
 # VolumeLight setup time (docs/BENCHMARKS.md, section "VolumeLight setup"): a 120K-triangle
 # glass sphere with a uniform emission field, rendered at 1 spp so that the time is the scene
 # setup (PLY, VDB, Embree BVH and the per-face power estimate with powersamples 64).
-# Usage: bench/render/volume_setup.sh [build-dir] [threads]
+# Usage: bench/render/volume-setup.sh [build-dir] [threads]   (default build/release, else build/ci; 2)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
-build=${1:-$here/build/release}
+build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${1:+--build "$1"} render)
 threads=${2:-2}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
