@@ -25,7 +25,8 @@ function(molten_install_app exe)
 endfunction()
 
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/molten-farm DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/scripts/moltenlib.py DESTINATION ${CMAKE_INSTALL_DATADIR}/molten)
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/moltenlib.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/molten)
 
 install(EXPORT moltenTargets NAMESPACE molten:: DESTINATION ${MOLTEN_INSTALL_CMAKEDIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/moltenConfig.cmake.in

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates every chart (PNG + the CSV behind it) with one command: the line-integral chart,
 # the speed-versus-accuracy charts, the stability charts, the sampler chart and the voxel-size
-# chart. Each chart script finds the build itself (scripts/moltenlib.py) unless --build-dir is given.
+# chart. Each chart script finds the build itself (scripts/moltenlib.py) unless given one.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 

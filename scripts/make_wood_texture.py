@@ -65,7 +65,8 @@ def main():
     args = parser.parse_args()
     rgb = wood(args.size[0], args.size[1], args.planks, args.seed)
     image = Image.fromarray((rgb * 255 + 0.5).astype(np.uint8))
-    moltenlib.write_atomically(args.output, lambda tmp: image.save(tmp, format="PNG", optimize=True))
+    moltenlib.write_atomically(args.output,
+                               lambda tmp: image.save(tmp, format="PNG", optimize=True))
     print(f"{args.output}: {args.size[0]}x{args.size[1]}, {args.planks} planks, seed {args.seed}")
 
 

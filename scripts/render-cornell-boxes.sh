@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
 # Renders the shared pbrt-v4 Cornell boxes (../shared/data/pbrt/cornell-box/*.pbrt) into out/ as
 # EXR + PNG + stats JSON. Usage: scripts/render-cornell-boxes.sh [spp] [build-dir]
+# (default 64 spp; build/release, else build/ci)
 set -euo pipefail
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,4p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 spp=${1:-64}
-build=${2:-$here/build/release}
+build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${2:+--build "$2"} render)
 data=${MOLTEN_SHARED_DATA_DIR:-$here/../shared/data}
 mkdir -p "$here/out"
 found=0

@@ -123,8 +123,9 @@ def measure(args, build):
 
 
 def write_csv(rows, path):
-    moltenlib.write_rows(path, [{c: (f"{r[c]:.6g}" if isinstance(r[c], float) else r[c]) for c in COLUMNS}
-                                for r in rows], COLUMNS)
+    formatted = [{c: (f"{r[c]:.6g}" if isinstance(r[c], float) else r[c]) for c in COLUMNS}
+                 for r in rows]
+    moltenlib.write_rows(path, formatted, COLUMNS)
 
 
 def plot(rows, path, default_ppv):

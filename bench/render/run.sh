@@ -4,6 +4,10 @@
 # renders the scene (molten-bench-render), plus a whole-process molten-render run with --stats.
 # Usage: bench/render/run.sh [build-dir] [threads]   (default build/release, else build/ci; 1)
 set -euo pipefail
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${1:+--build "$1"} render bench_render)
 threads=${2:-1}

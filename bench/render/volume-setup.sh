@@ -2,8 +2,13 @@
 # VolumeLight setup time (docs/BENCHMARKS.md, section "VolumeLight setup"): a 120K-triangle
 # glass sphere with a uniform emission field, rendered at 1 spp so that the time is the scene
 # setup (PLY, VDB, Embree BVH and the per-face power estimate with powersamples 64).
-# Usage: bench/render/volume-setup.sh [build-dir] [threads]   (default build/release, else build/ci; 2)
+# Usage: bench/render/volume-setup.sh [build-dir] [threads]
+# (default build/release, else build/ci; 2 threads)
 set -euo pipefail
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${1:+--build "$1"} render)
 threads=${2:-2}

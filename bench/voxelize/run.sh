@@ -4,6 +4,10 @@
 # Usage: bench/voxelize/run.sh [BUILD_DIR] [REPEATS]   (default build/release, else build/ci; 3)
 # Prints a Markdown table; each figure is the median of REPEATS runs.
 set -euo pipefail
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 build=$(/usr/bin/python3 "$here/scripts/moltenlib.py" build ${1:+--build "$1"} snail voxelize \
           mesh_to_level_set)

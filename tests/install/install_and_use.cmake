@@ -1,7 +1,7 @@
 # The install_consumer test (cmake -P): installs the build BUILD_DIR into WORK_DIR/prefix, runs the
-# installed molten-farm, makes a constant grid with the installed molten-csv2vdb, then configures, builds and runs CONSUMER_DIR
-# against the prefix with the compiler, generator and flags of the build (read from its cache).
-# Any failing step fails the test.
+# installed molten-farm, makes a constant grid with the installed molten-csv2vdb, then configures,
+# builds and runs CONSUMER_DIR against the prefix with the compiler, generator and flags of the
+# build (read from its cache). Any failing step fails the test.
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE status)
   if(NOT status EQUAL 0)
