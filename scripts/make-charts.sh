@@ -7,10 +7,10 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 usage() {
   cat <<USAGE
-Usage: scripts/make-charts.sh [--quick] [--out-dir DIR] [--build-dir DIR]
-Regenerates all charts into DIR (default docs/charts/), from executables in the build directory
-(default build/release, else build/ci; build it first: cmake --preset release &&
-cmake --build --preset release):
+Usage: scripts/make-charts.sh [--quick] [--out-dir DIR] [--build BUILD]
+Regenerates all charts into DIR (default docs/charts/), from executables in BUILD (also spelled
+--build-dir; default build/release, else build/ci, whichever has them; build it first:
+cmake --preset release && cmake --build --preset release):
   scripts/line_integrals_chart.py    line-integral error versus cost   line_integrals.*
   scripts/speed_accuracy_chart.py    RMSE versus render CPU time        speed_accuracy_{sphere,snail,sphere_small}.*
   scripts/stability_charts.py all    where methods fail                 stability_{midpoint,power,grazing,openmesh}.*
@@ -27,7 +27,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --quick) quick=(--quick) ;;
     --out-dir) out=$2; shift ;;
-    --build-dir) build=(--build-dir "$2"); shift ;;
+    --build|--build-dir) build=(--build "$2"); shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "make-charts.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
   esac
