@@ -7,6 +7,7 @@ phase; rings are darker late wood. Deterministic (fixed seed), so the committed 
 regenerated exactly:  /usr/bin/python3 scripts/make_wood_texture.py [-o FILE] [--size W H]
 """
 import argparse
+import os
 
 import numpy as np
 from PIL import Image
@@ -58,7 +59,8 @@ def wood(width, height, planks, seed):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("-o", "--output", default="data/scenes/textures/wood.png")
+    parser.add_argument("-o", "--output",
+                        default=os.path.join(moltenlib.ROOT, "data/scenes/textures/wood.png"))
     parser.add_argument("--size", type=int, nargs=2, default=[1024, 512], metavar=("W", "H"))
     parser.add_argument("--planks", type=int, default=5)
     parser.add_argument("--seed", type=int, default=7)
