@@ -7,9 +7,12 @@ phase; rings are darker late wood. Deterministic (fixed seed), so the committed 
 regenerated exactly:  /usr/bin/python3 scripts/make_wood_texture.py [-o FILE] [--size W H]
 """
 import argparse
+import os
 
 import numpy as np
 from PIL import Image
+
+import moltenlib
 
 
 def value_noise(rng, shape, cells):
@@ -56,13 +59,16 @@ def wood(width, height, planks, seed):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("-o", "--output", default="data/scenes/textures/wood.png")
+    parser.add_argument("-o", "--output",
+                        default=os.path.join(moltenlib.ROOT, "data/scenes/textures/wood.png"))
     parser.add_argument("--size", type=int, nargs=2, default=[1024, 512], metavar=("W", "H"))
     parser.add_argument("--planks", type=int, default=5)
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
     rgb = wood(args.size[0], args.size[1], args.planks, args.seed)
-    Image.fromarray((rgb * 255 + 0.5).astype(np.uint8)).save(args.output, optimize=True)
+    image = Image.fromarray((rgb * 255 + 0.5).astype(np.uint8))
+    moltenlib.write_atomically(args.output,
+                               lambda tmp: image.save(tmp, format="PNG", optimize=True))
     print(f"{args.output}: {args.size[0]}x{args.size[1]}, {args.planks} planks, seed {args.seed}")
 
 
