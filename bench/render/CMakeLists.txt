@@ -5,7 +5,7 @@ target_include_directories(molten-bench-render PRIVATE ${MOLTEN_RENDER_INTERNAL_
 molten_target_defaults(molten-bench-render)
 add_executable(molten-bench-light-sampler bench_light_sampler.cpp)
 target_link_libraries(molten-bench-light-sampler PRIVATE molten::render molten::grid
-                      benchmark::benchmark)
+                      benchmark::benchmark embree OpenVDB::openvdb)
 target_include_directories(molten-bench-light-sampler
                            PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR} ${PROJECT_SOURCE_DIR}/tests/render)
 molten_target_defaults(molten-bench-light-sampler)
