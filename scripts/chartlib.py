@@ -2,8 +2,8 @@
 reading its EXR as numpy, image regions, error metrics and test geometry (a UV sphere and its
 emission grid).
 
-Used by scripts/speed_accuracy_chart.py, scripts/stability_charts.py, scripts/sampler_chart.py
-and bench/render/small_ball.py (system /usr/bin/python3).
+Used by scripts/speed_accuracy_chart.py, scripts/stability_charts.py, scripts/sampler_chart.py,
+bench/render/small_ball.py and bench/render/glassblower.py (system /usr/bin/python3).
 """
 
 import json
@@ -66,6 +66,21 @@ def mse(a, b, mask=None):
     """Mean over pixels (inside `mask`) and R, G, B of the squared difference."""
     d = (a - b) ** 2
     return float(d[mask].mean() if mask is not None else d.mean())
+
+
+def fit_mse(points):
+    """MSE(t) ≈ b + c/t by least squares over (t, mse) points, b and c >= 0: b is the bias floor."""
+    t = np.array([max(p[0], 1e-6) for p in points])
+    m = np.array([p[1] for p in points])
+    if len(points) == 1:
+        return 0.0, float(m[0] * t[0])
+    a = np.stack([np.ones_like(t), 1 / t], axis=1)
+    b, c = np.linalg.lstsq(a / m[:, None], np.ones_like(m), rcond=None)[0]  # relative residuals
+    if b < 0:
+        b, c = 0.0, float(np.sum(m / t) / np.sum(1 / t ** 2))
+    if c < 0:
+        b, c = float(np.min(m)), 0.0
+    return float(b), float(c)
 
 
 def uv_sphere(triangles):

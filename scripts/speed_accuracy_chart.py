@@ -131,21 +131,6 @@ def snail_setup(args, work):
     return text, [data, os.path.dirname(os.path.abspath(scene))]
 
 
-def fit_mse(points):
-    """MSE(t) ≈ b + c/t by least squares over (t, mse) points, b and c >= 0: b is the bias floor."""
-    t = np.array([max(p[0], 1e-6) for p in points])
-    m = np.array([p[1] for p in points])
-    if len(points) == 1:
-        return 0.0, float(m[0] * t[0])
-    a = np.stack([np.ones_like(t), 1 / t], axis=1)
-    b, c = np.linalg.lstsq(a / m[:, None], np.ones_like(m), rcond=None)[0]  # relative residuals
-    if b < 0:
-        b, c = 0.0, float(np.sum(m / t) / np.sum(1 / t ** 2))
-    if c < 0:
-        b, c = float(np.min(m)), 0.0
-    return float(b), float(c)
-
-
 def measure(args, name, setup, work):
     text, search = setup(args, work)
     text = moltenlib.resolve_files(text, search)
@@ -217,7 +202,7 @@ def efficiency(rows, method, region):
         if r["method"] == method:
             m = float(r[f"rmse_{region}"]) ** 2 - float(r[f"reference_noise_rmse_{region}"]) ** 2
             pts.append((r["cpu_seconds"], max(m, 1e-30)))
-    return fit_mse(pts)
+    return chartlib.fit_mse(pts)
 
 
 def equal_time_ratio(rows, a, b, region):
