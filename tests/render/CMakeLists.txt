@@ -23,3 +23,5 @@ molten_test(test_mesh_convert SOURCES test_mesh_convert.cpp DEPS molten::render 
 target_include_directories(test_mesh_convert PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 target_compile_definitions(test_mesh_convert PRIVATE MOLTEN_MESH="$<TARGET_FILE:molten-mesh>")
 add_dependencies(test_mesh_convert molten-mesh)
+molten_test(test_shapes SOURCES test_shapes.cpp DEPS molten::render molten::grid)
+target_include_directories(test_shapes PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})

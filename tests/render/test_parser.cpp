@@ -90,7 +90,7 @@ TEST(Parser, LenientTurnsUnsupportedParametersIntoWarnings) {
       << warnings[0];
   // Unsupported types stay errors.
   EXPECT_NE(
-      errorOf(std::string(kHeader) + "Shape \"disk\"\n", options).find("unsupported shape type"),
+      errorOf(std::string(kHeader) + "Shape \"cone\"\n", options).find("unsupported shape type"),
       std::string::npos);
 }
 

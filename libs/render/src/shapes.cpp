@@ -1,5 +1,7 @@
 #include "shapes.h"
 
+#include "loop_subdivision.h"
+
 namespace molten::render {
 
 float TriangleMesh::area(std::uint32_t tri) const {
@@ -84,16 +86,21 @@ SurfaceInteraction Shape::interaction(std::uint32_t prim, float u, float v, cons
 
 namespace {
 
-void validateMesh(const TriangleMesh& mesh, const ParamList& params, const FileLocation& where,
-                  const std::string& what) {
-  if (mesh.p.empty()) throw InputError(where, what + " needs vertex positions \"point3 P\"");
-  for (std::uint32_t i : mesh.indices)
-    if (i >= mesh.p.size()) {
+void checkIndexRange(const std::vector<std::uint32_t>& indices, std::size_t vertexCount,
+                     const ParamList& params, const FileLocation& where, const std::string& what) {
+  for (std::uint32_t i : indices)
+    if (i >= vertexCount) {
       const Param* p = params.find("indices");
       throw InputError(p ? p->where : where, what + ": vertex index " + std::to_string(i) +
                                                  " is out of range (" +
-                                                 std::to_string(mesh.p.size()) + " vertices)");
+                                                 std::to_string(vertexCount) + " vertices)");
     }
+}
+
+void validateMesh(const TriangleMesh& mesh, const ParamList& params, const FileLocation& where,
+                  const std::string& what) {
+  if (mesh.p.empty()) throw InputError(where, what + " needs vertex positions \"point3 P\"");
+  checkIndexRange(mesh.indices, mesh.p.size(), params, where, what);
   if (!mesh.n.empty() && mesh.n.size() != mesh.p.size())
     throw InputError(where, what + ": \"normal N\" needs one normal per vertex");
   if (!mesh.uv.empty() && mesh.uv.size() != mesh.p.size())
@@ -121,10 +128,96 @@ std::vector<std::uint32_t> readIndices(const ParamList& params, const FileLocati
   return indices;
 }
 
+// Vertex normals as pbrt-v4 keeps them: transformed, not normalized (interpolation weighs them
+// by their lengths), and reversed by ReverseOrientation.
 void toWorld(TriangleMesh& mesh, const Transform& transform, bool reverseOrientation) {
   for (Vec3f& p : mesh.p) p = transform.point(p);
-  for (Vec3f& n : mesh.n) n = normalize(transform.normal(n));
+  for (Vec3f& n : mesh.n) n = reverseOrientation ? -transform.normal(n) : transform.normal(n);
   mesh.flipNormals = reverseOrientation != transform.swapsHandedness();
+}
+
+// Disks and cylinders become triangle meshes with their vertices on the exact surface and
+// kSegmentsPerTurn segments per full turn: the chords then deviate from the circle by at most
+// 1 - cos(pi / 512) = 1.9e-5 of its radius (under 0.04 pixel for a circle as wide as a 4K image)
+// and the area falls short by 2.5e-5 of it.
+constexpr int kSegmentsPerTurn = 512;
+
+int segmentsFor(float phiMax) {
+  return std::max(1, int(std::ceil(kSegmentsPerTurn * phiMax / (2 * kPi))));
+}
+
+// pbrt-v4's "phimax" in degrees, clamped as it clamps it, in radians; > 0.
+float readPhiMax(const ParamList& params, const std::string& what) {
+  const float degrees = std::clamp(params.getFloat("phimax", 360), 0.f, 360.f);
+  if (!(degrees > 0)) throw InputError(params.find("phimax")->where, what + ": phimax must be > 0");
+  return degrees * kPi / 180;
+}
+
+// pbrt-v4's disk: at z = height, between innerradius and radius, phi in [0, phimax]; normal +z,
+// u = phi / phimax, v = (radius - r) / (radius - innerradius).
+TriangleMesh diskMesh(const ParamList& params, const FileLocation& where, const std::string& what) {
+  const float radius = params.getFloat("radius", 1), inner = params.getFloat("innerradius", 0);
+  const float height = params.getFloat("height", 0), phiMax = readPhiMax(params, what);
+  if (!(inner >= 0 && radius > inner)) {
+    const Param* bad = params.find(inner < 0 ? "innerradius" : "radius");
+    throw InputError(bad ? bad->where : where, what + ": needs 0 <= innerradius < radius");
+  }
+  const int n = segmentsFor(phiMax);
+  TriangleMesh mesh;
+  auto ring = [&](float r, float v) {
+    for (int i = 0; i <= n; ++i) {
+      const float phi = phiMax * float(i) / float(n);
+      mesh.p.push_back({r * std::cos(phi), r * std::sin(phi), height});
+      mesh.uv.push_back({float(i) / float(n), v});
+    }
+  };
+  ring(radius, 0);
+  if (inner > 0) {
+    ring(inner, 1);
+  } else {
+    // One centre vertex per segment, with that segment's middle u.
+    for (int i = 0; i < n; ++i) {
+      mesh.p.push_back({0, 0, height});
+      mesh.uv.push_back({(float(i) + 0.5f) / float(n), 1});
+    }
+  }
+  // Counter-clockwise seen from +z, so that pbrt-v4's winding normal is +z.
+  const std::uint32_t centre = std::uint32_t(n + 1);
+  for (std::uint32_t i = 0; i < std::uint32_t(n); ++i) {
+    mesh.indices.insert(mesh.indices.end(), {centre + i, i, i + 1});
+    if (inner > 0) mesh.indices.insert(mesh.indices.end(), {centre + i, i + 1, centre + i + 1});
+  }
+  return mesh;
+}
+
+// pbrt-v4's cylinder: radius around the z axis from zmin to zmax, phi in [0, phimax]; normal
+// outward, u = phi / phimax, v = (z - zmin) / (zmax - zmin). Radial vertex normals shade it as
+// smoothly as the exact surface.
+TriangleMesh cylinderMesh(const ParamList& params, const FileLocation& where,
+                          const std::string& what) {
+  const float radius = params.getFloat("radius", 1), phiMax = readPhiMax(params, what);
+  const float z0 = params.getFloat("zmin", -1), z1 = params.getFloat("zmax", 1);
+  const float zMin = std::min(z0, z1), zMax = std::max(z0, z1);  // as pbrt-v4 orders them
+  if (!(radius > 0)) {
+    const Param* bad = params.find("radius");
+    throw InputError(bad ? bad->where : where, what + ": radius must be > 0");
+  }
+  if (!(zMax > zMin)) throw InputError(where, what + ": needs zmin != zmax");
+  const int n = segmentsFor(phiMax);
+  TriangleMesh mesh;
+  for (int i = 0; i <= n; ++i) {
+    const float phi = phiMax * float(i) / float(n), c = std::cos(phi), s = std::sin(phi);
+    const float u = float(i) / float(n);
+    mesh.p.insert(mesh.p.end(), {{radius * c, radius * s, zMin}, {radius * c, radius * s, zMax}});
+    mesh.n.insert(mesh.n.end(), {{c, s, 0}, {c, s, 0}});
+    mesh.uv.insert(mesh.uv.end(), {{u, 0}, {u, 1}});
+  }
+  // Bottom, bottom, top counter-clockwise seen from outside: the winding normal points out.
+  for (std::uint32_t i = 0; i < std::uint32_t(n); ++i) {
+    const std::uint32_t b0 = 2 * i, t0 = b0 + 1, b1 = b0 + 2, t1 = b0 + 3;
+    mesh.indices.insert(mesh.indices.end(), {b0, b1, t1, b0, t1, t0});
+  }
+  return mesh;
 }
 
 Sphere makeSphere(float radius, const Transform& transform, bool reverseOrientation,
@@ -177,13 +270,40 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
     TriangleMesh mesh = readPly(file, fileWhere);
     toWorld(mesh, transform, reverseOrientation);
     shape.geometry = std::move(mesh);
+  } else if (type == "disk" || type == "cylinder" || type == "loopsubdiv") {
+    TriangleMesh mesh;
+    if (type == "disk") {
+      mesh = diskMesh(params, where, what);
+    } else if (type == "cylinder") {
+      mesh = cylinderMesh(params, where, what);
+    } else {
+      const std::vector<Vec3f> p = params.getPoint3s("P");
+      if (p.empty()) throw InputError(where, what + " needs vertex positions \"point3 P\"");
+      const std::vector<std::uint32_t> indices = readIndices(params, where, 3, p.size(), what);
+      checkIndexRange(indices, p.size(), params, where, what);
+      const int levels = params.getInt("levels", 3);  // pbrt-v4's default
+      if (levels < 0)
+        throw InputError(params.find("levels")->where, what + ": levels must be >= 0");
+      if (memory) {
+        // Each level splits every triangle in four; a closed mesh has half as many vertices.
+        const double triangles = double(indices.size() / 3) * std::pow(4.0, levels);
+        memory->addGeometry(
+            triangleMeshBytes(std::size_t(triangles / 2) + p.size(), std::size_t(triangles)), where,
+            what);
+      }
+      mesh = loopSubdivide(p, indices, levels, where);
+    }
+    toWorld(mesh, transform, reverseOrientation);
+    shape.geometry = std::move(mesh);
   } else if (type == "sphere") {
     const float radius = params.getFloat("radius", 1);
     if (!(radius > 0)) throw InputError(params.find("radius")->where, "sphere radius must be > 0");
     shape.geometry = makeSphere(radius, transform, reverseOrientation, where);
   } else {
     throw InputError(
-        where, "unsupported shape type; supported: trianglemesh, plymesh, bilinearmesh, sphere",
+        where,
+        "unsupported shape type; supported: trianglemesh, plymesh, bilinearmesh, loopsubdiv, "
+        "sphere, disk, cylinder",
         type);
   }
   return shape;

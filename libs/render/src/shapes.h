@@ -1,6 +1,7 @@
 #pragma once
-// Shapes in world space: triangle meshes (from trianglemesh, plymesh and bilinearmesh) and exact
-// spheres, and the surface point a ray hit on them.
+// Shapes in world space: triangle meshes (from trianglemesh, plymesh, bilinearmesh, loopsubdiv,
+// and finely tessellated disks and cylinders) and exact spheres, and the surface point a ray hit
+// on them.
 
 #include <cstdint>
 #include <filesystem>
@@ -46,8 +47,8 @@ struct SurfaceInteraction {
 
 struct Shape {
   std::variant<TriangleMesh, Sphere> geometry;
-  const Material* material = nullptr;  // nullptr: "interface", no surface scattering
-  std::int64_t firstLight = -1;        // index of the light of primitive 0, if emissive
+  const Material* material = nullptr;     // nullptr: "interface", no surface scattering
+  std::int64_t firstLight = -1;           // index of the light of primitive 0, if emissive
   const VolumeEmitter* volume = nullptr;  // the emission inside, for AreaLightSource "volume"
   FileLocation where;
 
