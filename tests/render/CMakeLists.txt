@@ -25,3 +25,5 @@ target_compile_definitions(test_mesh_convert PRIVATE MOLTEN_MESH="$<TARGET_FILE:
 add_dependencies(test_mesh_convert molten-mesh)
 molten_test(test_shapes SOURCES test_shapes.cpp DEPS molten::render molten::grid)
 target_include_directories(test_shapes PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_test(test_materials SOURCES test_materials.cpp DEPS molten::render molten::grid)
+target_include_directories(test_materials PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})

@@ -232,8 +232,8 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
       "t.pbrt");
   const Material* m = scene.data().shapes[0].material;
   ASSERT_NE(m, nullptr);
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.1f, 0.1f})).R, molten::Rgb(1, 0, 0));
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.6f, 0.1f})).R, molten::Rgb(0, 0, 1));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.1f, 0.1f}, {}, {}})).R, molten::Rgb(1, 0, 0));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.6f, 0.1f}, {}, {}})).R, molten::Rgb(0, 0, 1));
   EXPECT_EQ(scene.data().shapes[1].material, nullptr);
   Scene glass = Scene::fromString(
       std::string(kHeader) +
@@ -280,9 +280,10 @@ TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
       "t.pbrt", dir);
   const Material* m = scene.data().shapes[0].material;
   EXPECT_TRUE(m->usesUv());
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.9f})).R, molten::Rgb(1, 0, 0));  // v high: top
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.1f})).R, molten::Rgb(0, 0, 1));
-  const molten::Rgb mid = std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.5f})).R;
+  // v high: top
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.5f, 0.9f}, {}, {}})).R, molten::Rgb(1, 0, 0));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.5f, 0.1f}, {}, {}})).R, molten::Rgb(0, 0, 1));
+  const molten::Rgb mid = std::get<DiffuseBxdf>(m->bxdf({{0.5f, 0.5f}, {}, {}})).R;
   EXPECT_NEAR(mid.r, 0.5f, 1e-6f);
   EXPECT_NEAR(mid.b, 0.5f, 1e-6f);
   EXPECT_NE(errorOf(std::string(kHeader) +

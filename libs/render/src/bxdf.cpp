@@ -123,6 +123,31 @@ float DiffuseBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
   return sameHemisphere(wo, wi) ? absCosTheta(wi) * kInvPi : 0;
 }
 
+// --- diffuse transmission ---
+
+Rgb DiffuseTransmissionBxdf::f(const Vec3f& wo, const Vec3f& wi) const {
+  return (sameHemisphere(wo, wi) ? R : T) * kInvPi;
+}
+
+std::optional<BsdfSample> DiffuseTransmissionBxdf::sample(const Vec3f& wo, float uc,
+                                                          Vec2f u) const {
+  const float pr = R.maxComponent(), pt = T.maxComponent();
+  if (pr + pt == 0) return std::nullopt;
+  Vec3f wi = sampleCosineHemisphere(u);
+  const bool reflect = uc < pr / (pr + pt);
+  // On wo's side for reflection, on the other for transmission.
+  if ((wo.z > 0) != reflect) wi.z = -wi.z;
+  const float pdf = absCosTheta(wi) * kInvPi * (reflect ? pr : pt) / (pr + pt);
+  if (pdf == 0) return std::nullopt;
+  return BsdfSample{(reflect ? R : T) * kInvPi, wi, pdf, false, !reflect};
+}
+
+float DiffuseTransmissionBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
+  const float pr = R.maxComponent(), pt = T.maxComponent();
+  if (pr + pt == 0) return 0;
+  return absCosTheta(wi) * kInvPi * (sameHemisphere(wo, wi) ? pr : pt) / (pr + pt);
+}
+
 // --- dielectric ---
 
 Rgb DielectricBxdf::f(const Vec3f& wo, const Vec3f& wi) const {
@@ -193,6 +218,23 @@ float DielectricBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
   if (reflection) return distribution.pdf(wo, wm) / (4 * absDot(wo, wm)) * R / (R + T);
   const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
   return distribution.pdf(wo, wm) * absDot(wi, wm) / denom * T / (R + T);
+}
+
+// --- thin dielectric ---
+
+std::optional<BsdfSample> ThinDielectricBxdf::sample(const Vec3f& wo, float uc, Vec2f) const {
+  float R = frDielectric(absCosTheta(wo), eta), T = 1 - R;
+  // The geometric series of the internal reflections: R + T^2 R / (1 - R^2) in all.
+  if (R < 1) {
+    R += T * T * R / (1 - R * R);
+    T = 1 - R;
+  }
+  if (uc < R / (R + T)) {
+    const Vec3f wi(-wo.x, -wo.y, wo.z);
+    return BsdfSample{Rgb(R / absCosTheta(wi)), wi, R / (R + T), true, false};
+  }
+  const Vec3f wi = -wo;
+  return BsdfSample{Rgb(T / absCosTheta(wi)), wi, T / (R + T), true, true};
 }
 
 // --- conductor ---

@@ -1,7 +1,7 @@
 #pragma once
 // BSDFs in the local shading frame (z = shading normal), following pbrt-v4's BxDFs: Lambertian
-// diffuse, dielectric (smooth or GGX rough) and conductor (smooth or GGX rough). Transmission
-// carries the radiance-mode 1/eta^2 factor (DESIGN §3).
+// diffuse, diffuse transmission, dielectric (smooth or GGX rough), thin dielectric and conductor
+// (smooth or GGX rough). Transmission carries the radiance-mode 1/eta^2 factor (DESIGN §3).
 
 #include <optional>
 #include <variant>
@@ -47,6 +47,16 @@ struct DiffuseBxdf {
   bool isSpecular() const { return false; }
 };
 
+// Lambertian reflection R and Lambertian transmission T to the other side (pbrt-v4's
+// DiffuseTransmissionBxDF); the side is sampled in proportion to the largest channel of each.
+struct DiffuseTransmissionBxdf {
+  Rgb R, T;
+  Rgb f(const Vec3f& wo, const Vec3f& wi) const;
+  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
+  float pdf(const Vec3f& wo, const Vec3f& wi) const;
+  bool isSpecular() const { return false; }
+};
+
 struct DielectricBxdf {
   float eta = 1.5f;
   TrowbridgeReitz distribution;
@@ -54,6 +64,16 @@ struct DielectricBxdf {
   std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
   float pdf(const Vec3f& wo, const Vec3f& wi) const;
   bool isSpecular() const { return eta == 1 || distribution.effectivelySmooth(); }
+};
+
+// A thin sheet of dielectric (pbrt-v4's ThinDielectricBxDF): the light reflected between its two
+// faces adds up to R' = 2R / (1 + R); what is transmitted leaves along -wo, undeviated.
+struct ThinDielectricBxdf {
+  float eta = 1.5f;
+  Rgb f(const Vec3f&, const Vec3f&) const { return {}; }
+  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
+  float pdf(const Vec3f&, const Vec3f&) const { return 0; }
+  bool isSpecular() const { return true; }
 };
 
 struct ConductorBxdf {
@@ -65,7 +85,8 @@ struct ConductorBxdf {
   bool isSpecular() const { return distribution.effectivelySmooth(); }
 };
 
-using Bxdf = std::variant<DiffuseBxdf, DielectricBxdf, ConductorBxdf>;
+using Bxdf = std::variant<DiffuseBxdf, DiffuseTransmissionBxdf, DielectricBxdf, ThinDielectricBxdf,
+                          ConductorBxdf>;
 
 // Unpolarized Fresnel reflectance of a dielectric interface; cosTheta_i < 0 means from inside.
 float frDielectric(float cosThetaI, float eta);

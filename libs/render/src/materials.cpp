@@ -1,8 +1,10 @@
 #include "materials.h"
 
+#include <bit>
 #include <cmath>
 
 #include "molten/render/image.h"
+#include "sampler.h"
 
 namespace molten::render {
 namespace {
@@ -128,14 +130,16 @@ std::shared_ptr<const RgbTexture> rgbOrTexture(const ParamList& params, const st
   return std::make_shared<ConstantTexture>(params.getRgb(name).value_or(fallback));
 }
 
+Rgb clamp01(const Rgb& c) {
+  return {std::clamp(c.r, 0.f, 1.f), std::clamp(c.g, 0.f, 1.f), std::clamp(c.b, 0.f, 1.f)};
+}
+
 class DiffuseMaterial final : public Material {
  public:
   explicit DiffuseMaterial(std::shared_ptr<const RgbTexture> reflectance)
       : reflectance_(std::move(reflectance)) {}
-  Bxdf bxdf(Vec2f uv) const override {
-    Rgb r = reflectance_->evaluate(uv);
-    r = {std::clamp(r.r, 0.f, 1.f), std::clamp(r.g, 0.f, 1.f), std::clamp(r.b, 0.f, 1.f)};
-    return DiffuseBxdf{r};
+  Bxdf bxdf(const MaterialContext& ctx) const override {
+    return DiffuseBxdf{clamp01(reflectance_->evaluate(ctx.uv))};
   }
   bool usesUv() const override { return !reflectance_->isConstant(); }
 
@@ -143,22 +147,64 @@ class DiffuseMaterial final : public Material {
   std::shared_ptr<const RgbTexture> reflectance_;
 };
 
-class DielectricMaterial final : public Material {
+// pbrt-v4's "diffusetransmission": reflectance and transmittance scaled, then clamped to [0, 1].
+class DiffuseTransmissionMaterial final : public Material {
  public:
-  explicit DielectricMaterial(DielectricBxdf bxdf) : bxdf_(bxdf) {}
-  Bxdf bxdf(Vec2f) const override { return bxdf_; }
+  DiffuseTransmissionMaterial(std::shared_ptr<const RgbTexture> reflectance,
+                              std::shared_ptr<const RgbTexture> transmittance, float scale)
+      : reflectance_(std::move(reflectance)),
+        transmittance_(std::move(transmittance)),
+        scale_(scale) {}
+  Bxdf bxdf(const MaterialContext& ctx) const override {
+    return DiffuseTransmissionBxdf{clamp01(reflectance_->evaluate(ctx.uv) * scale_),
+                                   clamp01(transmittance_->evaluate(ctx.uv) * scale_)};
+  }
+  bool usesUv() const override {
+    return !reflectance_->isConstant() || !transmittance_->isConstant();
+  }
 
  private:
-  DielectricBxdf bxdf_;
+  std::shared_ptr<const RgbTexture> reflectance_, transmittance_;
+  float scale_;
 };
 
-class ConductorMaterial final : public Material {
+// A material whose BxDF does not vary over the surface.
+template <class B>
+class UniformMaterial final : public Material {
  public:
-  explicit ConductorMaterial(ConductorBxdf bxdf) : bxdf_(bxdf) {}
-  Bxdf bxdf(Vec2f) const override { return bxdf_; }
+  explicit UniformMaterial(B bxdf) : bxdf_(bxdf) {}
+  Bxdf bxdf(const MaterialContext&) const override { return bxdf_; }
 
  private:
-  ConductorBxdf bxdf_;
+  B bxdf_;
+};
+
+// pbrt-v4's "mix": at each point one of the two materials, the second with probability
+// `amount`, chosen by a hash of the point and the outgoing direction (so the same hit always
+// gets the same material, whatever the thread or the sample order).
+class MixMaterial final : public Material {
+ public:
+  MixMaterial(const Material* first, const Material* second, float amount, std::uint64_t seed)
+      : first_(first), second_(second), amount_(amount), seed_(seed) {}
+  Bxdf bxdf(const MaterialContext& ctx) const override { return choose(ctx).bxdf(ctx); }
+  bool usesUv() const override { return first_->usesUv() || second_->usesUv(); }
+
+ private:
+  const Material& choose(const MaterialContext& ctx) const {
+    if (amount_ <= 0) return *first_;
+    if (amount_ >= 1) return *second_;
+    auto bits = [](float a, float b) {
+      return (std::uint64_t(std::bit_cast<std::uint32_t>(a)) << 32) |
+             std::bit_cast<std::uint32_t>(b);
+    };
+    const std::uint64_t h = hashValues(bits(ctx.p.x, ctx.p.y), bits(ctx.p.z, ctx.wo.x),
+                                       bits(ctx.wo.y, ctx.wo.z), seed_);
+    const float u = float(h >> 40) * 0x1p-24f;
+    return amount_ < u ? *first_ : *second_;
+  }
+  const Material *first_, *second_;
+  float amount_;
+  std::uint64_t seed_;
 };
 
 constexpr const char* kMetalNames = "metal-{Ag,Al,Au,Cu,CuZn}-{eta,k}";
@@ -189,6 +235,43 @@ TrowbridgeReitz readRoughness(const ParamList& params) {
     v = TrowbridgeReitz::roughnessToAlpha(v);
   }
   return {u, v};
+}
+
+// A dielectric's "eta": a float, or a named glass spectrum at its d-line index; > 0.
+float readEta(const ParamList& params, const std::string& type) {
+  const Param* etaParam = params.find("eta");
+  float eta;
+  if (etaParam && etaParam->type != "float") {
+    const auto rgb = params.getRgb("eta", namedGlassIor, kGlassNames);
+    if (!rgb || rgb->r != rgb->g || rgb->g != rgb->b)
+      throw InputError(etaParam->where, type + " eta must be a float or a named glass spectrum");
+    eta = rgb->g;
+  } else {
+    eta = params.getFloat("eta", 1.5f);
+  }
+  if (!(eta > 0)) throw InputError(params.find("eta")->where, type + " eta must be > 0");
+  return eta;
+}
+
+std::unique_ptr<Material> createMix(const ParamList& params, const FileLocation& where,
+                                    const NamedMaterialMap& namedMaterials) {
+  const std::vector<std::string> materials = params.getStrings("materials");
+  const Param* names = params.find("materials");
+  if (materials.size() != 2)
+    throw InputError(names ? names->where : where,
+                     "mix needs \"string materials\" naming two named materials");
+  const Material* chosen[2];
+  for (int i = 0; i < 2; ++i) {
+    auto it = namedMaterials.find(materials[i]);
+    if (it == namedMaterials.end())
+      throw InputError(names->where, "mix: undefined named material", materials[i]);
+    if (!it->second)
+      throw InputError(names->where, "mix: an \"interface\" cannot be mixed", materials[i]);
+    chosen[i] = it->second;
+  }
+  // The seed tells two mixes of the same materials apart (pbrt-v4 hashes their addresses).
+  const std::uint64_t seed = (std::uint64_t(where.line) << 20) ^ std::uint64_t(where.column);
+  return std::make_unique<MixMaterial>(chosen[0], chosen[1], params.getFloat("amount", 0.5f), seed);
 }
 
 }  // namespace
@@ -238,25 +321,16 @@ std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
 }
 
 std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
-                                         const FileLocation& where, const TextureMap& textures) {
+                                         const FileLocation& where, const TextureMap& textures,
+                                         const NamedMaterialMap& namedMaterials) {
   if (type == "diffuse")
     return std::make_unique<DiffuseMaterial>(
         rgbOrTexture(params, "reflectance", Rgb(0.5f), textures));
   if (type == "dielectric") {
     DielectricBxdf bxdf;
-    const Param* etaParam = params.find("eta");
-    if (etaParam && etaParam->type != "float") {
-      const auto eta = params.getRgb("eta", namedGlassIor, kGlassNames);
-      if (!eta || eta->r != eta->g || eta->g != eta->b)
-        throw InputError(etaParam->where,
-                         "dielectric eta must be a float or a named glass spectrum");
-      bxdf.eta = eta->g;
-    } else {
-      bxdf.eta = params.getFloat("eta", 1.5f);
-    }
-    if (!(bxdf.eta > 0)) throw InputError(params.find("eta")->where, "dielectric eta must be > 0");
+    bxdf.eta = readEta(params, type);
     bxdf.distribution = readRoughness(params);
-    return std::make_unique<DielectricMaterial>(bxdf);
+    return std::make_unique<UniformMaterial<DielectricBxdf>>(bxdf);
   }
   if (type == "conductor") {
     ConductorBxdf bxdf;
@@ -275,12 +349,21 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
                    .value_or(*namedMetalSpectrum("metal-Cu-k"));
     }
     bxdf.distribution = readRoughness(params);
-    return std::make_unique<ConductorMaterial>(bxdf);
+    return std::make_unique<UniformMaterial<ConductorBxdf>>(bxdf);
   }
+  if (type == "thindielectric")
+    return std::make_unique<UniformMaterial<ThinDielectricBxdf>>(
+        ThinDielectricBxdf{readEta(params, type)});
+  if (type == "diffusetransmission")
+    return std::make_unique<DiffuseTransmissionMaterial>(
+        rgbOrTexture(params, "reflectance", Rgb(0.25f), textures),
+        rgbOrTexture(params, "transmittance", Rgb(0.25f), textures), params.getFloat("scale", 1));
+  if (type == "mix") return createMix(params, where, namedMaterials);
   if (type == "interface") return nullptr;
-  throw InputError(
-      where, "unsupported material type; supported: diffuse, dielectric, conductor, interface",
-      type);
+  throw InputError(where,
+                   "unsupported material type; supported: diffuse, diffusetransmission, "
+                   "dielectric, thindielectric, conductor, mix, interface",
+                   type);
 }
 
 }  // namespace molten::render

@@ -27,18 +27,30 @@ std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
                                                 const TextureMap& textures,
                                                 const std::filesystem::path& dir);
 
+// Where a material is evaluated: the texture coordinates, and the point and outgoing direction
+// that "mix" hashes to choose one of its materials.
+struct MaterialContext {
+  Vec2f uv;
+  Vec3f p, wo;
+};
+
 class Material {
  public:
   virtual ~Material() = default;
-  virtual Bxdf bxdf(Vec2f uv) const = 0;
+  virtual Bxdf bxdf(const MaterialContext& ctx) const = 0;
   // Whether bxdf() depends on uv (so that hits can skip computing it).
   virtual bool usesUv() const { return false; }
   FileLocation where;  // of the Material or MakeNamedMaterial directive
 };
 
-// Creates a material; returns nullptr for "interface" (a boundary without scattering).
+// Named materials by name (nullptr for an "interface" one).
+using NamedMaterialMap = std::map<std::string, const Material*>;
+
+// Creates a material; returns nullptr for "interface" (a boundary without scattering). "mix"
+// refers to `namedMaterials`, which must outlive it.
 std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
-                                         const FileLocation& where, const TextureMap& textures);
+                                         const FileLocation& where, const TextureMap& textures,
+                                         const NamedMaterialMap& namedMaterials = {});
 
 // pbrt's named metal spectra (metal-Ag-eta, metal-Au-k, ...) reduced to linear Rec.709 RGB.
 std::optional<Rgb> namedMetalSpectrum(const std::string& name);

@@ -104,6 +104,15 @@ std::vector<float> ParamList::getFloats(const std::string& name) const {
   return {p->numbers.begin(), p->numbers.end()};
 }
 
+std::vector<std::string> ParamList::getStrings(const std::string& name) const {
+  const Param* p = lookup(name, {"string"});
+  if (!p) return {};
+  if (!p->numbers.empty() || !p->bools.empty())
+    throw InputError(p->where, "parameter '" + name + "' needs quoted strings",
+                     p->type + " " + name);
+  return p->strings;
+}
+
 std::vector<int> ParamList::getInts(const std::string& name) const {
   const Param* p = lookup(name, {"integer"});
   if (!p) return {};

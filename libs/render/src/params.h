@@ -46,6 +46,7 @@ class ParamList {
   bool getBool(const std::string& name, bool fallback) const;
   std::string getString(const std::string& name, const std::string& fallback) const;
   std::vector<float> getFloats(const std::string& name) const;
+  std::vector<std::string> getStrings(const std::string& name) const;
   std::vector<int> getInts(const std::string& name) const;
   std::vector<Vec3f> getPoint3s(const std::string& name) const;  // point3 / vector3 / normal
   std::vector<Vec2f> getPoint2s(const std::string& name) const;

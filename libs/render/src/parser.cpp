@@ -439,7 +439,7 @@ class Parser {
                   "rendered with the default diffuse material");
       return scene_.materials.front().get();
     }
-    std::unique_ptr<Material> m = createMaterial(type, params, where, textures_);
+    std::unique_ptr<Material> m = createMaterial(type, params, where, textures_, namedMaterials_);
     check(params, "Material \"" + type + "\"");
     if (!m) return nullptr;  // interface
     m->where = where;

@@ -148,7 +148,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       continue;
     }
     if (depth++ == maxDepth_) break;
-    const Bxdf bxdf = shape.material->bxdf(si.uv);
+    const Bxdf bxdf = shape.material->bxdf({si.uv, si.p, wo});
     const Bsdf bsdf(bxdf, si.ns);
     if (first && !first->valid) *first = {albedoOf(bxdf), si.ns, distance, true};
 

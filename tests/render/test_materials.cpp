@@ -1,0 +1,174 @@
+// pbrt-v4's diffusetransmission, thindielectric and mix materials: closed forms, sampling
+// against evaluation, reciprocity, and white furnaces (a non-absorbing material inside a
+// uniform environment renders the environment's radiance).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "materials.h"
+#include "molten/core/error.h"
+#include "molten/render/renderer.h"
+#include "molten/render/scene.h"
+#include "scene_data.h"
+
+using namespace molten::render;
+using molten::Rgb;
+using molten::Vec3f;
+
+namespace {
+
+const char* kHeader = "Camera \"perspective\"\nWorldBegin\n";
+
+std::string errorOf(const std::string& worldText) {
+  try {
+    Scene::fromString(std::string(kHeader) + worldText, "t.pbrt");
+  } catch (const molten::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// A unit sphere of `material` seen whole by a 16x16 camera inside a uniform environment of
+// radiance 1; returns the mean and the standard error of the pixels' green channel.
+std::pair<double, double> furnace(const std::string& material) {
+  const std::string text =
+      "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 30\n"
+      "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 16\nPixelFilter \"box\"\n"
+      "Integrator \"path\" \"integer maxdepth\" 100\nWorldBegin\n"
+      "LightSource \"infinite\" \"rgb L\" [1 1 1]\n" +
+      material + "\nShape \"sphere\" \"float radius\" 1\n";
+  RenderOptions options;
+  options.quiet = true;
+  Scene scene = Scene::fromString(text, "furnace.pbrt");
+  const Image image = render(scene, options);
+  double sum = 0, sum2 = 0;
+  const int n = image.width * image.height;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const double v = image.at(x, y, 1);
+      sum += v;
+      sum2 += v * v;
+    }
+  const double mean = sum / n;
+  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
+}
+
+Vec3f randomDirection(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0, 1);
+  return sampleUniformSphere({u(rng), u(rng)});
+}
+
+}  // namespace
+
+TEST(Materials, DiffuseTransmissionSamplesMatchEvaluationAndConserveEnergy) {
+  const DiffuseTransmissionBxdf bxdf{Rgb(0.2f, 0.3f, 0.1f), Rgb(0.5f, 0.6f, 0.8f)};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 1);
+  const Vec3f wo = normalize(Vec3f{0.3f, -0.2f, 0.8f});
+  Rgb reflected, transmitted;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const auto s = bxdf.sample(wo, u(rng), {u(rng), u(rng)});
+    ASSERT_TRUE(s);
+    EXPECT_NEAR(s->pdf, bxdf.pdf(wo, s->wi), 1e-6f);
+    EXPECT_EQ(s->f, bxdf.f(wo, s->wi));
+    EXPECT_EQ(s->transmission, s->wi.z < 0);
+    (s->transmission ? transmitted : reflected) += s->f * (std::fabs(s->wi.z) / s->pdf);
+  }
+  // Each sample's weight is R (pr + pt) / pr or T (pr + pt) / pt: the side is a Bernoulli draw
+  // of p = pr / (pr + pt) = 0.3 / 1.1, so the estimate's relative error is sqrt((1 - p)/(p n)).
+  const float p = 0.3f / 1.1f;
+  const float tolerance = 4 * std::sqrt((1 - p) / (p * n));
+  EXPECT_NEAR(reflected.r / n, 0.2f, 0.2f * tolerance);
+  EXPECT_NEAR(reflected.g / n, 0.3f, 0.3f * tolerance);
+  EXPECT_NEAR(transmitted.b / n, 0.8f, 0.8f * tolerance);
+  // Reciprocity.
+  for (int i = 0; i < 100; ++i) {
+    const Vec3f a = randomDirection(rng), b = randomDirection(rng);
+    EXPECT_EQ(bxdf.f(a, b), bxdf.f(b, a));
+  }
+}
+
+TEST(Materials, ThinDielectricReflectsTheSlabsClosedForm) {
+  const ThinDielectricBxdf bxdf{1.5f};
+  for (float cosTheta : {1.f, 0.7f, 0.3f, 0.05f}) {
+    const Vec3f wo{std::sqrt(1 - cosTheta * cosTheta), 0, cosTheta};
+    // Two faces with single-interface reflectance R and every internal bounce: 2R / (1 + R).
+    const float R = frDielectric(cosTheta, 1.5f), expected = 2 * R / (1 + R);
+    const auto reflect = bxdf.sample(wo, 0, {});
+    ASSERT_TRUE(reflect);
+    EXPECT_FALSE(reflect->transmission);
+    EXPECT_NEAR(reflect->pdf, expected, 1e-6f);
+    EXPECT_NEAR(reflect->f.g * cosTheta, expected, 1e-6f);
+    EXPECT_NEAR(reflect->wi.x, -wo.x, 1e-7f);
+    const auto transmit = bxdf.sample(wo, 0.99999f, {});
+    ASSERT_TRUE(transmit);
+    EXPECT_TRUE(transmit->transmission);
+    EXPECT_NEAR(transmit->pdf, 1 - expected, 1e-6f);
+    EXPECT_NEAR(transmit->f.g * cosTheta, 1 - expected, 1e-6f);
+    EXPECT_EQ(transmit->wi, -wo);  // undeviated
+    EXPECT_EQ(transmit->etap, 1);  // no radiance scaling: it leaves into the same medium
+  }
+  EXPECT_NEAR(bxdf.sample({0, 0, 1}, 0, {})->pdf, 0.08f / 1.04f, 1e-6f);  // normal incidence
+}
+
+TEST(Materials, NonAbsorbingMaterialsRenderTheWhiteFurnace) {
+  const char* materials[] = {
+      "Material \"diffusetransmission\" \"rgb reflectance\" [0.3 0.3 0.3] "
+      "\"rgb transmittance\" [0.7 0.7 0.7]",
+      "Material \"diffusetransmission\" \"rgb reflectance\" [0.4 0.4 0.4] "
+      "\"rgb transmittance\" [0.6 0.6 0.6] \"float scale\" 1",
+      "Material \"thindielectric\" \"float eta\" 1.7",
+      "MakeNamedMaterial \"thin\" \"string type\" \"thindielectric\"\n"
+      "MakeNamedMaterial \"glass\" \"string type\" \"dielectric\"\n"
+      "Material \"mix\" \"string materials\" [\"thin\" \"glass\"] \"float amount\" 0.4",
+  };
+  for (const char* material : materials) {
+    const auto [mean, stderror] = furnace(material);
+    EXPECT_NEAR(mean, 1, 4 * stderror + 1e-4) << material;
+  }
+  // An absorbing one does not: diffuse transmission with R + T = 0.5 renders less than 1.
+  EXPECT_LT(furnace("Material \"diffusetransmission\" \"float scale\" 1").first, 0.9);
+}
+
+TEST(Materials, MixChoosesBySeededHashWithTheAmountsProbability) {
+  const std::string names =
+      "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"rgb reflectance\" [1 0 0]\n"
+      "MakeNamedMaterial \"blue\" \"string type\" \"diffuse\" \"rgb reflectance\" [0 0 1]\n";
+  for (float amount : {0.f, 0.3f, 1.f}) {
+    const Scene scene = Scene::fromString(std::string(kHeader) + names +
+                                              "Material \"mix\" \"string materials\" [\"red\" "
+                                              "\"blue\"] \"float amount\" " +
+                                              std::to_string(amount) + "\nShape \"sphere\"\n",
+                                          "t.pbrt");
+    const Material& mix = *scene.data().shapes[0].material;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1, 1);
+    const int n = 20000;
+    int blue = 0;
+    for (int i = 0; i < n; ++i) {
+      const MaterialContext ctx{{}, {u(rng), u(rng), u(rng)}, randomDirection(rng)};
+      const Rgb R = std::get<DiffuseBxdf>(mix.bxdf(ctx)).R;
+      EXPECT_EQ(std::get<DiffuseBxdf>(mix.bxdf(ctx)).R, R);  // the same hit, the same choice
+      blue += R.b > 0;
+    }
+    // pbrt-v4 picks the second material with probability amount; 4 binomial deviations.
+    EXPECT_NEAR(double(blue) / n, amount, 4 * std::sqrt(amount * (1 - amount) / n) + 1e-9);
+  }
+}
+
+TEST(Materials, MixNeedsTwoNamedSurfaceMaterials) {
+  EXPECT_EQ(errorOf("Material \"mix\" \"string materials\" [\"a\"]\n"),
+            "t.pbrt:3:16: mix needs \"string materials\" naming two named materials");
+  EXPECT_EQ(errorOf("Material \"mix\" \"string materials\" [\"a\" \"b\"]\n"),
+            "t.pbrt:3:16: mix: undefined named material (got 'a')");
+  EXPECT_EQ(errorOf("MakeNamedMaterial \"a\" \"string type\" \"interface\"\n"
+                    "MakeNamedMaterial \"b\" \"string type\" \"diffuse\"\n"
+                    "Material \"mix\" \"string materials\" [\"a\" \"b\"]\n"),
+            "t.pbrt:5:16: mix: an \"interface\" cannot be mixed (got 'a')");
+  EXPECT_EQ(errorOf("Material \"thindielectric\" \"float eta\" 0\n"),
+            "t.pbrt:3:27: thindielectric eta must be > 0");
+}
