@@ -172,3 +172,124 @@ TEST(Materials, MixNeedsTwoNamedSurfaceMaterials) {
   EXPECT_EQ(errorOf("Material \"thindielectric\" \"float eta\" 0\n"),
             "t.pbrt:3:27: thindielectric eta must be > 0");
 }
+
+namespace {
+
+struct Estimate {
+  double mean = 0, standardError = 0;
+};
+
+template <class F>
+Estimate estimate(int n, F&& draw) {
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = draw();
+    sum += v;
+    sum2 += v * v;
+  }
+  const double mean = sum / n;
+  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
+}
+
+CoatedDiffuseBxdf coated(float roughness, Rgb reflectance) {
+  CoatedDiffuseBxdf b;
+  const float alpha = TrowbridgeReitz::roughnessToAlpha(roughness);
+  b.top.distribution = TrowbridgeReitz(alpha, alpha);
+  b.bottom.R = reflectance;
+  return b;
+}
+
+// The directional albedo (green) from the walks that sample() takes: E[f cos / pdf].
+Estimate albedoBySampling(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  return estimate(n, [&] {
+    const auto s = b.sample(wo, u(rng), {u(rng), u(rng)});
+    return s ? double(s->f.g) * std::fabs(s->wi.z) / s->pdf : 0.0;
+  });
+}
+
+// The same albedo from f() alone, with wi uniform on the hemisphere: E[f cos * 2 pi].
+Estimate albedoByEvaluation(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  return estimate(n, [&] {
+    Vec3f wi = sampleUniformSphere({u(rng), u(rng)});
+    wi.z = std::fabs(wi.z) * (wo.z < 0 ? -1 : 1);
+    return double(b.f(wo, wi).g) * std::fabs(wi.z) * 2 * M_PI;
+  });
+}
+
+}  // namespace
+
+TEST(Materials, CoatedDiffuseSamplingAndEvaluationAgreeOnTheAlbedo) {
+  // A smooth coat, from above and (two-sided) below: f() has no MIS then (pbrt-v4's weights for
+  // a rough coat favour f(), see CoatedDiffuseBxdf::f), and must agree with sample()'s walks
+  // less the mirror lobe, a delta that f() leaves out.
+  const CoatedDiffuseBxdf b = coated(0, Rgb(0.4f, 0.5f, 0.4f));
+  for (const Vec3f& wo : {normalize(Vec3f{0.3f, 0.1f, 0.9f}), normalize(Vec3f{0.8f, 0, 0.3f}),
+                          normalize(Vec3f{0.2f, 0.4f, -0.6f})}) {
+    const Estimate sampled = albedoBySampling(b, wo, 40000, 1);
+    const Estimate evaluated = albedoByEvaluation(b, wo, 40000, 2);
+    const float F = frDielectric(std::fabs(wo.z), 1.5f);
+    EXPECT_NEAR(sampled.mean - F, evaluated.mean,
+                4 * std::hypot(sampled.standardError, evaluated.standardError))
+        << wo.z;
+  }
+  // A rough coat (the killeroo's 0.15): both estimates below 1, and each call repeats exactly
+  // (the walks' random numbers come from the directions).
+  const CoatedDiffuseBxdf rough = coated(0.15f, Rgb(0.4f, 0.5f, 0.4f));
+  const Vec3f wo = normalize(Vec3f{0.3f, 0.1f, 0.9f}), wi = normalize(Vec3f{-0.2f, 0.3f, 0.7f});
+  EXPECT_LT(albedoBySampling(rough, wo, 20000, 1).mean, 1);
+  EXPECT_LT(albedoByEvaluation(rough, wo, 20000, 2).mean, 1);
+  EXPECT_EQ(rough.f(wo, wi), rough.f(wo, wi));
+  EXPECT_EQ(rough.pdf(wo, wi), rough.pdf(wo, wi));
+}
+
+TEST(Materials, CoatedDiffuseOverAWhiteBaseConservesEnergy) {
+  // No absorption anywhere (white base, smooth coat, a thin clear or white-scattering slab,
+  // walks long enough to end): all light comes back out, so the directional albedo is 1.
+  for (const Rgb& albedo : {Rgb(0), Rgb(1)}) {
+    CoatedDiffuseBxdf b = coated(0, Rgb(1));
+    b.thickness = 1e-5f;
+    b.albedo = albedo;
+    b.g = 0.5f;
+    b.maxDepth = 200;
+    const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
+    const Estimate a = albedoBySampling(b, wo, 20000, 3);
+    EXPECT_NEAR(a.mean, 1, 4 * a.standardError + 2e-3) << albedo.g;
+  }
+  // The default thickness 0.01 absorbs a little, and maxdepth 10 cuts the longest walks; a
+  // rough coat loses more (a single-scattering microfacet interface, as in pbrt-v4).
+  const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
+  const Estimate smooth = albedoBySampling(coated(0, Rgb(1)), wo, 20000, 4);
+  EXPECT_LT(smooth.mean, 1 - 4 * smooth.standardError);
+  EXPECT_GT(smooth.mean, 0.8);
+  const Estimate rough = albedoBySampling(coated(0.15f, Rgb(1)), wo, 20000, 4);
+  EXPECT_LT(rough.mean, smooth.mean);
+}
+
+TEST(Materials, CoatedDiffuseIsReciprocal) {
+  // f(wo, wi) = f(wi, wo) in expectation: averaged over many walks (directions jittered by
+  // 1e-4, which changes the walks' random numbers but not f). Smooth coat: see above.
+  const CoatedDiffuseBxdf b = coated(0, Rgb(0.4f, 0.5f, 0.4f));
+  const Vec3f a = normalize(Vec3f{0.6f, 0.1f, 0.5f}), c = normalize(Vec3f{-0.1f, 0.3f, 0.9f});
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> jitter(-1e-4f, 1e-4f);
+  auto jittered = [&](const Vec3f& w) {
+    return normalize(w + Vec3f{jitter(rng), jitter(rng), jitter(rng)});
+  };
+  const Estimate forward = estimate(40000, [&] { return b.f(jittered(a), jittered(c)).g; });
+  const Estimate backward = estimate(40000, [&] { return b.f(jittered(c), jittered(a)).g; });
+  EXPECT_NEAR(forward.mean, backward.mean,
+              4 * std::hypot(forward.standardError, backward.standardError));
+}
+
+TEST(Materials, CoatedDiffuseRendersTheWhiteFurnace) {
+  const auto [mean, stderror] = furnace(
+      "Material \"coateddiffuse\" \"rgb reflectance\" [1 1 1] "
+      "\"float thickness\" 0.00001 \"integer maxdepth\" 200");
+  EXPECT_NEAR(mean, 1, 4 * stderror + 2e-3);
+  EXPECT_EQ(errorOf("Material \"coateddiffuse\" \"float g\" 1\n"),
+            "t.pbrt:3:26: coateddiffuse: g must be in (-1, 1)");
+}

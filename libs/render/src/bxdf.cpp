@@ -1,6 +1,9 @@
 #include "bxdf.h"
 
 #include <complex>
+#include <limits>
+
+#include "sampler.h"
 
 namespace molten::render {
 namespace {
@@ -19,6 +22,11 @@ float sinPhi(const Vec3f& w) {
   return s == 0 ? 0 : std::clamp(w.y / s, -1.f, 1.f);
 }
 bool sameHemisphere(const Vec3f& a, const Vec3f& b) { return a.z * b.z > 0; }
+
+// The probabilities of choosing reflection R and transmission T, the lobes left out set to 0.
+std::pair<float, float> lobeProbabilities(Lobes lobes, float R, float T) {
+  return {lobes == Lobes::Transmission ? 0.f : R, lobes == Lobes::Reflection ? 0.f : T};
+}
 
 float frComplex(float cosThetaI, std::complex<float> eta) {
   using Complex = std::complex<float>;
@@ -150,7 +158,7 @@ float DiffuseTransmissionBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
 
 // --- dielectric ---
 
-Rgb DielectricBxdf::f(const Vec3f& wo, const Vec3f& wi) const {
+Rgb DielectricBxdf::f(const Vec3f& wo, const Vec3f& wi, Transport mode) const {
   if (isSpecular()) return {};
   const float cosO = cosTheta(wo), cosI = cosTheta(wi);
   const bool reflection = cosI * cosO > 0;
@@ -166,28 +174,35 @@ Rgb DielectricBxdf::f(const Vec3f& wo, const Vec3f& wi) const {
   const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap) * cosI * cosO;
   const float ft = distribution.D(wm) * (1 - F) * distribution.G(wo, wi) *
                    std::fabs(dot(wi, wm) * dot(wo, wm) / denom);
-  return Rgb(ft / sqr(etap));
+  return Rgb(mode == Transport::Radiance ? ft / sqr(etap) : ft);
 }
 
-std::optional<BsdfSample> DielectricBxdf::sample(const Vec3f& wo, float uc, Vec2f u) const {
+std::optional<BsdfSample> DielectricBxdf::sample(const Vec3f& wo, float uc, Vec2f u, Lobes lobes,
+                                                 Transport mode) const {
+  auto scaled = [mode](float ft, float etap) {
+    return mode == Transport::Radiance ? ft / sqr(etap) : ft;
+  };
   if (isSpecular()) {
     const float R = frDielectric(cosTheta(wo), eta), T = 1 - R;
-    if (uc < R / (R + T)) {
+    const auto [pr, pt] = lobeProbabilities(lobes, R, T);
+    if (pr + pt == 0) return std::nullopt;
+    if (uc < pr / (pr + pt)) {
       const Vec3f wi(-wo.x, -wo.y, wo.z);
-      return BsdfSample{Rgb(R / absCosTheta(wi)), wi, R / (R + T), true, false};
+      return BsdfSample{Rgb(R / absCosTheta(wi)), wi, pr / (pr + pt), true, false};
     }
     Vec3f wi;
     float etap;
     if (!refract(wo, Vec3f(0, 0, 1), eta, &etap, &wi)) return std::nullopt;
-    const float ft = T / absCosTheta(wi) / sqr(etap);
-    return BsdfSample{Rgb(ft), wi, T / (R + T), true, true, etap};
+    return BsdfSample{Rgb(scaled(T / absCosTheta(wi), etap)), wi, pt / (pr + pt), true, true, etap};
   }
   const Vec3f wm = distribution.sampleWm(wo, u);
   const float R = frDielectric(dot(wo, wm), eta), T = 1 - R;
-  if (uc < R / (R + T)) {
+  const auto [pr, pt] = lobeProbabilities(lobes, R, T);
+  if (pr + pt == 0) return std::nullopt;
+  if (uc < pr / (pr + pt)) {
     const Vec3f wi = reflect(wo, wm);
     if (!sameHemisphere(wo, wi)) return std::nullopt;
-    const float pdf = distribution.pdf(wo, wm) / (4 * absDot(wo, wm)) * R / (R + T);
+    const float pdf = distribution.pdf(wo, wm) / (4 * absDot(wo, wm)) * pr / (pr + pt);
     const float f =
         distribution.D(wm) * distribution.G(wo, wi) * R / (4 * cosTheta(wi) * cosTheta(wo));
     return BsdfSample{Rgb(f), wi, pdf};
@@ -197,14 +212,13 @@ std::optional<BsdfSample> DielectricBxdf::sample(const Vec3f& wo, float uc, Vec2
   if (!refract(wo, wm, eta, &etap, &wi) || sameHemisphere(wo, wi) || wi.z == 0) return std::nullopt;
   const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
   const float dwmDwi = absDot(wi, wm) / denom;
-  const float pdf = distribution.pdf(wo, wm) * dwmDwi * T / (R + T);
+  const float pdf = distribution.pdf(wo, wm) * dwmDwi * pt / (pr + pt);
   const float ft = T * distribution.D(wm) * distribution.G(wo, wi) *
-                   std::fabs(dot(wi, wm) * dot(wo, wm) / (cosTheta(wi) * cosTheta(wo) * denom)) /
-                   sqr(etap);
-  return BsdfSample{Rgb(ft), wi, pdf, false, true, etap};
+                   std::fabs(dot(wi, wm) * dot(wo, wm) / (cosTheta(wi) * cosTheta(wo) * denom));
+  return BsdfSample{Rgb(scaled(ft, etap)), wi, pdf, false, true, etap};
 }
 
-float DielectricBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
+float DielectricBxdf::pdf(const Vec3f& wo, const Vec3f& wi, Lobes lobes) const {
   if (isSpecular()) return 0;
   const float cosO = cosTheta(wo), cosI = cosTheta(wi);
   const bool reflection = cosI * cosO > 0;
@@ -215,9 +229,11 @@ float DielectricBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
   wm = faceForward(normalize(wm), Vec3f(0, 0, 1));
   if (dot(wm, wi) * cosI < 0 || dot(wm, wo) * cosO < 0) return 0;
   const float R = frDielectric(dot(wo, wm), eta), T = 1 - R;
-  if (reflection) return distribution.pdf(wo, wm) / (4 * absDot(wo, wm)) * R / (R + T);
+  const auto [pr, pt] = lobeProbabilities(lobes, R, T);
+  if (pr + pt == 0) return 0;
+  if (reflection) return distribution.pdf(wo, wm) / (4 * absDot(wo, wm)) * pr / (pr + pt);
   const float denom = sqr(dot(wi, wm) + dot(wo, wm) / etap);
-  return distribution.pdf(wo, wm) * absDot(wi, wm) / denom * T / (R + T);
+  return distribution.pdf(wo, wm) * absDot(wi, wm) / denom * pt / (pr + pt);
 }
 
 // --- thin dielectric ---
@@ -272,6 +288,237 @@ float ConductorBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
   if (lengthSquared(wm) == 0) return 0;
   wm = faceForward(normalize(wm), Vec3f(0, 0, 1));
   return distribution.pdf(wo, wm) / (4 * absDot(wo, wm));
+}
+
+// --- coated diffuse ---
+
+namespace {
+
+// Uniform floats in [0, 1) from a hashed seed: the random numbers of the layered walks.
+class WalkRng {
+ public:
+  explicit WalkRng(std::uint64_t seed) : state_(seed) {}
+  float operator()() {
+    state_ += 0x9e3779b97f4a7c15ull;
+    return std::min(float(mixBits(state_) >> 40) * 0x1p-24f, kOneMinusEpsilon);
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+std::uint64_t hashDirections(const Vec3f& a, const Vec3f& b) {
+  return hashValues(floatPairBits(a.x, a.y), floatPairBits(a.z, b.x), floatPairBits(b.y, b.z),
+                    0x6c61796572ull);
+}
+
+bool usable(const std::optional<BsdfSample>& s) {
+  return s && !s->f.isBlack() && s->pdf > 0 && s->wi.z != 0;
+}
+
+// Transmittance of the slab over a height dz along w (optical depth |dz / cos|).
+float slabTransmittance(float dz, const Vec3f& w) {
+  if (std::fabs(dz) <= std::numeric_limits<float>::min()) return 1;
+  return std::exp(-std::fabs(dz / w.z));
+}
+
+float sampleExponential(float u, float a) { return -std::log(1 - u) / a; }
+
+// Henyey-Greenstein with both directions pointing away from the scattering point (pbrt-v4's
+// convention): g > 0 scatters forward, toward -wo.
+float henyeyGreenstein(float cosTheta, float g) {
+  const float denom = 1 + g * g + 2 * g * cosTheta;
+  return (1 - g * g) / (4 * kPi * denom * safeSqrt(denom));
+}
+
+struct PhaseSample {
+  Vec3f wi;
+  float p;  // the phase function's value, which is also the density
+};
+
+PhaseSample sampleHenyeyGreenstein(const Vec3f& wo, float g, Vec2f u) {
+  const float cosTheta =
+      std::fabs(g) < 1e-3f ? 1 - 2 * u.x
+                           : -1 / (2 * g) * (1 + g * g - sqr((1 - g * g) / (1 + g - 2 * g * u.x)));
+  const float sinTheta = safeSqrt(1 - cosTheta * cosTheta);
+  const Vec3f wi =
+      Frame::fromZ(wo).fromLocal(sphericalDirection(sinTheta, cosTheta, 2 * kPi * u.y));
+  return {wi, henyeyGreenstein(cosTheta, g)};
+}
+
+}  // namespace
+
+// The walk starts below the coat (z = thickness) and ends when it leaves through the coat;
+// light can only leave on wo's side, as the base transmits nothing. Each vertex adds the light
+// that reaches wi through the coat: along wis (sampled into the slab from wi, the adjoint) and
+// along the direction the walk samples next, combined by the power heuristic.
+Rgb CoatedDiffuseBxdf::f(Vec3f wo, Vec3f wi) const {
+  if (wo.z < 0) {  // two-sided: seen from below, the layers are mirrored
+    wo = -wo;
+    wi = -wi;
+  }
+  if (!sameHemisphere(wo, wi)) return {};
+  Rgb f = top.f(wo, wi) * float(nSamples);
+  WalkRng r(hashDirections(wo, wi));
+  const bool glossyCoat = !top.isSpecular();
+  // Light from inside the slab along -w out through the coat toward wi, weighted against the
+  // walk's own density `pdf` of that direction. As in pbrt-v4, the other strategy's density is
+  // taken as the coat's forward one, pdf(-w -> wi), not the density of wis reaching -w: the
+  // weights then do not sum to one and f() comes out above what sample()'s walks average (by 8%
+  // of the albedo at roughness 0.15), but this is what pbrt-v4 renders. On killeroo-simple the
+  // roughness-0.15 killeroo matches pbrt-v4's image within 0.1% this way, and is 3% darker
+  // with the reverse density.
+  auto exitThroughCoat = [&](const Vec3f& w, float pdf) {
+    const Rgb fExit = top.f(-w, wi);
+    if (fExit.isBlack()) return Rgb();
+    return fExit * powerHeuristic(pdf, top.pdf(-w, wi, Lobes::Transmission));
+  };
+  for (int s = 0; s < nSamples; ++s) {
+    const auto wos = top.sample(wo, r(), {r(), r()}, Lobes::Transmission);
+    if (!usable(wos)) continue;
+    const auto wis = top.sample(wi, r(), {r(), r()}, Lobes::Transmission, Transport::Importance);
+    if (!usable(wis)) continue;
+    Rgb beta = wos->f * (absCosTheta(wos->wi) / wos->pdf);
+    float z = thickness;
+    Vec3f w = wos->wi;
+    for (int depth = 0; depth < maxDepth; ++depth) {
+      if (depth > 3 && beta.maxComponent() < 0.25f) {
+        const float q = std::max(0.f, 1 - beta.maxComponent());
+        if (r() < q) break;
+        beta = beta / (1 - q);
+      }
+      if (albedo.isBlack()) {
+        z = z == thickness ? 0 : thickness;
+        beta *= slabTransmittance(thickness, w);
+      } else {
+        const float zp = z + std::copysign(sampleExponential(r(), 1 / absCosTheta(w)), w.z);
+        if (zp == z) continue;
+        if (0 < zp && zp < thickness) {
+          // Scattered in the slab: toward wi along wis, then on in a sampled direction.
+          const float pToExit = henyeyGreenstein(dot(-w, -wis->wi), g);
+          const float wt = glossyCoat ? powerHeuristic(wis->pdf, pToExit) : 1;
+          f += beta * albedo * wis->f *
+               (pToExit * wt * slabTransmittance(zp - thickness, wis->wi) / wis->pdf);
+          const PhaseSample ps = sampleHenyeyGreenstein(-w, g, {r(), r()});
+          if (ps.p == 0 || ps.wi.z == 0) continue;
+          beta *= albedo;  // the phase function over its own density
+          w = ps.wi;
+          z = zp;
+          if (w.z > 0 && glossyCoat)
+            f += beta * exitThroughCoat(w, ps.p) * slabTransmittance(zp - thickness, w);
+          continue;
+        }
+        z = std::clamp(zp, 0.f, thickness);
+      }
+      if (z == thickness) {  // back down off the coat's underside
+        const auto bs = top.sample(-w, r(), {r(), r()}, Lobes::Reflection);
+        if (!usable(bs)) break;
+        beta *= bs->f * (absCosTheta(bs->wi) / bs->pdf);
+        w = bs->wi;
+        continue;
+      }
+      // On the diffuse base.
+      const float baseToExit = bottom.pdf(-w, -wis->wi);
+      const float wt = glossyCoat ? powerHeuristic(wis->pdf, baseToExit) : 1;
+      f += beta * bottom.f(-w, -wis->wi) * wis->f *
+           (absCosTheta(wis->wi) * wt * slabTransmittance(thickness, wis->wi) / wis->pdf);
+      const auto bs = bottom.sample(-w, r(), {r(), r()});
+      if (!usable(bs)) break;
+      beta *= bs->f * (absCosTheta(bs->wi) / bs->pdf);
+      w = bs->wi;
+      if (glossyCoat) f += beta * exitThroughCoat(w, bs->pdf) * slabTransmittance(thickness, w);
+    }
+  }
+  return f / float(nSamples);
+}
+
+// A walk from wo until it leaves through the coat; f and pdf are the products along it, so
+// f / pdf is the walk's weight while pdf is only proportional to the density of wi.
+std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u) const {
+  const bool flip = wo.z < 0;
+  if (flip) wo = -wo;
+  auto bs = top.sample(wo, uc, u);
+  if (!usable(bs)) return std::nullopt;
+  if (!bs->transmission) {
+    if (flip) bs->wi = -bs->wi;
+    return bs;
+  }
+  WalkRng r(hashValues(floatPairBits(wo.x, wo.y), floatPairBits(wo.z, uc), floatPairBits(u.x, u.y),
+                       0x73616d706c65ull));
+  Rgb f = bs->f * absCosTheta(bs->wi);
+  float pdf = bs->pdf, z = thickness;
+  Vec3f w = bs->wi;
+  for (int depth = 0; depth < maxDepth; ++depth) {
+    const float rrBeta = f.maxComponent() / pdf;
+    if (depth > 3 && rrBeta < 0.25f) {
+      const float q = std::max(0.f, 1 - rrBeta);
+      if (r() < q) return std::nullopt;
+      pdf *= 1 - q;
+    }
+    if (w.z == 0) return std::nullopt;
+    if (albedo.isBlack()) {
+      z = z == thickness ? 0 : thickness;
+      f *= slabTransmittance(thickness, w);
+    } else {
+      const float zp = z + std::copysign(sampleExponential(r(), 1 / absCosTheta(w)), w.z);
+      if (zp == z) return std::nullopt;
+      if (0 < zp && zp < thickness) {
+        const PhaseSample ps = sampleHenyeyGreenstein(-w, g, {r(), r()});
+        if (ps.p == 0 || ps.wi.z == 0) return std::nullopt;
+        f *= albedo * ps.p;
+        pdf *= ps.p;
+        w = ps.wi;
+        z = zp;
+        continue;
+      }
+      z = std::clamp(zp, 0.f, thickness);
+    }
+    const float uc2 = r();
+    const Vec2f u2{r(), r()};
+    const auto is = z == 0 ? bottom.sample(-w, uc2, u2) : top.sample(-w, uc2, u2);
+    if (!usable(is)) return std::nullopt;
+    f *= is->f;
+    pdf *= is->pdf;
+    w = is->wi;
+    if (is->transmission) {  // out through the coat
+      BsdfSample out{f, flip ? -w : w, pdf};
+      out.transmission = !sameHemisphere(wo, w);
+      out.pdfIsProportional = true;
+      return out;
+    }
+    f *= absCosTheta(is->wi);
+  }
+  return std::nullopt;
+}
+
+// pbrt-v4's estimate: the coat's reflection plus the walks' transmit-reflect-transmit density
+// (MIS over its two ways to sample it), mixed with 10% of the uniform sphere's density.
+float CoatedDiffuseBxdf::pdf(Vec3f wo, Vec3f wi) const {
+  if (wo.z < 0) {
+    wo = -wo;
+    wi = -wi;
+  }
+  float pdfSum = 0;
+  if (sameHemisphere(wo, wi)) {
+    pdfSum = float(nSamples) * top.pdf(wo, wi, Lobes::Reflection);
+    WalkRng r(hashDirections(wi, wo));
+    for (int s = 0; s < nSamples; ++s) {
+      const auto wos = top.sample(wo, r(), {r(), r()}, Lobes::Transmission);
+      const auto wis = top.sample(wi, r(), {r(), r()}, Lobes::Transmission, Transport::Importance);
+      if (!usable(wos) || !usable(wis)) continue;
+      if (top.isSpecular()) {
+        pdfSum += bottom.pdf(-wos->wi, -wis->wi);
+        continue;
+      }
+      const auto rs = bottom.sample(-wos->wi, r(), {r(), r()});
+      if (!usable(rs)) continue;
+      const float rPdf = bottom.pdf(-wos->wi, -wis->wi);
+      pdfSum += powerHeuristic(wis->pdf, rPdf) * rPdf;
+      const float tPdf = top.pdf(-rs->wi, wi);
+      pdfSum += powerHeuristic(rs->pdf, tPdf) * tPdf;
+    }
+  }
+  return 0.1f / (4 * kPi) + 0.9f * pdfSum / float(nSamples);
 }
 
 // --- BSDF in the world frame ---

@@ -1,7 +1,8 @@
 #pragma once
 // BSDFs in the local shading frame (z = shading normal), following pbrt-v4's BxDFs: Lambertian
-// diffuse, diffuse transmission, dielectric (smooth or GGX rough), thin dielectric and conductor
-// (smooth or GGX rough). Transmission carries the radiance-mode 1/eta^2 factor (DESIGN §3).
+// diffuse, diffuse transmission, dielectric (smooth or GGX rough), thin dielectric, conductor
+// (smooth or GGX rough) and coated diffuse (stochastic layers). Transmission carries the
+// radiance-mode 1/eta^2 factor (DESIGN §3).
 
 #include <optional>
 #include <variant>
@@ -18,7 +19,15 @@ struct BsdfSample {
   bool specular = false;
   bool transmission = false;
   float etap = 1;  // relative IOR along the sampled transmission
+  // The pdf is only proportional to the density (a layered BxDF's random walk): f / pdf is
+  // the right weight, but MIS must ask pdf() (pbrt-v4's pdfIsProportional).
+  bool pdfIsProportional = false;
 };
+
+// Which lobes of a BxDF to sample (pbrt-v4's BxDFReflTransFlags), and what the path carries:
+// radiance (transmission scaled by 1/eta^2) or importance (the adjoint, unscaled).
+enum class Lobes { All, Reflection, Transmission };
+enum class Transport { Radiance, Importance };
 
 // Trowbridge-Reitz (GGX) microfacet distribution with visible-normal sampling.
 class TrowbridgeReitz {
@@ -60,9 +69,10 @@ struct DiffuseTransmissionBxdf {
 struct DielectricBxdf {
   float eta = 1.5f;
   TrowbridgeReitz distribution;
-  Rgb f(const Vec3f& wo, const Vec3f& wi) const;
-  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
-  float pdf(const Vec3f& wo, const Vec3f& wi) const;
+  Rgb f(const Vec3f& wo, const Vec3f& wi, Transport mode = Transport::Radiance) const;
+  std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u, Lobes lobes = Lobes::All,
+                                   Transport mode = Transport::Radiance) const;
+  float pdf(const Vec3f& wo, const Vec3f& wi, Lobes lobes = Lobes::All) const;
   bool isSpecular() const { return eta == 1 || distribution.effectivelySmooth(); }
 };
 
@@ -85,8 +95,26 @@ struct ConductorBxdf {
   bool isSpecular() const { return distribution.effectivelySmooth(); }
 };
 
+// pbrt-v4's CoatedDiffuseBxDF: a dielectric coat over a diffuse base with a slab of thickness
+// between them (absorbing, or scattering with albedo and a Henyey-Greenstein phase function of
+// asymmetry g), evaluated, sampled and its pdf estimated by random walks between the two
+// interfaces (at most maxDepth events, nSamples walks for f and pdf). The walks' random numbers
+// come from hashes of the directions, so each call repeats exactly.
+struct CoatedDiffuseBxdf {
+  DielectricBxdf top;
+  DiffuseBxdf bottom;
+  float thickness = 0.01f;
+  Rgb albedo;
+  float g = 0;
+  int maxDepth = 10, nSamples = 1;
+  Rgb f(Vec3f wo, Vec3f wi) const;
+  std::optional<BsdfSample> sample(Vec3f wo, float uc, Vec2f u) const;
+  float pdf(Vec3f wo, Vec3f wi) const;
+  bool isSpecular() const { return false; }
+};
+
 using Bxdf = std::variant<DiffuseBxdf, DiffuseTransmissionBxdf, DielectricBxdf, ThinDielectricBxdf,
-                          ConductorBxdf>;
+                          ConductorBxdf, CoatedDiffuseBxdf>;
 
 // Unpolarized Fresnel reflectance of a dielectric interface; cosTheta_i < 0 means from inside.
 float frDielectric(float cosThetaI, float eta);

@@ -1,7 +1,7 @@
 #include "materials.h"
 
-#include <bit>
 #include <cmath>
+#include <limits>
 
 #include "molten/render/image.h"
 #include "sampler.h"
@@ -168,6 +168,23 @@ class DiffuseTransmissionMaterial final : public Material {
   float scale_;
 };
 
+// pbrt-v4's "coateddiffuse": the reflectance may be a texture; the rest is uniform.
+class CoatedDiffuseMaterial final : public Material {
+ public:
+  CoatedDiffuseMaterial(std::shared_ptr<const RgbTexture> reflectance, CoatedDiffuseBxdf bxdf)
+      : reflectance_(std::move(reflectance)), bxdf_(bxdf) {}
+  Bxdf bxdf(const MaterialContext& ctx) const override {
+    CoatedDiffuseBxdf b = bxdf_;
+    b.bottom.R = clamp01(reflectance_->evaluate(ctx.uv));
+    return b;
+  }
+  bool usesUv() const override { return !reflectance_->isConstant(); }
+
+ private:
+  std::shared_ptr<const RgbTexture> reflectance_;
+  CoatedDiffuseBxdf bxdf_;
+};
+
 // A material whose BxDF does not vary over the surface.
 template <class B>
 class UniformMaterial final : public Material {
@@ -193,12 +210,9 @@ class MixMaterial final : public Material {
   const Material& choose(const MaterialContext& ctx) const {
     if (amount_ <= 0) return *first_;
     if (amount_ >= 1) return *second_;
-    auto bits = [](float a, float b) {
-      return (std::uint64_t(std::bit_cast<std::uint32_t>(a)) << 32) |
-             std::bit_cast<std::uint32_t>(b);
-    };
-    const std::uint64_t h = hashValues(bits(ctx.p.x, ctx.p.y), bits(ctx.p.z, ctx.wo.x),
-                                       bits(ctx.wo.y, ctx.wo.z), seed_);
+    const std::uint64_t h =
+        hashValues(floatPairBits(ctx.p.x, ctx.p.y), floatPairBits(ctx.p.z, ctx.wo.x),
+                   floatPairBits(ctx.wo.y, ctx.wo.z), seed_);
     const float u = float(h >> 40) * 0x1p-24f;
     return amount_ < u ? *first_ : *second_;
   }
@@ -272,6 +286,26 @@ std::unique_ptr<Material> createMix(const ParamList& params, const FileLocation&
   // The seed tells two mixes of the same materials apart (pbrt-v4 hashes their addresses).
   const std::uint64_t seed = (std::uint64_t(where.line) << 20) ^ std::uint64_t(where.column);
   return std::make_unique<MixMaterial>(chosen[0], chosen[1], params.getFloat("amount", 0.5f), seed);
+}
+
+std::unique_ptr<Material> createCoatedDiffuse(const ParamList& params, const TextureMap& textures) {
+  CoatedDiffuseBxdf bxdf;
+  bxdf.top.eta = readEta(params, "coateddiffuse");
+  bxdf.top.distribution = readRoughness(params);
+  // pbrt-v4 keeps the thickness above 0 the same way.
+  bxdf.thickness = std::max(params.getFloat("thickness", 0.01f), std::numeric_limits<float>::min());
+  bxdf.albedo = clamp01(params.getRgb("albedo").value_or(Rgb(0)));
+  bxdf.g = params.getFloat("g", 0);
+  if (!(bxdf.g > -1 && bxdf.g < 1))
+    throw InputError(params.find("g")->where, "coateddiffuse: g must be in (-1, 1)");
+  bxdf.maxDepth = params.getInt("maxdepth", 10);
+  bxdf.nSamples = params.getInt("nsamples", 1);
+  if (bxdf.maxDepth < 1 || bxdf.nSamples < 1) {
+    const Param* bad = params.find(bxdf.maxDepth < 1 ? "maxdepth" : "nsamples");
+    throw InputError(bad->where, "coateddiffuse: maxdepth and nsamples must be >= 1");
+  }
+  return std::make_unique<CoatedDiffuseMaterial>(
+      rgbOrTexture(params, "reflectance", Rgb(0.5f), textures), bxdf);
 }
 
 }  // namespace
@@ -359,10 +393,11 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
         rgbOrTexture(params, "reflectance", Rgb(0.25f), textures),
         rgbOrTexture(params, "transmittance", Rgb(0.25f), textures), params.getFloat("scale", 1));
   if (type == "mix") return createMix(params, where, namedMaterials);
+  if (type == "coateddiffuse") return createCoatedDiffuse(params, textures);
   if (type == "interface") return nullptr;
   throw InputError(where,
                    "unsupported material type; supported: diffuse, diffusetransmission, "
-                   "dielectric, thindielectric, conductor, mix, interface",
+                   "coateddiffuse, dielectric, thindielectric, conductor, mix, interface",
                    type);
 }
 

@@ -159,7 +159,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     const auto bs = bsdf.sample(wo, uc, sampler.get2D());
     if (!bs) break;
     beta *= bs->f * (absDot(bs->wi, si.ns) / bs->pdf);
-    pBsdf = bs->pdf;
+    pBsdf = bs->pdfIsProportional ? bsdf.pdf(wo, bs->wi) : bs->pdf;
     specularBounce = bs->specular;
     if (bs->transmission) etaScale *= sqr(bs->etap);
     previous = {si.p, si.n};

@@ -2,6 +2,7 @@
 // Per-sample random numbers, derived only from (pixel, sample index, dimension, seed): the image
 // does not depend on the thread count, the tile order or how the sample range is split.
 
+#include <bit>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -22,6 +23,11 @@ inline std::uint64_t mixBits(std::uint64_t v) {
 inline std::uint64_t hashValues(std::uint64_t a, std::uint64_t b, std::uint64_t c,
                                 std::uint64_t d) {
   return mixBits(a ^ mixBits(b ^ mixBits(c ^ mixBits(d + 0x9e3779b97f4a7c15ull))));
+}
+
+// The bits of two floats as one word, to hash points and directions.
+inline std::uint64_t floatPairBits(float a, float b) {
+  return (std::uint64_t(std::bit_cast<std::uint32_t>(a)) << 32) | std::bit_cast<std::uint32_t>(b);
 }
 
 inline float bitsToFloat(std::uint32_t bits) {
