@@ -27,6 +27,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   molten::render::SceneLoadOptions options;
   options.lenient = size % 2;  // both policies for unsupported parameters
   options.warn = [](const std::string&) {};
+  // A few bytes can ask for a huge mesh ("loopsubdiv" quadruples its triangles per level): the
+  // memory check refuses it, as molten-render's default limit does, before it is built, and
+  // keeps each run well inside the fuzzer's RSS and time limits.
+  options.maxMemoryBytes = 128ull << 20;
   try {
     molten::render::Scene::fromString(text, "fuzz.pbrt", emptyDirectory(), options);
   } catch (const molten::InputError&) {

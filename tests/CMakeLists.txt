@@ -5,16 +5,21 @@ include(GoogleTest)
 set(MOLTEN_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "External test data (skipped when absent)")
 
-# molten_test(NAME SOURCES... DEPS...): one GoogleTest executable, its tests registered in CTest.
+# molten_test(NAME SOURCES... DEPS... [LABELS...]): one GoogleTest executable, its tests
+# registered in CTest (with the CTest labels given).
 function(molten_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     MOLTEN_SHARED_DATA_DIR="${MOLTEN_SHARED_DATA_DIR}"
     MOLTEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   molten_target_defaults(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(core)

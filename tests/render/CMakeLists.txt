@@ -27,3 +27,6 @@ molten_test(test_shapes SOURCES test_shapes.cpp DEPS molten::render molten::grid
 target_include_directories(test_shapes PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 molten_test(test_materials SOURCES test_materials.cpp DEPS molten::render molten::grid)
 target_include_directories(test_materials PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+# The shared real pbrt-v4 scenes against pbrt-v4's own images (a 64-spp render, ~15 s of CPU).
+molten_test(test_pbrt_v4_scenes SOURCES test_pbrt_v4_scenes.cpp DEPS molten::render molten::grid
+            LABELS pbrt_v4)

@@ -11,6 +11,7 @@
 #include "molten/core/error.h"
 #include "molten/render/renderer.h"
 #include "molten/render/scene.h"
+#include "sample_moments.h"
 #include "scene_data.h"
 
 using namespace molten::render;
@@ -32,7 +33,7 @@ std::string errorOf(const std::string& worldText) {
 
 // A unit sphere of `material` seen whole by a 16x16 camera inside a uniform environment of
 // radiance 1; returns the mean and the standard error of the pixels' green channel.
-std::pair<double, double> furnace(const std::string& material) {
+test::SampleMoments furnace(const std::string& material) {
   const std::string text =
       "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 30\n"
       "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
@@ -43,17 +44,7 @@ std::pair<double, double> furnace(const std::string& material) {
   RenderOptions options;
   options.quiet = true;
   Scene scene = Scene::fromString(text, "furnace.pbrt");
-  const Image image = render(scene, options);
-  double sum = 0, sum2 = 0;
-  const int n = image.width * image.height;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const double v = image.at(x, y, 1);
-      sum += v;
-      sum2 += v * v;
-    }
-  const double mean = sum / n;
-  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
+  return test::channelMoments(render(scene, options), 1);
 }
 
 Vec3f randomDirection(std::mt19937& rng) {
@@ -131,7 +122,7 @@ TEST(Materials, NonAbsorbingMaterialsRenderTheWhiteFurnace) {
     EXPECT_NEAR(mean, 1, 4 * stderror + 1e-4) << material;
   }
   // An absorbing one does not: diffuse transmission with R + T = 0.5 renders less than 1.
-  EXPECT_LT(furnace("Material \"diffusetransmission\" \"float scale\" 1").first, 0.9);
+  EXPECT_LT(furnace("Material \"diffusetransmission\" \"float scale\" 1").mean, 0.9);
 }
 
 TEST(Materials, MixChoosesBySeededHashWithTheAmountsProbability) {
@@ -175,22 +166,6 @@ TEST(Materials, MixNeedsTwoNamedSurfaceMaterials) {
 
 namespace {
 
-struct Estimate {
-  double mean = 0, standardError = 0;
-};
-
-template <class F>
-Estimate estimate(int n, F&& draw) {
-  double sum = 0, sum2 = 0;
-  for (int i = 0; i < n; ++i) {
-    const double v = draw();
-    sum += v;
-    sum2 += v * v;
-  }
-  const double mean = sum / n;
-  return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1))};
-}
-
 CoatedDiffuseBxdf coated(float roughness, Rgb reflectance) {
   CoatedDiffuseBxdf b;
   const float alpha = TrowbridgeReitz::roughnessToAlpha(roughness);
@@ -200,20 +175,22 @@ CoatedDiffuseBxdf coated(float roughness, Rgb reflectance) {
 }
 
 // The directional albedo (green) from the walks that sample() takes: E[f cos / pdf].
-Estimate albedoBySampling(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n, unsigned seed) {
+test::SampleMoments albedoBySampling(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n,
+                                     unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
-  return estimate(n, [&] {
+  return test::momentsOf(n, [&](int) {
     const auto s = b.sample(wo, u(rng), {u(rng), u(rng)});
     return s ? double(s->f.g) * std::fabs(s->wi.z) / s->pdf : 0.0;
   });
 }
 
 // The same albedo from f() alone, with wi uniform on the hemisphere: E[f cos * 2 pi].
-Estimate albedoByEvaluation(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n, unsigned seed) {
+test::SampleMoments albedoByEvaluation(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n,
+                                       unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
-  return estimate(n, [&] {
+  return test::momentsOf(n, [&](int) {
     Vec3f wi = sampleUniformSphere({u(rng), u(rng)});
     wi.z = std::fabs(wi.z) * (wo.z < 0 ? -1 : 1);
     return double(b.f(wo, wi).g) * std::fabs(wi.z) * 2 * M_PI;
@@ -229,8 +206,8 @@ TEST(Materials, CoatedDiffuseSamplingAndEvaluationAgreeOnTheAlbedo) {
   const CoatedDiffuseBxdf b = coated(0, Rgb(0.4f, 0.5f, 0.4f));
   for (const Vec3f& wo : {normalize(Vec3f{0.3f, 0.1f, 0.9f}), normalize(Vec3f{0.8f, 0, 0.3f}),
                           normalize(Vec3f{0.2f, 0.4f, -0.6f})}) {
-    const Estimate sampled = albedoBySampling(b, wo, 40000, 1);
-    const Estimate evaluated = albedoByEvaluation(b, wo, 40000, 2);
+    const test::SampleMoments sampled = albedoBySampling(b, wo, 40000, 1);
+    const test::SampleMoments evaluated = albedoByEvaluation(b, wo, 40000, 2);
     const float F = frDielectric(std::fabs(wo.z), 1.5f);
     EXPECT_NEAR(sampled.mean - F, evaluated.mean,
                 4 * std::hypot(sampled.standardError, evaluated.standardError))
@@ -256,16 +233,16 @@ TEST(Materials, CoatedDiffuseOverAWhiteBaseConservesEnergy) {
     b.g = 0.5f;
     b.maxDepth = 200;
     const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
-    const Estimate a = albedoBySampling(b, wo, 20000, 3);
+    const test::SampleMoments a = albedoBySampling(b, wo, 20000, 3);
     EXPECT_NEAR(a.mean, 1, 4 * a.standardError + 2e-3) << albedo.g;
   }
   // The default thickness 0.01 absorbs a little, and maxdepth 10 cuts the longest walks; a
   // rough coat loses more (a single-scattering microfacet interface, as in pbrt-v4).
   const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
-  const Estimate smooth = albedoBySampling(coated(0, Rgb(1)), wo, 20000, 4);
+  const test::SampleMoments smooth = albedoBySampling(coated(0, Rgb(1)), wo, 20000, 4);
   EXPECT_LT(smooth.mean, 1 - 4 * smooth.standardError);
   EXPECT_GT(smooth.mean, 0.8);
-  const Estimate rough = albedoBySampling(coated(0.15f, Rgb(1)), wo, 20000, 4);
+  const test::SampleMoments rough = albedoBySampling(coated(0.15f, Rgb(1)), wo, 20000, 4);
   EXPECT_LT(rough.mean, smooth.mean);
 }
 
@@ -279,8 +256,10 @@ TEST(Materials, CoatedDiffuseIsReciprocal) {
   auto jittered = [&](const Vec3f& w) {
     return normalize(w + Vec3f{jitter(rng), jitter(rng), jitter(rng)});
   };
-  const Estimate forward = estimate(40000, [&] { return b.f(jittered(a), jittered(c)).g; });
-  const Estimate backward = estimate(40000, [&] { return b.f(jittered(c), jittered(a)).g; });
+  const test::SampleMoments forward =
+      test::momentsOf(40000, [&](int) { return b.f(jittered(a), jittered(c)).g; });
+  const test::SampleMoments backward =
+      test::momentsOf(40000, [&](int) { return b.f(jittered(c), jittered(a)).g; });
   EXPECT_NEAR(forward.mean, backward.mean,
               4 * std::hypot(forward.standardError, backward.standardError));
 }

@@ -11,6 +11,7 @@
 #include "molten/core/error.h"
 #include "molten/render/renderer.h"
 #include "molten/render/scene.h"
+#include "sample_moments.h"
 #include "scene_data.h"
 
 using namespace molten::render;
@@ -183,20 +184,11 @@ TEST(Shapes, DiskLightPowerAndIrradianceMatchClosedForms) {
   RenderOptions options;
   options.quiet = true;
   Scene s = Scene::fromString(scene, "disk.pbrt");
-  const Image image = render(s, options);
-  double sum = 0, sum2 = 0;
-  const int n = image.width * image.height;
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x) {
-      const double v = image.at(x, y, 1);
-      sum += v;
-      sum2 += v * v;
-    }
-  const double mean = sum / n, stderror = std::sqrt((sum2 / n - mean * mean) / (n - 1));
+  const test::SampleMoments m = test::channelMoments(render(s, options), 1);
   // On-axis irradiance of a disk: E = pi L r^2 / (h^2 + r^2); radiance = albedo/pi * E.
   const double expected = 0.5 / M_PI * (M_PI * 3 * 1 / (4 + 1));
   // 4 standard errors, plus 0.2% for the pixels' footprint around the point.
-  EXPECT_NEAR(mean, expected, 4 * stderror + 2e-3 * expected);
+  EXPECT_NEAR(m.mean, expected, 4 * m.standardError + 2e-3 * expected);
 }
 
 TEST(Shapes, QuadricParametersAreChecked) {

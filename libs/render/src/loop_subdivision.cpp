@@ -47,13 +47,13 @@ class Topology {
           edgeFaces_.push_back({f, kNone});
           continue;
         }
-        const std::string edge = std::to_string(a) + "-" + std::to_string(b);
+        auto edge = [&] { return std::to_string(a) + "-" + std::to_string(b); };
         if (e.shared)
-          throw InputError(where, "loopsubdiv: edge " + edge + " is shared by three or more " +
+          throw InputError(where, "loopsubdiv: edge " + edge() + " is shared by three or more " +
                                       "triangles (the mesh must be a manifold)");
         if (level.faces[e.face][e.corner] == a)
           throw InputError(where, "loopsubdiv: triangles " + std::to_string(e.face) + " and " +
-                                      std::to_string(f) + " run edge " + edge +
+                                      std::to_string(f) + " run edge " + edge() +
                                       " the same way (their orientations disagree)");
         e.shared = true;
         across_[f][k] = e.face;

@@ -182,10 +182,10 @@ TriangleMesh diskMesh(const ParamList& params, const FileLocation& where, const 
     }
   }
   // Counter-clockwise seen from +z, so that pbrt-v4's winding normal is +z.
-  const std::uint32_t centre = std::uint32_t(n + 1);
+  const std::uint32_t in = std::uint32_t(n + 1);  // the inner ring's (or centres') first vertex
   for (std::uint32_t i = 0; i < std::uint32_t(n); ++i) {
-    mesh.indices.insert(mesh.indices.end(), {centre + i, i, i + 1});
-    if (inner > 0) mesh.indices.insert(mesh.indices.end(), {centre + i, i + 1, centre + i + 1});
+    mesh.indices.insert(mesh.indices.end(), {in + i, i, i + 1});
+    if (inner > 0) mesh.indices.insert(mesh.indices.end(), {in + i, i + 1, in + i + 1});
   }
   return mesh;
 }
