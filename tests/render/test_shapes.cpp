@@ -158,6 +158,22 @@ TEST(Shapes, ReverseOrientationFlipsDiskAndCylinderNormals) {
   EXPECT_NEAR(mirrored.n.z, 1, 1e-6f);
 }
 
+TEST(Shapes, VertexNormalsAreReversedAndKeptUnnormalizedAsInPbrtV4) {
+  // pbrt-v4's TriangleMesh transforms "N" without normalizing it (interpolation weighs vertex
+  // normals by their lengths) and negates it under ReverseOrientation.
+  const std::string tri =
+      "Shape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 0  0 1 0] \"normal N\" [0 0 2  0 0 1  0 0 "
+      "1]\n";
+  const Scene scene =
+      sceneOf(tri + "AttributeBegin\nReverseOrientation\n" + tri + "AttributeEnd\n");
+  EXPECT_EQ(meshOf(scene, 0).n[0], Vec3f(0, 0, 2));
+  EXPECT_EQ(meshOf(scene, 1).n[0], Vec3f(0, 0, -2));
+  // The shading normal at a point: the normalized interpolation, here toward vertex 0's side.
+  const SurfaceInteraction si = scene.data().shapes[1].interaction(0, 0.25f, 0.25f, {}, {}, 0);
+  EXPECT_NEAR(si.ns.z, -1, 1e-6f);
+  EXPECT_NEAR(si.n.z, -1, 1e-6f);  // the geometric normal follows the shading normal's side
+}
+
 TEST(Shapes, DiskLightPowerAndIrradianceMatchClosedForms) {
   // A disk of radius 1, facing down (ReverseOrientation) at height 2, L = 3.
   const std::string light =
