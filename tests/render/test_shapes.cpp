@@ -333,6 +333,9 @@ TEST(LoopSubdivision, ErrorsNameTheFaultAndItsLine) {
             "a manifold)");
   EXPECT_EQ(errorOf("Shape \"loopsubdiv\" \"integer levels\" -1" + kTetrahedron),
             "t.pbrt:3:20: Shape \"loopsubdiv\": levels must be >= 0");
+  EXPECT_EQ(errorOf("Shape \"loopsubdiv\" \"integer levels\" 1000" + kTetrahedron),
+            "t.pbrt:3:20: Shape \"loopsubdiv\": levels 1000 would make more than 2147483647 "
+            "triangles (32-bit indices)");
   EXPECT_EQ(errorOf("Shape \"loopsubdiv\" \"point3 P\" [0 0 0 1 0 0 0 1 0] "
                     "\"integer indices\" [0 1 3]\n"),
             "t.pbrt:3:51: Shape \"loopsubdiv\": vertex index 3 is out of range (3 vertices)");

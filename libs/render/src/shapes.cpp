@@ -284,13 +284,18 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
       const int levels = params.getInt("levels", 3);  // pbrt-v4's default
       if (levels < 0)
         throw InputError(params.find("levels")->where, what + ": levels must be >= 0");
-      if (memory) {
-        // Each level splits every triangle in four; a closed mesh has half as many vertices.
-        const double triangles = double(indices.size() / 3) * std::pow(4.0, levels);
+      // Each level splits every triangle in four; a closed mesh has half as many vertices.
+      // Vertex indices and Embree's primitive ids are 32-bit.
+      const double triangles = double(indices.size() / 3) * std::pow(4.0, levels);
+      if (!(triangles <= double(std::numeric_limits<std::int32_t>::max())))
+        throw InputError(params.find("levels")->where,
+                         what + ": levels " + std::to_string(levels) + " would make more than " +
+                             std::to_string(std::numeric_limits<std::int32_t>::max()) +
+                             " triangles (32-bit indices)");
+      if (memory)
         memory->addGeometry(
             triangleMeshBytes(std::size_t(triangles / 2) + p.size(), std::size_t(triangles)), where,
             what);
-      }
       mesh = loopSubdivide(p, indices, levels, where);
     }
     toWorld(mesh, transform, reverseOrientation);
