@@ -1,0 +1,274 @@
+// pbrt-v4's diffusetransmission, thindielectric and mix materials: closed forms, sampling
+// against evaluation, reciprocity, and white furnaces (a non-absorbing material inside a
+// uniform environment renders the environment's radiance).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "materials.h"
+#include "molten/core/error.h"
+#include "molten/render/renderer.h"
+#include "molten/render/scene.h"
+#include "sample_moments.h"
+#include "scene_data.h"
+
+using namespace molten::render;
+using molten::Rgb;
+using molten::Vec3f;
+
+namespace {
+
+const char* kHeader = "Camera \"perspective\"\nWorldBegin\n";
+
+std::string errorOf(const std::string& worldText) {
+  try {
+    Scene::fromString(std::string(kHeader) + worldText, "t.pbrt");
+  } catch (const molten::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// A unit sphere of `material` seen whole by a 16x16 camera inside a uniform environment of
+// radiance 1; returns the mean and the standard error of the pixels' green channel.
+test::SampleMoments furnace(const std::string& material) {
+  const std::string text =
+      "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 30\n"
+      "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 16\nPixelFilter \"box\"\n"
+      "Integrator \"path\" \"integer maxdepth\" 100\nWorldBegin\n"
+      "LightSource \"infinite\" \"rgb L\" [1 1 1]\n" +
+      material + "\nShape \"sphere\" \"float radius\" 1\n";
+  RenderOptions options;
+  options.quiet = true;
+  Scene scene = Scene::fromString(text, "furnace.pbrt");
+  return test::channelMoments(render(scene, options), 1);
+}
+
+Vec3f randomDirection(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0, 1);
+  return sampleUniformSphere({u(rng), u(rng)});
+}
+
+}  // namespace
+
+TEST(Materials, DiffuseTransmissionSamplesMatchEvaluationAndConserveEnergy) {
+  const DiffuseTransmissionBxdf bxdf{Rgb(0.2f, 0.3f, 0.1f), Rgb(0.5f, 0.6f, 0.8f)};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 1);
+  const Vec3f wo = normalize(Vec3f{0.3f, -0.2f, 0.8f});
+  Rgb reflected, transmitted;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) {
+    const auto s = bxdf.sample(wo, u(rng), {u(rng), u(rng)});
+    ASSERT_TRUE(s);
+    EXPECT_NEAR(s->pdf, bxdf.pdf(wo, s->wi), 1e-6f);
+    EXPECT_EQ(s->f, bxdf.f(wo, s->wi));
+    EXPECT_EQ(s->transmission, s->wi.z < 0);
+    (s->transmission ? transmitted : reflected) += s->f * (std::fabs(s->wi.z) / s->pdf);
+  }
+  // Each sample's weight is R (pr + pt) / pr or T (pr + pt) / pt: the side is a Bernoulli draw
+  // of p = pr / (pr + pt) = 0.3 / 1.1, so the estimate's relative error is sqrt((1 - p)/(p n)).
+  const float p = 0.3f / 1.1f;
+  const float tolerance = 4 * std::sqrt((1 - p) / (p * n));
+  EXPECT_NEAR(reflected.r / n, 0.2f, 0.2f * tolerance);
+  EXPECT_NEAR(reflected.g / n, 0.3f, 0.3f * tolerance);
+  EXPECT_NEAR(transmitted.b / n, 0.8f, 0.8f * tolerance);
+  // Reciprocity.
+  for (int i = 0; i < 100; ++i) {
+    const Vec3f a = randomDirection(rng), b = randomDirection(rng);
+    EXPECT_EQ(bxdf.f(a, b), bxdf.f(b, a));
+  }
+}
+
+TEST(Materials, ThinDielectricReflectsTheSlabsClosedForm) {
+  const ThinDielectricBxdf bxdf{1.5f};
+  for (float cosTheta : {1.f, 0.7f, 0.3f, 0.05f}) {
+    const Vec3f wo{std::sqrt(1 - cosTheta * cosTheta), 0, cosTheta};
+    // Two faces with single-interface reflectance R and every internal bounce: 2R / (1 + R).
+    const float R = frDielectric(cosTheta, 1.5f), expected = 2 * R / (1 + R);
+    const auto reflect = bxdf.sample(wo, 0, {});
+    ASSERT_TRUE(reflect);
+    EXPECT_FALSE(reflect->transmission);
+    EXPECT_NEAR(reflect->pdf, expected, 1e-6f);
+    EXPECT_NEAR(reflect->f.g * cosTheta, expected, 1e-6f);
+    EXPECT_NEAR(reflect->wi.x, -wo.x, 1e-7f);
+    const auto transmit = bxdf.sample(wo, 0.99999f, {});
+    ASSERT_TRUE(transmit);
+    EXPECT_TRUE(transmit->transmission);
+    EXPECT_NEAR(transmit->pdf, 1 - expected, 1e-6f);
+    EXPECT_NEAR(transmit->f.g * cosTheta, 1 - expected, 1e-6f);
+    EXPECT_EQ(transmit->wi, -wo);  // undeviated
+    EXPECT_EQ(transmit->etap, 1);  // no radiance scaling: it leaves into the same medium
+  }
+  EXPECT_NEAR(bxdf.sample({0, 0, 1}, 0, {})->pdf, 0.08f / 1.04f, 1e-6f);  // normal incidence
+}
+
+TEST(Materials, NonAbsorbingMaterialsRenderTheWhiteFurnace) {
+  const char* materials[] = {
+      "Material \"diffusetransmission\" \"rgb reflectance\" [0.3 0.3 0.3] "
+      "\"rgb transmittance\" [0.7 0.7 0.7]",
+      "Material \"diffusetransmission\" \"rgb reflectance\" [0.4 0.4 0.4] "
+      "\"rgb transmittance\" [0.6 0.6 0.6] \"float scale\" 1",
+      "Material \"thindielectric\" \"float eta\" 1.7",
+      "MakeNamedMaterial \"thin\" \"string type\" \"thindielectric\"\n"
+      "MakeNamedMaterial \"glass\" \"string type\" \"dielectric\"\n"
+      "Material \"mix\" \"string materials\" [\"thin\" \"glass\"] \"float amount\" 0.4",
+  };
+  for (const char* material : materials) {
+    const auto [mean, stderror] = furnace(material);
+    EXPECT_NEAR(mean, 1, 4 * stderror + 1e-4) << material;
+  }
+  // An absorbing one does not: diffuse transmission with R + T = 0.5 renders less than 1.
+  EXPECT_LT(furnace("Material \"diffusetransmission\" \"float scale\" 1").mean, 0.9);
+}
+
+TEST(Materials, MixChoosesBySeededHashWithTheAmountsProbability) {
+  const std::string names =
+      "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"rgb reflectance\" [1 0 0]\n"
+      "MakeNamedMaterial \"blue\" \"string type\" \"diffuse\" \"rgb reflectance\" [0 0 1]\n";
+  for (float amount : {0.f, 0.3f, 1.f}) {
+    const Scene scene = Scene::fromString(std::string(kHeader) + names +
+                                              "Material \"mix\" \"string materials\" [\"red\" "
+                                              "\"blue\"] \"float amount\" " +
+                                              std::to_string(amount) + "\nShape \"sphere\"\n",
+                                          "t.pbrt");
+    const Material& mix = *scene.data().shapes[0].material;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(-1, 1);
+    const int n = 20000;
+    int blue = 0;
+    for (int i = 0; i < n; ++i) {
+      const MaterialContext ctx{{}, {u(rng), u(rng), u(rng)}, randomDirection(rng)};
+      const Rgb R = std::get<DiffuseBxdf>(mix.bxdf(ctx)).R;
+      EXPECT_EQ(std::get<DiffuseBxdf>(mix.bxdf(ctx)).R, R);  // the same hit, the same choice
+      blue += R.b > 0;
+    }
+    // pbrt-v4 picks the second material with probability amount; 4 binomial deviations.
+    EXPECT_NEAR(double(blue) / n, amount, 4 * std::sqrt(amount * (1 - amount) / n) + 1e-9);
+  }
+}
+
+TEST(Materials, MixNeedsTwoNamedSurfaceMaterials) {
+  EXPECT_EQ(errorOf("Material \"mix\" \"string materials\" [\"a\"]\n"),
+            "t.pbrt:3:16: mix needs \"string materials\" naming two named materials");
+  EXPECT_EQ(errorOf("Material \"mix\" \"string materials\" [\"a\" \"b\"]\n"),
+            "t.pbrt:3:16: mix: undefined named material (got 'a')");
+  EXPECT_EQ(errorOf("MakeNamedMaterial \"a\" \"string type\" \"interface\"\n"
+                    "MakeNamedMaterial \"b\" \"string type\" \"diffuse\"\n"
+                    "Material \"mix\" \"string materials\" [\"a\" \"b\"]\n"),
+            "t.pbrt:5:16: mix: an \"interface\" cannot be mixed (got 'a')");
+  EXPECT_EQ(errorOf("Material \"thindielectric\" \"float eta\" 0\n"),
+            "t.pbrt:3:27: thindielectric eta must be > 0");
+}
+
+namespace {
+
+CoatedDiffuseBxdf coated(float roughness, Rgb reflectance) {
+  CoatedDiffuseBxdf b;
+  const float alpha = TrowbridgeReitz::roughnessToAlpha(roughness);
+  b.top.distribution = TrowbridgeReitz(alpha, alpha);
+  b.bottom.R = reflectance;
+  return b;
+}
+
+// The directional albedo (green) from the walks that sample() takes: E[f cos / pdf].
+test::SampleMoments albedoBySampling(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n,
+                                     unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  return test::momentsOf(n, [&](int) {
+    const auto s = b.sample(wo, u(rng), {u(rng), u(rng)});
+    return s ? double(s->f.g) * std::fabs(s->wi.z) / s->pdf : 0.0;
+  });
+}
+
+// The same albedo from f() alone, with wi uniform on the hemisphere: E[f cos * 2 pi].
+test::SampleMoments albedoByEvaluation(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n,
+                                       unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  return test::momentsOf(n, [&](int) {
+    Vec3f wi = sampleUniformSphere({u(rng), u(rng)});
+    wi.z = std::fabs(wi.z) * (wo.z < 0 ? -1 : 1);
+    return double(b.f(wo, wi).g) * std::fabs(wi.z) * 2 * M_PI;
+  });
+}
+
+}  // namespace
+
+TEST(Materials, CoatedDiffuseSamplingAndEvaluationAgreeOnTheAlbedo) {
+  // A smooth coat, from above and (two-sided) below: f() has no MIS then (pbrt-v4's weights for
+  // a rough coat favour f(), see CoatedDiffuseBxdf::f), and must agree with sample()'s walks
+  // less the mirror lobe, a delta that f() leaves out.
+  const CoatedDiffuseBxdf b = coated(0, Rgb(0.4f, 0.5f, 0.4f));
+  for (const Vec3f& wo : {normalize(Vec3f{0.3f, 0.1f, 0.9f}), normalize(Vec3f{0.8f, 0, 0.3f}),
+                          normalize(Vec3f{0.2f, 0.4f, -0.6f})}) {
+    const test::SampleMoments sampled = albedoBySampling(b, wo, 40000, 1);
+    const test::SampleMoments evaluated = albedoByEvaluation(b, wo, 40000, 2);
+    const float F = frDielectric(std::fabs(wo.z), 1.5f);
+    EXPECT_NEAR(sampled.mean - F, evaluated.mean,
+                4 * std::hypot(sampled.standardError, evaluated.standardError))
+        << wo.z;
+  }
+  // A rough coat (the killeroo's 0.15): both estimates below 1, and each call repeats exactly
+  // (the walks' random numbers come from the directions).
+  const CoatedDiffuseBxdf rough = coated(0.15f, Rgb(0.4f, 0.5f, 0.4f));
+  const Vec3f wo = normalize(Vec3f{0.3f, 0.1f, 0.9f}), wi = normalize(Vec3f{-0.2f, 0.3f, 0.7f});
+  EXPECT_LT(albedoBySampling(rough, wo, 20000, 1).mean, 1);
+  EXPECT_LT(albedoByEvaluation(rough, wo, 20000, 2).mean, 1);
+  EXPECT_EQ(rough.f(wo, wi), rough.f(wo, wi));
+  EXPECT_EQ(rough.pdf(wo, wi), rough.pdf(wo, wi));
+}
+
+TEST(Materials, CoatedDiffuseOverAWhiteBaseConservesEnergy) {
+  // No absorption anywhere (white base, smooth coat, a thin clear or white-scattering slab,
+  // walks long enough to end): all light comes back out, so the directional albedo is 1.
+  for (const Rgb& albedo : {Rgb(0), Rgb(1)}) {
+    CoatedDiffuseBxdf b = coated(0, Rgb(1));
+    b.thickness = 1e-5f;
+    b.albedo = albedo;
+    b.g = 0.5f;
+    b.maxDepth = 200;
+    const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
+    const test::SampleMoments a = albedoBySampling(b, wo, 20000, 3);
+    EXPECT_NEAR(a.mean, 1, 4 * a.standardError + 2e-3) << albedo.g;
+  }
+  // The default thickness 0.01 absorbs a little, and maxdepth 10 cuts the longest walks; a
+  // rough coat loses more (a single-scattering microfacet interface, as in pbrt-v4).
+  const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
+  const test::SampleMoments smooth = albedoBySampling(coated(0, Rgb(1)), wo, 20000, 4);
+  EXPECT_LT(smooth.mean, 1 - 4 * smooth.standardError);
+  EXPECT_GT(smooth.mean, 0.8);
+  const test::SampleMoments rough = albedoBySampling(coated(0.15f, Rgb(1)), wo, 20000, 4);
+  EXPECT_LT(rough.mean, smooth.mean);
+}
+
+TEST(Materials, CoatedDiffuseIsReciprocal) {
+  // f(wo, wi) = f(wi, wo) in expectation: averaged over many walks (directions jittered by
+  // 1e-4, which changes the walks' random numbers but not f). Smooth coat: see above.
+  const CoatedDiffuseBxdf b = coated(0, Rgb(0.4f, 0.5f, 0.4f));
+  const Vec3f a = normalize(Vec3f{0.6f, 0.1f, 0.5f}), c = normalize(Vec3f{-0.1f, 0.3f, 0.9f});
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> jitter(-1e-4f, 1e-4f);
+  auto jittered = [&](const Vec3f& w) {
+    return normalize(w + Vec3f{jitter(rng), jitter(rng), jitter(rng)});
+  };
+  const test::SampleMoments forward =
+      test::momentsOf(40000, [&](int) { return b.f(jittered(a), jittered(c)).g; });
+  const test::SampleMoments backward =
+      test::momentsOf(40000, [&](int) { return b.f(jittered(c), jittered(a)).g; });
+  EXPECT_NEAR(forward.mean, backward.mean,
+              4 * std::hypot(forward.standardError, backward.standardError));
+}
+
+TEST(Materials, CoatedDiffuseRendersTheWhiteFurnace) {
+  const auto [mean, stderror] = furnace(
+      "Material \"coateddiffuse\" \"rgb reflectance\" [1 1 1] "
+      "\"float thickness\" 0.00001 \"integer maxdepth\" 200");
+  EXPECT_NEAR(mean, 1, 4 * stderror + 2e-3);
+  EXPECT_EQ(errorOf("Material \"coateddiffuse\" \"float g\" 1\n"),
+            "t.pbrt:3:26: coateddiffuse: g must be in (-1, 1)");
+}
