@@ -16,7 +16,11 @@ Installs missing Debian packages, builds the tools with the release preset, then
 (the 120K-triangle procedural snail, voxelized with the height rule at the voxel size the
 camera needs, rendered from data/scenes/snail.pbrt: out/snail/snail.png and snail.exr) and
   scripts/pipeline.py csv --out out/sphere-grid --resolution 300 200 --spp 16
-(data/grids/sphere_3x3x3.csv -> VDB -> data/scenes/sphere-grid.pbrt). Logs: out/*/pipeline.log.
+(data/grids/sphere_3x3x3.csv -> VDB -> data/scenes/sphere-grid.pbrt) and
+  scripts/pipeline.py mesh --scene data/scenes/glassblower.pbrt --mesh out/snail/snail.ply
+      --resolution 480 320 --spp 16 --exposure 2
+(the same snail as the key light of a glassblower's bench: out/glassblower/glassblower.png).
+Logs: out/*/pipeline.log.
 The full-size hero frame is scripts/render-hero.sh (2880x1920, 128 spp: about 40 minutes on
 2 cores); every script has --help.
 EOF
@@ -33,5 +37,8 @@ cmake --build --preset release -j "$(nproc)" \
   --resolution 480 320 --spp 16
 /usr/bin/python3 scripts/pipeline.py csv --build build/release --out out/sphere-grid \
   --resolution 300 200 --spp 16
+/usr/bin/python3 scripts/pipeline.py mesh --build build/release --scene data/scenes/glassblower.pbrt \
+  --mesh out/snail/snail.ply --resolution 480 320 --spp 16 --exposure 2
 echo "run-default: the picture is $here/out/snail/snail.png (float image: out/snail/snail.exr);"
-echo "             the sphere grid is out/sphere-grid/sphere-grid.png; logs: out/*/pipeline.log"
+echo "             the sphere grid is out/sphere-grid/sphere-grid.png, the glassblower's bench"
+echo "             out/glassblower/glassblower.png; logs: out/*/pipeline.log"

@@ -14,6 +14,12 @@ add_test(NAME scene_area_vs_volume COMMAND ${scene_check} area-vs-volume "0.68 0
 add_test(NAME scene_blue_glass COMMAND ${scene_check} blue-glass "0.45 0.6 0.68 0.78" B 0.1
          mesh --triangles 2000 --pixels-per-voxel 1 --
          --rule height --axis y --bottom-value 1 --top-value 0.3 --color 0.1 0.35 1)
+add_test(NAME scene_glassblower COMMAND ${scene_check} glassblower "0.39 0.46 0.42 0.48" R 0.1
+         mesh --triangles 2000 --pixels-per-voxel 1)
+add_test(NAME scene_glassblower_temperature
+         COMMAND ${scene_check} glassblower-temperature "0.39 0.46 0.42 0.48" R 0.1
+         mesh --triangles 2000 --pixels-per-voxel 1 --
+         --rule temperature --bottom-kelvin 1400 --top-kelvin 1000 --skin-drop 250)
 add_test(NAME pipeline_failures
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_failures.sh ${CMAKE_BINARY_DIR})
 add_test(NAME pipeline_user_files
@@ -23,6 +29,7 @@ add_test(NAME chart_voxel_size_quick
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/voxel_size_chart.py --quick
                  --build ${CMAKE_BINARY_DIR} --out-dir ${CMAKE_CURRENT_BINARY_DIR}/charts)
 set_tests_properties(scene_snail scene_sphere_grid scene_area_vs_volume scene_blue_glass
+                     scene_glassblower scene_glassblower_temperature
                      pipeline_failures pipeline_user_files render_hero_small
                      chart_voxel_size_quick
                      PROPERTIES LABELS scenes)
