@@ -24,7 +24,8 @@ is (bvh, stratified 4 steps, the whole interior chain, 16 power samples). Each i
 several spp with seeds independent of the reference's; the reference is molten's defaults at
 --reference-spp, as two independent halves whose own noise, mean((A - B)^2)/4, is subtracted.
 Per method and region MSE(t) ~ b + c/t is fitted to (render CPU seconds, MSE) (b: the bias
-floor), and the equal-time ratio is MSE_original(T)/MSE_molten(T) at T = molten's longest run.
+floor; the chart's lines); the equal-time ratio is the original's fitted MSE at T, molten's
+longest run's render CPU time, over that run's MSE.
 The bias the original's single segment leaves is its region mean against the reference's.
 
 Writes docs/charts/glassblower.csv and docs/charts/glassblower.png (MSE against render CPU time
@@ -145,8 +146,11 @@ def main():
             for name in runs:
                 points = [(row["cpu_seconds"], row["mse"]) for row in rows if row["method"] == name and row["region"] == r]
                 fits[name, r] = chartlib.fit_mse(points)
-            at = {name: fits[name, r][0] + fits[name, r][1] / budget for name in runs}
-            ratios[r] = at["original"] / at["molten"] if at["molten"] > 0 else float("inf")
+            # molten's own longest run against the original's fit at that time: the original's
+            # runs converge to its bias floor, molten's MSE is measured where it is compared.
+            molten_at = [row["mse"] for row in rows if row["method"] == "molten" and row["region"] == r][-1]
+            original_at = fits["original", r][0] + fits["original", r][1] / budget
+            ratios[r] = original_at / molten_at if molten_at > 0 else float("inf")
             longest = [row for row in rows if row["method"] == "original" and row["region"] == r][-1]
             bias[r] = longest["mean"] / longest["reference_mean"] - 1
 
