@@ -36,7 +36,7 @@ def run(cmd):
 
 def hero_scene(out, given):
     """`given`, else data/scenes/snail.pbrt, copied into `out` with its textures and the snail of
-    scripts/run-default.sh (out/)."""
+    scripts/run-default.sh (out/snail/)."""
     out.mkdir(parents=True, exist_ok=True)
     source = Path(given) if given else ROOT / "data" / "scenes" / "snail.pbrt"
     if not source.is_file():
@@ -50,7 +50,7 @@ def hero_scene(out, given):
     moltenlib.write_text(out / "tilecost.pbrt", moltenlib.set_resolution(text, 720, 480, source))
     for f in ("snail.ply", "snail_emission.vdb"):
         if not (out / f).exists():
-            src = ROOT / "out" / f
+            src = ROOT / "out" / "snail" / f
             if not src.exists():
                 moltenlib.fail(f"{src} is missing: run scripts/run-default.sh first")
             shutil.copy(src, out / f)

@@ -108,10 +108,10 @@ def sphere_setup(args, work):
 
 def snail_setup(args, work):
     """The snail scene (default data/scenes/snail.pbrt) with its mesh and emission field:
-    out/snail.ply and out/snail_emission.vdb from scripts/run-default.sh, else generated here
+    out/snail/snail.ply and snail_emission.vdb from scripts/run-default.sh, else generated here
     the same way (in --quick: a small snail at a coarse voxel size)."""
     scene = args.snail_scene or os.path.join(moltenlib.ROOT, "data/scenes/snail.pbrt")
-    out = os.path.join(moltenlib.ROOT, "out")
+    out = os.path.join(moltenlib.ROOT, "out", "snail")
     have = all(os.path.exists(os.path.join(out, f)) for f in ("snail.ply", "snail_emission.vdb"))
     data = out if have and not args.quick and not args.snail_triangles else work
     if data == work:
@@ -297,7 +297,7 @@ def main():
     p.add_argument("--snail-resolution", type=int, nargs=2, metavar=("W", "H"),
                    help="override the snail scene's film resolution")
     p.add_argument("--snail-triangles", type=int,
-                   help="generate a snail of this many triangles instead of using out/snail.ply")
+                   help="generate a snail of this many triangles instead of using out/snail/snail.ply")
     args = p.parse_args()
     args.build = moltenlib.find_build(args.build, ["render", "exr2npy", "snail", "voxelize"])
     suffix = ("_quick" if args.quick else "") + args.suffix
