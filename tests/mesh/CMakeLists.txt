@@ -1,5 +1,6 @@
 molten_test(test_mesh
   SOURCES test_mesh_check.cpp test_mesh_io.cpp test_voxelize.cpp test_voxel_size.cpp test_snail.cpp
+          test_level_set_mesh.cpp
   DEPS molten::mesh OpenVDB::openvdb)
 
 # The tools end to end: exit codes of --check (0 closed manifold, 2 otherwise), a full run on the

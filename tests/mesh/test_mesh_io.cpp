@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "molten/core/error.h"
@@ -57,8 +58,11 @@ TEST(VertexNormals, AreAreaWeighted) {
   EXPECT_NEAR(vertexNormals(m)[0].z, -2.f / l, 1e-6);
 }
 
+// With vertex normals (as molten-snail writes them): PLY gets nx/ny/nz and OBJ vn, while OFF and
+// STL stay plain, so that every file reads back.
 TEST_F(MeshIo, RoundTripKeepsTopologyAndVolumeInEveryFormat) {
-  const TriangleMesh sphere = test::makeSphere(1.5, 2);
+  TriangleMesh sphere = test::makeSphere(1.5, 2);
+  sphere.normals = vertexNormals(sphere);
   const MeshReport original = checkMesh(sphere);
   for (const char* name : {"s.ply", "s.obj", "s.off", "s.stl"}) {
     SCOPED_TRACE(name);
@@ -70,6 +74,14 @@ TEST_F(MeshIo, RoundTripKeepsTopologyAndVolumeInEveryFormat) {
     EXPECT_TRUE(r.closedManifold());
     EXPECT_NEAR(r.volume, original.volume, 1e-5 * original.volume);
   }
+  auto contains = [&](const char* name, const std::string& text) {
+    std::ifstream in(path(name), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return bytes.find(text) != std::string::npos;
+  };
+  EXPECT_TRUE(contains("s.ply", "property float nx\nproperty float ny\nproperty float nz\n"));
+  EXPECT_TRUE(contains("s.obj", "\nvn "));
+  EXPECT_FALSE(contains("s.off", "NOFF"));
 }
 
 TEST_F(MeshIo, ReadsAsciiPlyWithQuadsAndBinaryStl) {

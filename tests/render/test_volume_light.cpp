@@ -371,6 +371,45 @@ TEST(VolumeLight, ClosedMeshAgreesWithReferenceForEveryLightSampler) {
   EXPECT_EQ(escapes, 0u) << "a closed mesh: every interior ray finds the far side";
 }
 
+// Smooth-shaded glass, as molten-snail writes it: refraction, reflection and Le_s all take the
+// interpolated vertex normal (the geometric one only where glassShadingNormal falls back), so
+// both modes must still see the same glass. A coarse UV sphere with radial normals, whose
+// shading normals lean far from its facets, and the bundled 10K snail with its level-set normals.
+TEST(VolumeLight, SmoothShadedMeshesAgreeWithReferenceMode) {
+  const std::string snail = std::string(MOLTEN_SOURCE_DIR) + "/data/meshes/snail_10k.ply";
+  ASSERT_FALSE(readPly(snail, {}).n.empty()) << snail << " carries vertex normals";
+  struct Glass {
+    std::string name, shape, light;
+  };
+  // One power sample per face of the snail keeps the test short: the estimate steers the light
+  // sampler only, so the two modes must agree whatever it is.
+  const Glass meshes[] = {
+      {"smooth sphere", "Translate 0 1 0\n" + test::sphereMesh(0, 0, 0, 1, 8, 12, 1),
+       volumeLightLine()},
+      {"snail",
+       "Translate 0 0.05 0\nScale 2.5 2.5 2.5\nShape \"plymesh\" \"string filename\" \"" + snail +
+           "\"\n",
+       volumeLightLine("\"integer powersamples\" 1")}};
+  const std::vector<Region> regions = {
+      {"glass", 9, 15, 7, 13}, {"lit floor", 17, 23, 15, 21}, {"floor left", 1, 6, 14, 19}};
+  for (const Glass& g : meshes) {
+    std::uint64_t escapes = 0;
+    const auto light = regionEstimates(
+        [&](std::uint64_t seed) {
+          return renderFloorScene({.glass = g.shape, .volumeLight = g.light}, seed, &escapes);
+        },
+        regions, 12);
+    const auto reference = regionEstimates(
+        [&](std::uint64_t seed) {
+          return renderFloorScene({.mode = "reference", .glass = g.shape, .volumeLight = g.light},
+                                  seed, &escapes);
+        },
+        regions, 12);
+    expectAgreement(light, reference, regions, g.name);
+    EXPECT_EQ(escapes, 0u) << g.name << ": closed, so every interior ray finds the far side";
+  }
+}
+
 // The image in 4 × 4 blocks of 6 × 6 pixels, those the reference lights (mean > `floor`).
 std::vector<Region> litBlocks(const Image& reference, double floor) {
   std::vector<Region> blocks;

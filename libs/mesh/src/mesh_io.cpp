@@ -330,7 +330,9 @@ void writeMesh(const std::filesystem::path& file, const TriangleMesh& mesh) {
     }
   }
   OM::IO::Options options;
-  if (!mesh.normals.empty()) {
+  // OpenMesh would write OFF with normals as "NOFF", which plain-OFF readers (readMesh too)
+  // refuse, and STL has face normals only.
+  if (!mesh.normals.empty() && (ext == "ply" || ext == "obj")) {
     om.request_vertex_normals();
     for (std::size_t v = 0; v < mesh.normals.size(); ++v) {
       const Vec3f& n = mesh.normals[v];

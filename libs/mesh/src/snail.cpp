@@ -3,13 +3,13 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetFilter.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
-#include <openvdb/tools/VolumeToMesh.h>
 
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
 #include "molten/grid/vdb_io.h"
+#include "molten/mesh/level_set_mesh.h"
 #include "molten/mesh/mesh_check.h"
 
 namespace molten {
@@ -103,8 +103,8 @@ class SnailSpheres {
   std::vector<double> radii_;
 };
 
-// One level set of the union of all spheres, meshed at its zero crossing.
-TriangleMesh meshSnail(const SnailOptions& options, double voxelSize) {
+// One level set of the union of all spheres.
+openvdb::FloatGrid::Ptr snailLevelSet(const SnailOptions& options, double voxelSize) {
   const double scale = options.length / 2.17;  // tail at x = -1.05, eye tips at about x = 1.12
   SnailSpheres spheres(options.turns, voxelSize / scale);
   spheres.scale = scale;
@@ -115,21 +115,7 @@ TriangleMesh meshSnail(const SnailOptions& options, double voxelSize) {
   // One pass of mean-curvature flow rounds the creases where shell, foot and neck meet.
   openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*grid);
   filter.meanCurvature();
-
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> triangles;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*grid, points, triangles, quads, 0.0, 0.0);
-  TriangleMesh mesh;
-  mesh.points.reserve(points.size());
-  for (const openvdb::Vec3s& p : points) mesh.points.push_back({p.x(), p.y(), p.z()});
-  mesh.triangles.reserve(triangles.size() + 2 * quads.size());
-  for (const openvdb::Vec3I& t : triangles) mesh.triangles.push_back({t[0], t[1], t[2]});
-  for (const openvdb::Vec4I& q : quads) {
-    mesh.triangles.push_back({q[0], q[1], q[2]});
-    mesh.triangles.push_back({q[0], q[2], q[3]});
-  }
-  return mesh;
+  return grid;
 }
 
 }  // namespace
@@ -146,22 +132,24 @@ Snail makeSnail(const SnailOptions& options) {
   // Triangles scale as area / voxel²: probe coarsely, then correct the voxel size until the count
   // is within 3% of the target.
   double voxelSize = options.length / 60.0;
-  TriangleMesh mesh = meshSnail(options, voxelSize);
+  openvdb::FloatGrid::Ptr levelSet = snailLevelSet(options, voxelSize);
+  LevelSetMesh meshed = meshLevelSet(*levelSet);
   for (int round = 0; round < 4; ++round) {
-    const double ratio = double(mesh.triangles.size()) / double(options.targetTriangles);
+    const double ratio = double(meshed.mesh.triangles.size()) / double(options.targetTriangles);
     if (round > 0 && std::abs(ratio - 1.0) < 0.03) break;
     voxelSize *= std::sqrt(ratio);
-    mesh = meshSnail(options, voxelSize);
+    levelSet = snailLevelSet(options, voxelSize);
+    meshed = meshLevelSet(*levelSet);
   }
-  const MeshReport report = checkMesh(mesh);
-  if (report.insideOut()) flipOrientation(mesh);
-  if (!report.closedManifold() || report.components != 1) {
+  const MeshReport report = checkMesh(meshed.mesh);
+  if (!report.closedManifold() || report.components != 1 || report.insideOut()) {
     throw std::runtime_error("the snail's level set meshed into a defective surface (" +
                              std::to_string(report.components) + " components, " +
                              std::to_string(report.boundaryEdges + report.nonManifoldEdges) +
-                             " bad edges); try another triangle count");
+                             " bad edges, volume " + std::to_string(report.volume) +
+                             "); try another triangle count");
   }
-  return {std::move(mesh), voxelSize};
+  return {std::move(meshed.mesh), voxelSize, std::move(levelSet), meshed.areaWeightedNormals};
 }
 
 }  // namespace molten

@@ -13,7 +13,7 @@ namespace molten {
 TriangleMesh readMesh(const std::filesystem::path& file);
 
 // Writes `mesh` atomically: binary little-endian PLY for .ply, ASCII for .obj, .off and .stl;
-// its vertex normals too when it has them (PLY nx/ny/nz, OBJ vn).
+// its vertex normals too when it has them (PLY nx/ny/nz, OBJ vn; OFF and STL go without).
 void writeMesh(const std::filesystem::path& file, const TriangleMesh& mesh);
 
 }  // namespace molten
