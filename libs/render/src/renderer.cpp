@@ -28,6 +28,8 @@ namespace {
 
 constexpr int kTileSize = 16;
 
+using Clock = std::chrono::steady_clock;
+
 struct PixelAccumulator {
   double rgb[3] = {0, 0, 0};
   double albedo[3] = {0, 0, 0}, normal[3] = {0, 0, 0}, depth = 0;
@@ -114,16 +116,30 @@ double filmBytes(const FilmLayout& f, bool resuming) {
   return pixels * (sizeof(PixelAccumulator) + sizeof(int) + imageBytes * (resuming ? 2 : 1));
 }
 
+// The film's sums, and per pixel the next sample index to render: samples [range[0], counts[i])
+// are in accum[i].
+struct FilmBuffers {
+  explicit FilmBuffers(const FilmLayout& f)
+      : accum(std::size_t(f.width) * f.height), counts(accum.size(), f.range[0]) {}
+  int fewestSamples() const { return *std::min_element(counts.begin(), counts.end()); }
+  std::uint64_t samplesToRender(const FilmLayout& f) const {
+    std::uint64_t n = 0;
+    for (int c : counts) n += std::uint64_t(f.range[1] - c);
+    return n;
+  }
+  std::vector<PixelAccumulator> accum;
+  std::vector<int> counts;
+};
+
 bool parseRange(const std::string& text, std::array<int, 2>& range) {
   char extra = 0;
   return std::sscanf(text.c_str(), "%d:%d%c", &range[0], &range[1], &extra) == 2;
 }
 
 // The image of the accumulated sums, means over each pixel's count of samples, with metadata.
-Image filmImage(const FilmLayout& f, const std::vector<PixelAccumulator>& accum,
-                const std::vector<int>& counts, bool aovs, const std::string& sceneName,
-                double seconds) {
-  const int minCount = *std::min_element(counts.begin(), counts.end());
+Image filmImage(const FilmLayout& f, const FilmBuffers& film, bool aovs,
+                const std::string& sceneName, double seconds) {
+  const int minCount = film.fewestSamples();
   const bool partial = minCount < f.range[1];
   std::vector<std::string> channels = f.channels;
   if (partial) channels.push_back(kSampleCountChannel);
@@ -135,8 +151,8 @@ Image filmImage(const FilmLayout& f, const std::vector<PixelAccumulator>& accum,
   for (int y = 0; y < f.height; ++y)
     for (int x = 0; x < f.width; ++x) {
       const std::size_t i = std::size_t(y) * f.width + x;
-      const PixelAccumulator& a = accum[i];
-      const int n = counts[i] - f.range[0];
+      const PixelAccumulator& a = film.accum[i];
+      const int n = film.counts[i] - f.range[0];
       const double inv = n > 0 ? 1.0 / n : 0.0;
       for (int c = 0; c < 3; ++c) image.at(x, y, c) = float(a.rgb[c] * inv);
       image.at(x, y, 3) = 1;
@@ -161,8 +177,7 @@ Image filmImage(const FilmLayout& f, const std::vector<PixelAccumulator>& accum,
 }
 
 // Takes over the samples of a partial image (checked by checkResumable): sums = mean x count.
-std::uint64_t takeOver(const Image& partial, const FilmLayout& f,
-                       std::vector<PixelAccumulator>& accum, std::vector<int>& counts) {
+std::uint64_t takeOver(const Image& partial, const FilmLayout& f, FilmBuffers& film) {
   if (partial.width != f.width || partial.height != f.height)
     throw UsageError("the image to resume does not match the render (see checkResumable)");
   const int countChannel = partial.channelIndex(kSampleCountChannel);
@@ -174,7 +189,7 @@ std::uint64_t takeOver(const Image& partial, const FilmLayout& f,
     for (int x = 0; x < f.width; ++x) {
       const std::size_t i = std::size_t(y) * f.width + x;
       const int n = countChannel >= 0 ? int(partial.at(x, y, countChannel)) : uniform;
-      PixelAccumulator& a = accum[i];
+      PixelAccumulator& a = film.accum[i];
       for (int c = 0; c < 3; ++c) a.rgb[c] = double(partial.at(x, y, index[c])) * n;
       if (f.channels.size() > 4) {
         for (int c = 0; c < 3; ++c) {
@@ -183,7 +198,7 @@ std::uint64_t takeOver(const Image& partial, const FilmLayout& f,
         }
         a.depth = double(partial.at(x, y, index[10])) * n;
       }
-      counts[i] = f.range[0] + n;
+      film.counts[i] = f.range[0] + n;
       taken += std::uint64_t(n);
     }
   return taken;
@@ -229,6 +244,186 @@ void checkSameRender(const Image& partial, const std::string& file, const FilmLa
            describeRange(f.range[0], f.range[1]));
 }
 
+// What renders the pixel samples, built once per render and shared read-only by the threads.
+struct SampleTools {
+  SampleTools(const SceneData& data, const FilmLayout& f, const RenderOptions& options)
+      : camera(data.camera, f.xRes, f.yRes),
+        filter(data.filter),
+        samplerSetup(data.sampler, std::uint32_t(f.spp), f.seed, f.xRes, f.yRes),
+        integrator(data, f.maxDepth, options.strategy),
+        aovs(options.aovs) {}
+  const PerspectiveCamera camera;
+  const FilterSampler filter;
+  const SamplerSetup samplerSetup;
+  const PathIntegrator integrator;
+  const bool aovs;
+};
+
+// What one thread counts over its tiles, added to the render's totals once at the end.
+struct ThreadCounters {
+  RayCounters rays;
+  std::uint64_t nonFinite = 0, samples = 0;
+};
+
+struct RenderTotals {
+  std::atomic<std::uint64_t> cameraRays{0}, bounceRays{0}, shadowRays{0}, nonFinite{0}, paths{0};
+  void add(const ThreadCounters& c) {
+    cameraRays += c.rays.camera;
+    bounceRays += c.rays.bounce;
+    shadowRays += c.rays.shadow;
+    nonFinite += c.nonFinite;
+    paths += c.samples;
+  }
+};
+
+// One pixel sample's contribution to its pixel: the radiance and, with AOVs, the first hit.
+struct SampleContribution {
+  Rgb L;
+  FirstHit first;
+};
+
+// Sample `index` of the film pixel (pxX, pxY): the camera ray through the filter-jittered film
+// point and the radiance along it, zeroed (and counted) when it is not finite.
+SampleContribution renderPixelSample(const SampleTools& tools, int pxX, int pxY, int index,
+                                     PixelSampler& sampler, ThreadCounters& counters) {
+  sampler.startPixelSample(pxX, pxY, std::uint32_t(index));
+  const Vec2f offset = tools.filter.sample(sampler.getPixel2D());
+  const Vec2f pFilm{float(pxX) + 0.5f + offset.x, float(pxY) + 0.5f + offset.y};
+  Vec2f uLens{};
+  if (tools.camera.hasLens())
+    uLens = sampler.get2D();
+  else
+    sampler.skip2D();
+  Vec3f o, d;
+  tools.camera.generateRay(pFilm, uLens, &o, &d);
+  ++counters.rays.camera;
+  SampleContribution s;
+  s.L = tools.integrator.Li(o, d, sampler, counters.rays, tools.aovs ? &s.first : nullptr);
+  if (!std::isfinite(s.L.r) || !std::isfinite(s.L.g) || !std::isfinite(s.L.b)) {
+    ++counters.nonFinite;
+    s.L = Rgb();
+  }
+  return s;
+}
+
+void accumulate(PixelAccumulator& a, const SampleContribution& s) {
+  a.rgb[0] += s.L.r;
+  a.rgb[1] += s.L.g;
+  a.rgb[2] += s.L.b;
+  if (!s.first.valid) return;
+  a.albedo[0] += s.first.albedo.r, a.albedo[1] += s.first.albedo.g, a.albedo[2] += s.first.albedo.b;
+  a.normal[0] += s.first.normal.x, a.normal[1] += s.first.normal.y, a.normal[2] += s.first.normal.z;
+  a.depth += s.first.depth;
+}
+
+// The pixels [x0, x1) x [y0, y1) of the data window that one tile covers.
+struct Tile {
+  int x0, y0, x1, y1;
+};
+
+Tile tileAt(int index, int tilesX, const FilmLayout& f) {
+  const int tx = index % tilesX, ty = index / tilesX;
+  return {tx * kTileSize, ty * kTileSize, std::min(f.width, (tx + 1) * kTileSize),
+          std::min(f.height, (ty + 1) * kTileSize)};
+}
+
+// Whether every pixel of `tile` has its samples below `sampleEnd` already: rendered before a
+// checkpoint pause, or taken over from the resumed image.
+bool tileHasSamples(const Tile& tile, const FilmLayout& f, const FilmBuffers& film, int sampleEnd) {
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x)
+      if (film.counts[std::size_t(y) * f.width + x] < sampleEnd) return false;
+  return true;
+}
+
+// Renders into the film the samples each pixel of `tile` lacks below `sampleEnd`; returns how
+// many it rendered.
+std::uint64_t renderTile(const SampleTools& tools, const FilmLayout& f, const Tile& tile,
+                         int sampleEnd, FilmBuffers& film, PixelSampler& sampler,
+                         ThreadCounters& counters) {
+  std::uint64_t rendered = 0;
+  for (int y = tile.y0; y < tile.y1; ++y)
+    for (int x = tile.x0; x < tile.x1; ++x) {
+      const std::size_t i = std::size_t(y) * f.width + x;
+      int& next = film.counts[i];
+      for (int s = next; s < sampleEnd; ++s)
+        accumulate(film.accum[i],
+                   renderPixelSample(tools, f.px0 + x, f.py0 + y, s, sampler, counters));
+      rendered += std::uint64_t(std::max(0, sampleEnd - next));
+      next = std::max(next, sampleEnd);
+    }
+  return rendered;
+}
+
+// Asked before each tile whether it may start. The first tile that sees a stop request or a due
+// checkpoint closes the gate for the rest of the pass; the tiles in flight finish.
+class TileGate {
+ public:
+  TileGate(const RenderOptions& options, Clock::time_point start)
+      : options_(options), lastCheckpoint_(start) {}
+
+  void startPass() { tilesStarted_ = 0; }
+  bool mayStart() {
+    if (stopping_.load(std::memory_order_relaxed) || pausing_.load(std::memory_order_relaxed))
+      return false;
+    if (options_.stopRequested && options_.stopRequested()) {
+      stopping_ = true;
+      return false;
+    }
+    // A checkpoint waits for at least one tile of the pass, so that every pause makes progress.
+    if (options_.checkpointSeconds > 0 && options_.onCheckpoint && tilesStarted_.load() > 0 &&
+        std::chrono::duration<double>(Clock::now() - lastCheckpoint_).count() >=
+            options_.checkpointSeconds) {
+      pausing_ = true;
+      return false;
+    }
+    ++tilesStarted_;
+    return true;
+  }
+  bool stopping() const { return stopping_; }
+  bool pausing() const { return pausing_; }
+  void checkpointWritten() {
+    lastCheckpoint_ = Clock::now();
+    pausing_ = false;
+  }
+
+ private:
+  const RenderOptions& options_;
+  Clock::time_point lastCheckpoint_;
+  std::atomic<bool> stopping_{false}, pausing_{false};
+  std::atomic<int> tilesStarted_{0};
+};
+
+// One pass: the tiles in parallel, each pixel up to sample `sampleEnd`. Each TBB range of tiles
+// has its own sampler; the samples do not depend on which thread renders them.
+void renderPass(const SampleTools& tools, const FilmLayout& f, int sampleEnd, FilmBuffers& film,
+                TileGate& gate, Progress& progress, RenderTotals& totals) {
+  const int tilesX = (f.width + kTileSize - 1) / kTileSize,
+            tilesY = (f.height + kTileSize - 1) / kTileSize;
+  gate.startPass();
+  tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1),
+                    [&](const tbb::blocked_range<int>& r) {
+                      PixelSampler sampler(tools.samplerSetup);
+                      ThreadCounters counters;
+                      for (int index = r.begin(); index != r.end(); ++index) {
+                        const Tile tile = tileAt(index, tilesX, f);
+                        if (tileHasSamples(tile, f, film, sampleEnd)) continue;
+                        if (!gate.mayStart()) break;
+                        const std::uint64_t rendered =
+                            renderTile(tools, f, tile, sampleEnd, film, sampler, counters);
+                        progress.add(rendered);
+                        counters.samples += rendered;
+                      }
+                      totals.add(counters);
+                    });
+}
+
+std::uint64_t interiorEscapes(const SceneData& data) {
+  std::uint64_t n = 0;
+  for (const auto& volume : data.volumes) n += volume->escapes();
+  return n;
+}
+
 }  // namespace
 
 void checkResumable(const Image& partial, const std::string& file, const Scene& scene,
@@ -258,7 +453,7 @@ bool partialMayReplace(const std::filesystem::path& file, const Scene& scene,
     if (status == header.metadata.end() || status->second != "partial") {
       if (why)
         *why = status == header.metadata.end() ? "it is no molten-render image"
-                                                : "it holds a " + status->second + " image";
+                                               : "it holds a " + status->second + " image";
       return false;
     }
     checkSameRender(header, file.string(), frameOf(scene.data(), options));
@@ -272,171 +467,69 @@ bool partialMayReplace(const std::filesystem::path& file, const Scene& scene,
 Image render(const Scene& scene, const RenderOptions& options, RenderStats* statsOut) {
   const SceneData& data = scene.data();
   const FilmLayout f = frameOf(data, options);
-  const int width = f.width, height = f.height, spp = f.spp;
-  const std::array<int, 2> range = f.range;
   const double filmMemory = filmBytes(f, options.resumeFrom != nullptr);
   data.memory.requireFilm(filmMemory, options.maxMemoryBytes,
                           "the film of " + std::to_string(f.xRes) + "x" + std::to_string(f.yRes) +
-                              " pixels (" + std::to_string(width) + "x" + std::to_string(height) +
-                              " rendered, " + std::to_string(f.channels.size()) + " channels)");
+                              " pixels (" + std::to_string(f.width) + "x" +
+                              std::to_string(f.height) + " rendered, " +
+                              std::to_string(f.channels.size()) + " channels)");
 
-  const PerspectiveCamera camera(data.camera, f.xRes, f.yRes);
-  const FilterSampler filter(data.filter);
-  const SamplerSetup samplerSetup(data.sampler, std::uint32_t(spp), f.seed, f.xRes, f.yRes);
-  const PathIntegrator integrator(data, f.maxDepth, options.strategy);
-  std::vector<PixelAccumulator> accum(std::size_t(width) * height);
-  // Per pixel: the next sample index to render (samples [range[0], counts[i]) are in accum).
-  std::vector<int> counts(accum.size(), range[0]);
-  const std::uint64_t resumed =
-      options.resumeFrom ? takeOver(*options.resumeFrom, f, accum, counts) : 0;
-
-  const int tilesX = (width + kTileSize - 1) / kTileSize,
-            tilesY = (height + kTileSize - 1) / kTileSize;
-  std::atomic<std::uint64_t> cameraRays{0}, bounceRays{0}, shadowRays{0}, nonFinite{0}, paths{0};
-  auto interiorEscapes = [&] {
-    std::uint64_t n = 0;
-    for (const auto& volume : data.volumes) n += volume->escapes();
-    return n;
-  };
-  const std::uint64_t escapesBefore = interiorEscapes();
-  std::uint64_t toRender = 0;
-  for (int c : counts) toRender += std::uint64_t(range[1] - c);
-  Progress progress("render", toRender, "Msamples", 1e6, options.quiet);
+  const SampleTools tools(data, f, options);
+  FilmBuffers film(f);
+  const std::uint64_t resumed = options.resumeFrom ? takeOver(*options.resumeFrom, f, film) : 0;
+  const std::uint64_t escapesBefore = interiorEscapes(data);
+  Progress progress("render", film.samplesToRender(f), "Msamples", 1e6, options.quiet);
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
 
-  using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const std::clock_t cpuStart = std::clock();  // process CPU time, all threads
-  auto lastCheckpoint = start;
-  int done = *std::min_element(counts.begin(), counts.end());
+  auto secondsSinceStart = [&] {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  };
+  TileGate gate(options, start);
+  RenderTotals totals;
+  int done = film.fewestSamples();
   const int firstDone = done;
   bool stoppedByTimeLimit = false;
   int checkpoints = 0;
-  // Set by the first tile that sees a stop request or a due checkpoint; later tiles are skipped.
-  std::atomic<bool> stopping{false}, pausing{false};
-  std::atomic<int> tilesStarted{0};  // in this pass: a checkpoint waits for at least one
-  auto tileMayStart = [&] {
-    if (stopping.load(std::memory_order_relaxed) || pausing.load(std::memory_order_relaxed))
-      return false;
-    if (options.stopRequested && options.stopRequested()) {
-      stopping = true;
-      return false;
-    }
-    if (options.checkpointSeconds > 0 && options.onCheckpoint && tilesStarted.load() > 0 &&
-        std::chrono::duration<double>(Clock::now() - lastCheckpoint).count() >=
-            options.checkpointSeconds) {
-      pausing = true;
-      return false;
-    }
-    ++tilesStarted;
-    return true;
-  };
-  while (done < range[1]) {
+  while (done < f.range[1]) {
     // Passes grow so that the time limit and the progress bar stay responsive on small scenes.
     const int pass =
-        std::min(range[1] - done, std::max(1, std::min(16, (done - firstDone) / 2 + 1)));
-    const int sampleEnd = done + pass;
-    tilesStarted = 0;
-    arena.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& r) {
-            PixelSampler sampler(samplerSetup);
-            RayCounters rays;
-            std::uint64_t bad = 0, samples = 0;
-            for (int tile = r.begin(); tile != r.end(); ++tile) {
-              const int tx = tile % tilesX, ty = tile / tilesX;
-              const int xEnd = std::min(width, (tx + 1) * kTileSize);
-              const int yEnd = std::min(height, (ty + 1) * kTileSize);
-              bool tileDone = true;  // before a checkpoint pause, or in the resumed image
-              for (int y = ty * kTileSize; y < yEnd && tileDone; ++y)
-                for (int x = tx * kTileSize; x < xEnd; ++x)
-                  tileDone = tileDone && counts[std::size_t(y) * width + x] >= sampleEnd;
-              if (tileDone) continue;
-              if (!tileMayStart()) break;
-              std::uint64_t tileSamples = 0;
-              for (int y = ty * kTileSize; y < yEnd; ++y)
-                for (int x = tx * kTileSize; x < xEnd; ++x) {
-                  const std::size_t i = std::size_t(y) * width + x;
-                  PixelAccumulator& a = accum[i];
-                  const int pxX = f.px0 + x, pxY = f.py0 + y;
-                  for (int s = counts[i]; s < sampleEnd; ++s) {
-                    sampler.startPixelSample(pxX, pxY, std::uint32_t(s));
-                    const Vec2f offset = filter.sample(sampler.getPixel2D());
-                    const Vec2f pFilm{float(pxX) + 0.5f + offset.x, float(pxY) + 0.5f + offset.y};
-                    Vec2f uLens{};
-                    if (camera.hasLens())
-                      uLens = sampler.get2D();
-                    else
-                      sampler.skip2D();
-                    Vec3f o, d;
-                    camera.generateRay(pFilm, uLens, &o, &d);
-                    ++rays.camera;
-                    FirstHit first;
-                    Rgb L = integrator.Li(o, d, sampler, rays, options.aovs ? &first : nullptr);
-                    if (!std::isfinite(L.r) || !std::isfinite(L.g) || !std::isfinite(L.b)) {
-                      ++bad;
-                      L = Rgb();
-                    }
-                    a.rgb[0] += L.r;
-                    a.rgb[1] += L.g;
-                    a.rgb[2] += L.b;
-                    if (first.valid) {
-                      a.albedo[0] += first.albedo.r, a.albedo[1] += first.albedo.g,
-                          a.albedo[2] += first.albedo.b;
-                      a.normal[0] += first.normal.x, a.normal[1] += first.normal.y,
-                          a.normal[2] += first.normal.z;
-                      a.depth += first.depth;
-                    }
-                  }
-                  tileSamples += std::uint64_t(std::max(0, sampleEnd - counts[i]));
-                  counts[i] = std::max(counts[i], sampleEnd);
-                }
-              progress.add(tileSamples);
-              samples += tileSamples;
-            }
-            cameraRays += rays.camera;
-            bounceRays += rays.bounce;
-            shadowRays += rays.shadow;
-            nonFinite += bad;
-            paths += samples;
-          });
-    });
-    done = *std::min_element(counts.begin(), counts.end());
-    if (stopping) break;
-    if (pausing) {
-      options.onCheckpoint(filmImage(f, accum, counts, options.aovs, data.sourceName,
-                                     std::chrono::duration<double>(Clock::now() - start).count()));
+        std::min(f.range[1] - done, std::max(1, std::min(16, (done - firstDone) / 2 + 1)));
+    arena.execute([&] { renderPass(tools, f, done + pass, film, gate, progress, totals); });
+    done = film.fewestSamples();
+    if (gate.stopping()) break;
+    if (gate.pausing()) {
+      options.onCheckpoint(filmImage(f, film, options.aovs, data.sourceName, secondsSinceStart()));
       ++checkpoints;
-      lastCheckpoint = Clock::now();
-      pausing = false;
+      gate.checkpointWritten();
       continue;
     }
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    if (options.timeLimitSeconds > 0 && elapsed > options.timeLimitSeconds && done < range[1]) {
+    if (options.timeLimitSeconds > 0 && secondsSinceStart() > options.timeLimitSeconds &&
+        done < f.range[1]) {
       stoppedByTimeLimit = true;
       break;
     }
   }
   progress.finish();
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const double seconds = secondsSinceStart();
   const double cpuSeconds = double(std::clock() - cpuStart) / CLOCKS_PER_SEC;
-  const int samples = done - range[0];
 
-  Image image = filmImage(f, accum, counts, options.aovs, data.sourceName, seconds);
+  Image image = filmImage(f, film, options.aovs, data.sourceName, seconds);
 
   if (statsOut) {
     statsOut->renderSeconds = seconds;
     statsOut->renderCpuSeconds = cpuSeconds;
-    statsOut->samplesPerPixel = samples;
-    statsOut->sampleRange = {range[0], done};
-    statsOut->cameraRays = cameraRays;
-    statsOut->bounceRays = bounceRays;
-    statsOut->shadowRays = shadowRays;
-    statsOut->paths = paths;
-    statsOut->nonFiniteSamples = nonFinite;
-    statsOut->interiorEscapes = interiorEscapes() - escapesBefore;
+    statsOut->samplesPerPixel = done - f.range[0];
+    statsOut->sampleRange = {f.range[0], done};
+    statsOut->cameraRays = totals.cameraRays;
+    statsOut->bounceRays = totals.bounceRays;
+    statsOut->shadowRays = totals.shadowRays;
+    statsOut->paths = totals.paths;
+    statsOut->nonFiniteSamples = totals.nonFinite;
+    statsOut->interiorEscapes = interiorEscapes(data) - escapesBefore;
     statsOut->stoppedByTimeLimit = stoppedByTimeLimit;
-    statsOut->interrupted = stopping;
+    statsOut->interrupted = gate.stopping();
     statsOut->resumedSamples = resumed;
     statsOut->checkpoints = checkpoints;
     statsOut->filmMemoryBytes = filmMemory;
