@@ -35,6 +35,35 @@ molten::BlackbodyMode parseBlackbodyMode(const std::string& name) {
   throw molten::UsageError("unknown blackbody mode '" + name + "' (choose normalized or physical)");
 }
 
+// The voxel size options: exactly one of them chooses the size (the CLI allows at most one).
+struct VoxelSizeOptions {
+  double voxelSize = 0;       // --voxel-size
+  int resolution = 0;         // --resolution
+  std::string cameraScene;    // --camera
+  double pixelsPerVoxel = 1;  // with --camera
+};
+
+// The voxel size and how it was chosen, as the grid's metadata records it.
+struct VoxelSizeChoice {
+  double size = 0;
+  std::string from;
+};
+
+VoxelSizeChoice chooseVoxelSize(const VoxelSizeOptions& o, const molten::TriangleMesh& mesh,
+                                const std::string& meshPath) {
+  if (o.resolution > 0)
+    return {molten::voxelSizeForResolution(mesh, o.resolution),
+            "resolution " + std::to_string(o.resolution)};
+  if (!o.cameraScene.empty()) {
+    const molten::PbrtCamera camera = molten::readPbrtCamera(o.cameraScene, meshPath);
+    return {molten::voxelSizeForCamera(camera, mesh, o.pixelsPerVoxel),
+            "camera " + o.cameraScene + ", " + formatNumber(o.pixelsPerVoxel) +
+                " pixels per voxel"};
+  }
+  if (o.voxelSize > 0) return {o.voxelSize, "given"};
+  throw molten::UsageError("choose the voxel size: --voxel-size, --resolution or --camera");
+}
+
 int parseAxis(const std::string& name) {
   if (name == "x") return 0;
   if (name == "y") return 1;
@@ -55,10 +84,10 @@ int main(int argc, char** argv) {
       "Vec3f 'Le'). Open or non-manifold meshes are refused unless "
       "--allow-open; inside-out meshes are flipped with a warning.",
       "molten-voxelize"};
-  std::string checkPath, meshPath, outPath, rule = "height", sizeFrom;
-  std::string axisName = "y", rampName = "linear", compression = "blosc", cameraPath;
-  double voxelSize = 0, pixelsPerVoxel = 1;
-  int resolution = 0, threads = 0;
+  std::string checkPath, meshPath, outPath, rule = "height";
+  std::string axisName = "y", rampName = "linear", compression = "blosc";
+  VoxelSizeOptions sizeOptions;
+  int threads = 0;
   std::vector<double> range, colour;
   double bottomValue = 1, topValue = 0.2;
   double bottomKelvin = 1400, topKelvin = 1000, skinDepth = -1, skinDrop = 200;
@@ -73,16 +102,18 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", outPath, "Output .vdb (written atomically)");
   app.add_option("--rule", rule, "height | temperature")->capture_default_str();
   auto* sizeGroup = app.add_option_group("voxel size", "Exactly one of these");
-  sizeGroup->add_option("--voxel-size", voxelSize, "Voxel edge length, mesh units");
-  sizeGroup->add_option("--resolution", resolution, "Voxels across the mesh's largest extent");
-  sizeGroup->add_option("--camera", cameraPath,
+  sizeGroup->add_option("--voxel-size", sizeOptions.voxelSize, "Voxel edge length, mesh units");
+  sizeGroup->add_option("--resolution", sizeOptions.resolution,
+                        "Voxels across the mesh's largest extent");
+  sizeGroup->add_option("--camera", sizeOptions.cameraScene,
                         "pbrt-v4 scene: voxel = --pixels-per-voxel pixels at the mesh vertex "
                         "nearest the camera, with the mesh placed by the transform in force at "
                         "the Shape \"plymesh\" that names it (a minimal reader: LookAt, "
                         "Transform, perspective fov, Film resolution, attribute blocks; no "
                         "Include)");
   sizeGroup->require_option(0, 1);
-  app.add_option("--pixels-per-voxel", pixelsPerVoxel, "With --camera")->capture_default_str();
+  app.add_option("--pixels-per-voxel", sizeOptions.pixelsPerVoxel, "With --camera")
+      ->capture_default_str();
   app.add_option("--axis", axisName, "Height axis: x, y or z")->capture_default_str();
   app.add_option("--range", range, "Height range START END along the axis (default: mesh bounds)")
       ->expected(2);
@@ -146,18 +177,7 @@ int main(int argc, char** argv) {
     }
     const double loadSeconds = secondsSince(start);
 
-    if (resolution > 0) {
-      voxelSize = molten::voxelSizeForResolution(mesh, resolution);
-      sizeFrom = "resolution " + std::to_string(resolution);
-    } else if (!cameraPath.empty()) {
-      const molten::PbrtCamera camera = molten::readPbrtCamera(cameraPath, meshPath);
-      voxelSize = molten::voxelSizeForCamera(camera, mesh, pixelsPerVoxel);
-      sizeFrom = "camera " + cameraPath + ", " + formatNumber(pixelsPerVoxel) + " pixels per voxel";
-    } else if (voxelSize > 0) {
-      sizeFrom = "given";
-    } else {
-      throw molten::UsageError("choose the voxel size: --voxel-size, --resolution or --camera");
-    }
+    const VoxelSizeChoice voxel = chooseVoxelSize(sizeOptions, mesh, meshPath);
 
     const molten::Bounds3d bounds = mesh.bounds();
     molten::HeightRamp height;
@@ -168,7 +188,7 @@ int main(int argc, char** argv) {
     if (skinDepth < 0) skinDepth = 0.02 * bounds.maxExtent();
 
     molten::VoxelizeOptions options;
-    options.voxelSize = voxelSize;
+    options.voxelSize = voxel.size;
     options.exactDepth = rule == "temperature" ? skinDepth : 0.0;
     options.windingNumber = allowOpen && !report.closedManifold();
     options.quiet = quiet;
@@ -192,8 +212,8 @@ int main(int argc, char** argv) {
     const double ruleSeconds = secondsSince(ruleStart);
 
     metadata.push_back("molten_source_mesh=" + meshPath);
-    metadata.push_back("molten_voxel_size=" + formatNumber(voxelSize));
-    metadata.push_back("molten_voxel_size_from=" + sizeFrom);
+    metadata.push_back("molten_voxel_size=" + formatNumber(voxel.size));
+    metadata.push_back("molten_voxel_size_from=" + voxel.from);
     metadata.push_back(std::string("molten_inside_test=") +
                        (options.windingNumber ? "winding number" : "OpenVDB sign flood fill"));
     if (report.insideOut()) metadata.push_back("molten_flipped_inside_out=1");
@@ -207,7 +227,7 @@ int main(int argc, char** argv) {
     const double writeSeconds = secondsSince(writeStart);
 
     std::printf("%s: %zu triangles -> %s, voxel %g (%s)\n", meshPath.c_str(), mesh.triangles.size(),
-                outPath.c_str(), voxelSize, sizeFrom.c_str());
+                outPath.c_str(), voxel.size, voxel.from.c_str());
     if (options.windingNumber) {
       std::printf("inside test: winding number, %llu ambiguous voxels (1/4 < w < 3/4)\n",
                   (unsigned long long)interior.ambiguousVoxels);
