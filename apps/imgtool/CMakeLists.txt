@@ -1,1 +1,1 @@
-molten_app(molten-imgtool SOURCES main.cpp DEPS molten::render)
+molten_app(molten-imgtool SOURCES main.cpp DEPS molten::image)

@@ -6,10 +6,10 @@
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
 #include "molten/core/peak_memory.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
 int main(int argc, char** argv) {
-  using namespace molten::render;
+  using namespace molten;
   CLI::App app{"molten-imgtool: OpenEXR utilities for molten-render images.", "molten-imgtool"};
   app.require_subcommand(1);
 

@@ -245,18 +245,18 @@ int main(int argc, char** argv) {
       throw molten::UsageError("the output file must end in .exr or .png (got '" + out + "')");
     if (ext != ".exr" && (checkpointInterval > 0 || !resumeFile.empty()))
       throw molten::UsageError("--checkpoint-interval and --resume need an .exr output");
-    Image resumed;
+    molten::Image resumed;
     if (!resumeFile.empty()) {
-      resumed = readExr(resumeFile);
+      resumed = molten::readExr(resumeFile);
       checkResumable(resumed, resumeFile, scene, options);
       options.resumeFrom = &resumed;
     }
     options.checkpointSeconds = checkpointInterval;
     bool checkpointNoted = false;
-    options.onCheckpoint = [&](const Image& partial) {
+    options.onCheckpoint = [&](const molten::Image& partial) {
       std::string kept;
       const std::optional<fs::path> target = partialImageFile(out, scene, options, kept);
-      if (target) writeExr(partial, *target);
+      if (target) molten::writeExr(partial, *target);
       if (!kept.empty() && !checkpointNoted)
         warn("molten-render: warning: checkpoints " +
              (target ? "go to " + target->string() : std::string("are not written")) +
@@ -265,7 +265,7 @@ int main(int argc, char** argv) {
     };
 
     RenderStats stats;
-    Image image = render(scene, options, &stats);
+    molten::Image image = render(scene, options, &stats);
     if (stats.interrupted && stats.paths == 0)
       throw molten::Interrupted("before the first sample was rendered");
     const bool partial = image.metadata[kStatusKey] == "partial";
@@ -273,11 +273,11 @@ int main(int argc, char** argv) {
     const std::optional<fs::path> target =
         partial ? partialImageFile(out, scene, options, kept) : std::optional<fs::path>(out);
     if (target && target->extension() == ".exr")
-      writeExr(image, *target);
+      molten::writeExr(image, *target);
     else if (target)
-      writePng(image, *target, exposure);
+      molten::writePng(image, *target, exposure);
     // The preview of a partial image only goes where the partial image itself went.
-    if (!pngFile.empty() && target == fs::path(out)) writePng(image, pngFile, exposure);
+    if (!pngFile.empty() && target == fs::path(out)) molten::writePng(image, pngFile, exposure);
     if (stats.interiorEscapes)
       warn("molten-render: warning: " + std::to_string(stats.interiorEscapes) +
            " VolumeLight interior rays escaped (an open mesh?); their segments end at the "

@@ -10,13 +10,13 @@
 #include "molten/core/atomic_file.h"
 #include "molten/core/cli.h"
 #include "molten/core/error.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
 namespace {
 
 // The .npy format, version 1.0: magic, header length, a Python dict literal padded with spaces
 // to a multiple of 64 bytes and ending in a newline, then the raw little-endian data.
-void writeNpy(const molten::render::Image& image, const std::string& file) {
+void writeNpy(const molten::Image& image, const std::string& file) {
   std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
                        std::to_string(image.height) + ", " + std::to_string(image.width) + ", " +
                        std::to_string(image.channels.size()) + "), }";
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   app.add_option("image", input, "OpenEXR image")->required()->check(CLI::ExistingFile);
   app.add_option("npy", output, "the .npy file to write")->required();
   return molten::runTool(app, argc, argv, [&] {
-    const molten::render::Image image = molten::render::readExr(input);
+    const molten::Image image = molten::readExr(input);
     writeNpy(image, output);
     for (std::size_t c = 0; c < image.channels.size(); ++c)
       std::printf("%s%s", c ? " " : "", image.channels[c].c_str());

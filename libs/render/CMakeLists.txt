@@ -1,16 +1,13 @@
 find_package(embree 3 REQUIRED)
-find_package(Imath REQUIRED)
-find_package(OpenEXR REQUIRED)
-find_package(PNG REQUIRED)
 
 molten_library(render
   SOURCES
     src/geometry.cpp src/tokenizer.cpp src/params.cpp src/parser.cpp src/scene.cpp
     src/shapes.cpp src/ply.cpp src/materials.cpp src/bxdf.cpp src/lights.cpp
     src/environment_light.cpp src/light_sampler.cpp src/light_bvh.cpp src/volume_light.cpp src/light_cache.cpp src/accel.cpp src/camera.cpp src/path_integrator.cpp src/sampler.cpp
-    src/renderer.cpp src/memory_budget.cpp src/image_io.cpp src/image_tools.cpp
-  PUBLIC_DEPS molten::core
-  PRIVATE_DEPS molten::grid embree OpenEXR::OpenEXR Imath::Imath PNG::PNG TBB::tbb)
+    src/renderer.cpp src/memory_budget.cpp
+  PUBLIC_DEPS molten::core molten::image
+  PRIVATE_DEPS molten::grid embree TBB::tbb)
 target_compile_definitions(molten_render PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
 # Internal headers, for the renderer's own unit tests and benchmarks.
 set(MOLTEN_RENDER_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "")

@@ -1,5 +1,5 @@
 molten_test(test_render
-  SOURCES test_parser.cpp test_bxdf.cpp test_render.cpp test_image.cpp test_sampler.cpp
+  SOURCES test_parser.cpp test_bxdf.cpp test_render.cpp test_sampler.cpp
   DEPS molten::render molten::grid TBB::tbb)
 target_include_directories(test_render PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 molten_test(test_volume_light SOURCES test_volume_light.cpp DEPS molten::render molten::grid)

@@ -9,12 +9,14 @@
 #include "environment_light.h"
 #include "light_sampler.h"
 #include "lights.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 #include "sampler.h"
 
 using namespace molten::render;
+using molten::Image;
 using molten::Rgb;
 using molten::Vec3f;
+using molten::writeExr;
 
 namespace {
 

@@ -17,6 +17,12 @@
 #include "test_fields.h"
 
 using namespace molten::render;
+using molten::Image;
+using molten::kSampleCountChannel;
+using molten::kSamplesKey;
+using molten::mergeImages;
+using molten::readExr;
+using molten::writeExr;
 
 namespace {
 

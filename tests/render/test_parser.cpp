@@ -6,12 +6,14 @@
 
 #include "camera.h"
 #include "molten/core/error.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 #include "molten/render/scene.h"
 #include "scene_data.h"
 
 using namespace molten::render;
+using molten::Image;
 using molten::Vec3f;
+using molten::writeExr;
 
 namespace {
 

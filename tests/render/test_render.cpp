@@ -10,6 +10,10 @@
 #include "molten/render/renderer.h"
 
 using namespace molten::render;
+using molten::Image;
+using molten::kSamplesKey;
+using molten::mergeImages;
+using molten::writeExr;
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <numeric>
 
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
 namespace molten::render {
 

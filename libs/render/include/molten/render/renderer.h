@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 #include "molten/render/scene.h"
 
 namespace molten::render {

@@ -3,9 +3,9 @@
 #include <limits>
 
 #include "molten/core/error.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
-namespace molten::render {
+namespace molten {
 
 std::vector<ChannelStats> imageStats(const Image& image) {
   std::vector<ChannelStats> stats;
@@ -199,4 +199,4 @@ Image mergeImages(const std::vector<Image>& parts) {
   return merge.result();
 }
 
-}  // namespace molten::render
+}  // namespace molten

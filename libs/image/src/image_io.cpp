@@ -14,9 +14,9 @@
 
 #include "molten/core/atomic_file.h"
 #include "molten/core/error.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
-namespace molten::render {
+namespace molten {
 
 Image::Image(int w, int h, std::vector<std::string> channelNames)
     : fullWidth(w),
@@ -157,4 +157,4 @@ void writePng(const Image& image, const std::filesystem::path& file, float expos
   out.commit();
 }
 
-}  // namespace molten::render
+}  // namespace molten

@@ -4,9 +4,9 @@
 #include <filesystem>
 
 #include "molten/core/error.h"
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
-using namespace molten::render;
+using namespace molten;
 
 namespace {
 std::filesystem::path tempDir() {
