@@ -25,11 +25,12 @@ function(molten_library name)
   molten_install_library(molten_${name})
 endfunction()
 
-# molten_app(EXECUTABLE SOURCES... DEPS...): a thin command-line tool (installed when in apps/).
+# molten_app(EXECUTABLE SOURCES... DEPS...): a thin command-line tool that runs in molten::cli's
+# runTool (installed when in apps/).
 function(molten_app exe)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${exe} ${ARG_SOURCES})
-  target_link_libraries(${exe} PRIVATE ${ARG_DEPS})
+  target_link_libraries(${exe} PRIVATE ${ARG_DEPS} molten::cli)
   molten_target_defaults(${exe})
   molten_install_app(${exe})
 endfunction()

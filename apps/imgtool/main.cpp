@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/core/error.h"
 #include "molten/core/peak_memory.h"
 #include "molten/image/image.h"

@@ -3,7 +3,7 @@
 
 #include <cstdio>
 
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/core/error.h"
 #include "molten/mesh/mesh_check.h"
 #include "molten/mesh/mesh_io.h"

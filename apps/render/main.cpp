@@ -11,8 +11,8 @@
 #include <optional>
 #include <vector>
 
+#include "molten/cli/run_tool.h"
 #include "molten/core/atomic_file.h"
-#include "molten/core/cli.h"
 #include "molten/core/error.h"
 #include "molten/core/interrupt.h"
 #include "molten/core/peak_memory.h"

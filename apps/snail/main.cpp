@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/core/error.h"
 #include "molten/mesh/mesh_io.h"
 #include "molten/mesh/snail.h"

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/core/error.h"
 #include "molten/core/peak_memory.h"
 #include "molten/grid/grid_summary.h"

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "molten/cli/run_tool.h"
 #include "molten/core/atomic_file.h"
-#include "molten/core/cli.h"
 #include "molten/core/error.h"
 #include "molten/image/image.h"
 

@@ -3,5 +3,5 @@ target_link_libraries(bench_line_integrals PRIVATE molten::grid benchmark::bench
 molten_target_defaults(bench_line_integrals)
 
 add_executable(bench_midpoint_stability midpoint_stability.cpp)
-target_link_libraries(bench_midpoint_stability PRIVATE molten::grid)
+target_link_libraries(bench_midpoint_stability PRIVATE molten::grid molten::cli)
 molten_target_defaults(bench_midpoint_stability)

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/grid/emission_field.h"
 #include "molten/grid/vdb_io.h"
 

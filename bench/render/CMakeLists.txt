@@ -1,6 +1,7 @@
 find_package(embree 3 REQUIRED)
 add_executable(molten-bench-render bench_rays.cpp)
-target_link_libraries(molten-bench-render PRIVATE molten::render molten::grid embree TBB::tbb)
+target_link_libraries(molten-bench-render PRIVATE molten::render molten::grid molten::cli embree
+                      TBB::tbb)
 target_include_directories(molten-bench-render PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
 molten_target_defaults(molten-bench-render)
 add_executable(molten-bench-light-sampler bench_light_sampler.cpp)

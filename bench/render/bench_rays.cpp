@@ -15,7 +15,7 @@
 #include <cstdio>
 
 #include "camera.h"
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/render/renderer.h"
 #include "sampler.h"
 #include "scene_data.h"

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <optional>
 
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 #include "molten/core/peak_memory.h"
 #include "molten/mesh/mesh_io.h"
 #include "molten/mesh/voxel_size.h"

@@ -1,4 +1,4 @@
-#include "molten/core/cli.h"
+#include "molten/cli/run_tool.h"
 
 #include <csignal>
 #include <cstdio>
