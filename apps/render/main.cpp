@@ -15,6 +15,7 @@
 #include "molten/core/atomic_file.h"
 #include "molten/core/error.h"
 #include "molten/core/interrupt.h"
+#include "molten/core/json_writer.h"
 #include "molten/core/peak_memory.h"
 #include "molten/render/renderer.h"
 
@@ -24,69 +25,69 @@ namespace fs = std::filesystem;
 using molten::render::RenderOptions;
 using molten::render::Scene;
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      out += '\\', out += c;
-    else if (c == '\n')
-      out += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20)
-      out += ' ';
-    else
-      out += c;
-  }
-  return out + "\"";
-}
-
 constexpr double kMiB = 1024.0 * 1024.0;
 
 void writeStats(const std::string& file, const molten::render::Scene& scene,
                 const molten::render::RenderStats& s, int threads,
                 const std::vector<std::string>& warnings) {
+  using molten::JsonWriter;
+  constexpr auto kOneLine = JsonWriter::Layout::OneLine;
+  constexpr auto kFixed = JsonWriter::Notation::Fixed;
+  constexpr auto kGeneral = JsonWriter::Notation::General;
   const auto summary = scene.summary();
+  const auto perSecond = [&](std::uint64_t n) {
+    return s.renderSeconds > 0 ? double(n) / s.renderSeconds / 1e6 : 0.0;
+  };
   molten::AtomicFile out(file);
   {
-    std::ofstream json(out.tempPath());
-    char relativeError[32] = "null";  // unknown with 1 power sample
-    if (std::isfinite(summary.volumePowerRelativeStandardError))
-      std::snprintf(relativeError, sizeof relativeError, "%.6g",
-                    summary.volumePowerRelativeStandardError);
-    char buf[4096];
-    std::snprintf(
-        buf, sizeof buf,
-        "{\n  \"scene\": %s,\n  \"threads\": %d,\n"
-        "  \"phases_seconds\": {\"parse\": %.6f, \"bvh_build\": %.6f, \"light_power\": %.6f, "
-        "\"render\": %.6f,\n    \"grid_load\": %.6f}, \"light_cache\": \"%s\",\n"
-        "  \"render_cpu_seconds\": %.6f,\n"
-        "  \"volume_light_power\": %.6g, \"volume_light_power_relative_stderr\": %s,\n"
-        "  \"shapes\": %zu, \"triangles\": %zu, \"lights\": %zu,\n"
-        "  \"samples_per_pixel\": %d, \"sample_range\": [%d, %d], \"paths\": %llu,\n"
-        "  \"rays\": {\"camera\": %llu, \"bounce\": %llu, \"shadow\": %llu, \"total\": %llu},\n"
-        "  \"mrays_per_second\": %.4f, \"mpaths_per_second\": %.4f,\n"
-        "  \"peak_memory_mib\": %.1f, \"memory_estimate_mib\": {\"grids\": %.1f, \"geometry\": "
-        "%.1f, \"film\": %.1f},\n"
-        "  \"nonfinite_samples\": %llu, \"interior_escapes\": %llu,\n"
-        "  \"stopped_by_time_limit\": %s, \"interrupted\": %s, \"resumed_samples\": %llu, "
-        "\"checkpoints\": %d,\n",
-        jsonString(scene.sourceName()).c_str(), threads, summary.parseSeconds, summary.buildSeconds,
-        summary.powerSeconds, s.renderSeconds, summary.gridLoadSeconds, summary.lightCache.c_str(),
-        s.renderCpuSeconds, summary.volumePower, relativeError, summary.shapes, summary.triangles,
-        summary.lights, s.samplesPerPixel, s.sampleRange[0], s.sampleRange[1],
-        (unsigned long long)s.paths,
-        (unsigned long long)s.cameraRays, (unsigned long long)s.bounceRays,
-        (unsigned long long)s.shadowRays, (unsigned long long)s.rays(),
-        s.renderSeconds > 0 ? double(s.rays()) / s.renderSeconds / 1e6 : 0.0,
-        s.renderSeconds > 0 ? double(s.paths) / s.renderSeconds / 1e6 : 0.0,
-        molten::peakMemoryMiB(), summary.gridBytes / kMiB, summary.geometryBytes / kMiB,
-        s.filmMemoryBytes / kMiB, (unsigned long long)s.nonFiniteSamples,
-        (unsigned long long)s.interiorEscapes, s.stoppedByTimeLimit ? "true" : "false",
-        s.interrupted ? "true" : "false", (unsigned long long)s.resumedSamples, s.checkpoints);
-    json << buf << "  \"warnings\": [";
-    for (std::size_t i = 0; i < warnings.size(); ++i)
-      json << (i ? ",\n    " : "\n    ") << jsonString(warnings[i]);
-    json << (warnings.empty() ? "]\n}\n" : "\n  ]\n}\n");
-    if (!json) throw molten::InputError(file + ": cannot write the statistics");
+    std::ofstream stream(out.tempPath());
+    JsonWriter json(stream);
+    json.beginObject();
+    json.key("scene").value(scene.sourceName());
+    json.key("threads").value(threads);
+    json.key("phases_seconds").beginObject(kOneLine);
+    json.key("parse").value(summary.parseSeconds, kFixed, 6);
+    json.key("bvh_build").value(summary.buildSeconds, kFixed, 6);
+    json.key("light_power").value(summary.powerSeconds, kFixed, 6);
+    json.key("render").value(s.renderSeconds, kFixed, 6);
+    json.key("grid_load").value(summary.gridLoadSeconds, kFixed, 6);
+    json.endObject();
+    json.key("light_cache").value(summary.lightCache);
+    json.key("render_cpu_seconds").value(s.renderCpuSeconds, kFixed, 6);
+    json.key("volume_light_power").value(summary.volumePower, kGeneral, 6);
+    // null when unknown (with 1 power sample)
+    json.key("volume_light_power_relative_stderr")
+        .value(summary.volumePowerRelativeStandardError, kGeneral, 6);
+    json.key("shapes").value(std::uint64_t(summary.shapes));
+    json.key("triangles").value(std::uint64_t(summary.triangles));
+    json.key("lights").value(std::uint64_t(summary.lights));
+    json.key("samples_per_pixel").value(s.samplesPerPixel);
+    json.key("sample_range").beginArray(kOneLine);
+    json.value(s.sampleRange[0]).value(s.sampleRange[1]).endArray();
+    json.key("paths").value(s.paths);
+    json.key("rays").beginObject(kOneLine);
+    json.key("camera").value(s.cameraRays).key("bounce").value(s.bounceRays);
+    json.key("shadow").value(s.shadowRays).key("total").value(s.rays());
+    json.endObject();
+    json.key("mrays_per_second").value(perSecond(s.rays()), kFixed, 4);
+    json.key("mpaths_per_second").value(perSecond(s.paths), kFixed, 4);
+    json.key("peak_memory_mib").value(molten::peakMemoryMiB(), kFixed, 1);
+    json.key("memory_estimate_mib").beginObject(kOneLine);
+    json.key("grids").value(summary.gridBytes / kMiB, kFixed, 1);
+    json.key("geometry").value(summary.geometryBytes / kMiB, kFixed, 1);
+    json.key("film").value(s.filmMemoryBytes / kMiB, kFixed, 1);
+    json.endObject();
+    json.key("nonfinite_samples").value(s.nonFiniteSamples);
+    json.key("interior_escapes").value(s.interiorEscapes);
+    json.key("stopped_by_time_limit").value(s.stoppedByTimeLimit);
+    json.key("interrupted").value(s.interrupted);
+    json.key("resumed_samples").value(s.resumedSamples);
+    json.key("checkpoints").value(s.checkpoints);
+    json.key("warnings").beginArray();
+    for (const std::string& warning : warnings) json.value(warning);
+    json.endArray();
+    json.endObject();
+    if (!stream) throw molten::InputError(file + ": cannot write the statistics");
   }
   out.commit();
 }
