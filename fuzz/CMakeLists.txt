@@ -14,5 +14,4 @@ endfunction()
 
 molten_fuzzer(fuzz_csv_import SOURCES fuzz_csv_import.cpp DEPS molten::grid)
 molten_fuzzer(fuzz_scene_parser SOURCES fuzz_scene_parser.cpp DEPS molten::render)
-molten_fuzzer(fuzz_mesh_load SOURCES fuzz_mesh_load.cpp DEPS molten::render molten::mesh)
-target_include_directories(fuzz_mesh_load PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_fuzzer(fuzz_mesh_load SOURCES fuzz_mesh_load.cpp DEPS molten::render_internals molten::mesh)

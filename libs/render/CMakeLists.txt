@@ -9,5 +9,9 @@ molten_library(render
   PUBLIC_DEPS molten::core molten::image
   PRIVATE_DEPS molten::grid embree TBB::tbb)
 target_compile_definitions(molten_render PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
-# Internal headers, for the renderer's own unit tests and benchmarks.
-set(MOLTEN_RENDER_INTERNAL_DIR ${CMAKE_CURRENT_SOURCE_DIR}/src CACHE INTERNAL "")
+# The internal headers (src/) with what they include, for the renderer's own tests, benchmarks
+# and fuzz targets only: neither installed nor exported.
+add_library(molten_render_internals INTERFACE)
+add_library(molten::render_internals ALIAS molten_render_internals)
+target_include_directories(molten_render_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(molten_render_internals INTERFACE molten::render molten::grid)

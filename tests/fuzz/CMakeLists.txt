@@ -15,5 +15,4 @@ endfunction()
 
 molten_fuzz_replay(fuzz_csv_import DEPS molten::grid CORPUS csv)
 molten_fuzz_replay(fuzz_scene_parser DEPS molten::render CORPUS scene)
-molten_fuzz_replay(fuzz_mesh_load DEPS molten::render molten::mesh CORPUS mesh)
-target_include_directories(fuzz_mesh_load_replay PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_fuzz_replay(fuzz_mesh_load DEPS molten::render_internals molten::mesh CORPUS mesh)

@@ -1,11 +1,8 @@
 molten_test(test_render
   SOURCES test_parser.cpp test_bxdf.cpp test_render.cpp test_sampler.cpp
-  DEPS molten::render molten::grid TBB::tbb)
-target_include_directories(test_render PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
-molten_test(test_volume_light SOURCES test_volume_light.cpp DEPS molten::render molten::grid)
-target_include_directories(test_volume_light PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
-molten_test(test_light_sampler SOURCES test_light_sampler.cpp DEPS molten::render molten::grid)
-target_include_directories(test_light_sampler PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+  DEPS molten::render_internals TBB::tbb)
+molten_test(test_volume_light SOURCES test_volume_light.cpp DEPS molten::render_internals)
+molten_test(test_light_sampler SOURCES test_light_sampler.cpp DEPS molten::render_internals)
 add_test(NAME render_cli_split_merge
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_split_merge.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-imgtool>)
@@ -19,7 +16,7 @@ endforeach()
 add_test(NAME render_sizes_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_sizes_cli.sh $<TARGET_FILE:molten-render>
                  $<TARGET_FILE:molten-voxelize> ${CMAKE_SOURCE_DIR}/data/meshes/snail_10k.ply)
-molten_test(test_mesh_convert SOURCES test_mesh_convert.cpp DEPS molten::render molten::mesh)
-target_include_directories(test_mesh_convert PRIVATE ${MOLTEN_RENDER_INTERNAL_DIR})
+molten_test(test_mesh_convert SOURCES test_mesh_convert.cpp
+  DEPS molten::render_internals molten::mesh)
 target_compile_definitions(test_mesh_convert PRIVATE MOLTEN_MESH="$<TARGET_FILE:molten-mesh>")
 add_dependencies(test_mesh_convert molten-mesh)
