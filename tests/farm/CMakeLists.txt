@@ -1,8 +1,6 @@
 # scripts/molten-farm: --local runs on this machine, and Slurm job arrays on a one-node cluster
 # that the farm_cluster fixture starts (from a generated configuration in the build tree) and
 # stops, even when a test fails. Without a usable Slurm the cluster tests skip and say why.
-molten_test(test_light_cache SOURCES test_light_cache.cpp DEPS molten::render_internals)
-
 set(farm_args $<TARGET_FILE:molten-render> $<TARGET_FILE:molten-imgtool>
               $<TARGET_FILE:molten-voxelize> ${PROJECT_SOURCE_DIR})
 set(farm_cluster_dir ${CMAKE_CURRENT_BINARY_DIR}/slurm-cluster)

@@ -20,3 +20,4 @@ molten_test(test_mesh_convert SOURCES test_mesh_convert.cpp
   DEPS molten::render_internals molten::mesh)
 target_compile_definitions(test_mesh_convert PRIVATE MOLTEN_MESH="$<TARGET_FILE:molten-mesh>")
 add_dependencies(test_mesh_convert molten-mesh)
+molten_test(test_light_cache SOURCES test_light_cache.cpp DEPS molten::render_internals)

@@ -11,16 +11,14 @@
 #include "light_bvh.h"
 #include "molten/core/error.h"
 #include "scene_data.h"
+#include "scene_from_text.h"
 #include "test_scenes.h"
 
 using namespace molten;
 using namespace molten::render;
+using test::sceneFrom;
 
 namespace {
-
-std::unique_ptr<SceneData> sceneFrom(const std::string& text) {
-  return parseScene(text, "test.pbrt", ".", false, [](const std::string&) {});
-}
 
 // Every kind of light: point, spot, distant, infinite, a one-sided emitting sphere mesh
 // (352 faces), a two-sided quad, an exact sphere, and a non-emissive floor.

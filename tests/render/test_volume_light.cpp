@@ -15,12 +15,14 @@
 #include "molten/render/renderer.h"
 #include "path_integrator.h"
 #include "scene_data.h"
+#include "scene_from_text.h"
 #include "test_fields.h"
 #include "test_scenes.h"
 
 using namespace molten;
 using namespace molten::render;
 using test::fieldFile;
+using test::sceneFrom;
 
 namespace {
 
@@ -42,10 +44,6 @@ std::string withExact(const std::string& extra) {
 std::string volumeLightLine(const std::string& extra = "") {
   return "AreaLightSource \"volume\" \"string filename\" \"" + uniformFieldFile().string() +
          "\" " + withExact(extra) + "\n";
-}
-
-std::unique_ptr<SceneData> sceneFrom(const std::string& text) {
-  return parseScene(text, "test.pbrt", ".", false, [](const std::string&) {});
 }
 
 std::string sphereScene(const std::string& integrator, const std::string& lightParams) {
