@@ -394,28 +394,28 @@ class TileGate {
   std::atomic<int> tilesStarted_{0};
 };
 
-// One pass: the tiles in parallel, each pixel up to sample `sampleEnd`. Each TBB range of tiles
-// has its own sampler; the samples do not depend on which thread renders them.
+// One pass: the tiles in parallel, each pixel up to sample `sampleEnd`. A sample does not depend
+// on the thread or the sampler that renders it.
 void renderPass(const SampleTools& tools, const FilmLayout& f, int sampleEnd, FilmBuffers& film,
                 TileGate& gate, Progress& progress, RenderTotals& totals) {
   const int tilesX = (f.width + kTileSize - 1) / kTileSize,
             tilesY = (f.height + kTileSize - 1) / kTileSize;
+  // One TBB range of tiles, with its own sampler and counters.
+  const auto renderTiles = [&](const tbb::blocked_range<int>& range) {
+    PixelSampler sampler(tools.samplerSetup);
+    ThreadCounters counters;
+    for (int index = range.begin(); index != range.end(); ++index) {
+      const Tile tile = tileAt(index, tilesX, f);
+      if (tileHasSamples(tile, f, film, sampleEnd)) continue;
+      if (!gate.mayStart()) break;
+      const std::uint64_t rendered = renderTile(tools, f, tile, sampleEnd, film, sampler, counters);
+      progress.add(rendered);
+      counters.samples += rendered;
+    }
+    totals.add(counters);
+  };
   gate.startPass();
-  tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1),
-                    [&](const tbb::blocked_range<int>& r) {
-                      PixelSampler sampler(tools.samplerSetup);
-                      ThreadCounters counters;
-                      for (int index = r.begin(); index != r.end(); ++index) {
-                        const Tile tile = tileAt(index, tilesX, f);
-                        if (tileHasSamples(tile, f, film, sampleEnd)) continue;
-                        if (!gate.mayStart()) break;
-                        const std::uint64_t rendered =
-                            renderTile(tools, f, tile, sampleEnd, film, sampler, counters);
-                        progress.add(rendered);
-                        counters.samples += rendered;
-                      }
-                      totals.add(counters);
-                    });
+  tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), renderTiles);
 }
 
 std::uint64_t interiorEscapes(const SceneData& data) {
