@@ -59,7 +59,7 @@ TEST(Parser, ErrorsReportFileLineAndColumn) {
                          0),
             0u)
       << unused;
-  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"coateddiffuse\"\n")
+  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"coatedconductor\"\n")
                 .rfind("t.pbrt:3:1: unsupported material type", 0),
             0u);
   EXPECT_EQ(errorOf("Translate 1 x 2\n").rfind("t.pbrt:1:13: expected a number (got 'x')", 0), 0u)
@@ -92,7 +92,7 @@ TEST(Parser, LenientTurnsUnsupportedParametersIntoWarnings) {
       << warnings[0];
   // Unsupported types stay errors.
   EXPECT_NE(
-      errorOf(std::string(kHeader) + "Shape \"disk\"\n", options).find("unsupported shape type"),
+      errorOf(std::string(kHeader) + "Shape \"cone\"\n", options).find("unsupported shape type"),
       std::string::npos);
 }
 
@@ -234,8 +234,8 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
       "t.pbrt");
   const Material* m = scene.data().shapes[0].material;
   ASSERT_NE(m, nullptr);
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.1f, 0.1f})).R, molten::Rgb(1, 0, 0));
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.6f, 0.1f})).R, molten::Rgb(0, 0, 1));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.1f, 0.1f}, {}, {}})).R, molten::Rgb(1, 0, 0));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.6f, 0.1f}, {}, {}})).R, molten::Rgb(0, 0, 1));
   EXPECT_EQ(scene.data().shapes[1].material, nullptr);
   Scene glass = Scene::fromString(
       std::string(kHeader) +
@@ -282,9 +282,10 @@ TEST(Parser, ImageMapTextureReadsExrBilinearlyWithTFlipped) {
       "t.pbrt", dir);
   const Material* m = scene.data().shapes[0].material;
   EXPECT_TRUE(m->usesUv());
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.9f})).R, molten::Rgb(1, 0, 0));  // v high: top
-  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.1f})).R, molten::Rgb(0, 0, 1));
-  const molten::Rgb mid = std::get<DiffuseBxdf>(m->bxdf({0.5f, 0.5f})).R;
+  // v high: top
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.5f, 0.9f}, {}, {}})).R, molten::Rgb(1, 0, 0));
+  EXPECT_EQ(std::get<DiffuseBxdf>(m->bxdf({{0.5f, 0.1f}, {}, {}})).R, molten::Rgb(0, 0, 1));
+  const molten::Rgb mid = std::get<DiffuseBxdf>(m->bxdf({{0.5f, 0.5f}, {}, {}})).R;
   EXPECT_NEAR(mid.r, 0.5f, 1e-6f);
   EXPECT_NEAR(mid.b, 0.5f, 1e-6f);
   EXPECT_NE(errorOf(std::string(kHeader) +
