@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 
 namespace molten::render::test {
 

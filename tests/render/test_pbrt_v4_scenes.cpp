@@ -7,11 +7,16 @@
 #include <cmath>
 #include <filesystem>
 
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 #include "molten/render/renderer.h"
 #include "molten/render/scene.h"
 
 using namespace molten::render;
+using molten::ChannelStats;
+using molten::diffImages;
+using molten::Image;
+using molten::imageStats;
+using molten::readExr;
 
 namespace {
 
