@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "molten/render/image.h"
+#include "molten/image/image.h"
 #include "sampler.h"
 
 namespace molten::render {
