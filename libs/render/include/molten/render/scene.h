@@ -59,7 +59,9 @@ class Scene {
   SceneSummary summary() const;
   const std::string& sourceName() const;
 
-  // Renderer internals (libs/render/src).
+  // The renderer's internal interface, not part of the installed API: SceneData is declared in
+  // libs/render/src/scene_data.h, which is not installed; the renderer and the tests, benchmarks
+  // and fuzz targets that link molten::render_internals use it.
   const SceneData& data() const { return *data_; }
   SceneData& data() { return *data_; }
 
