@@ -9,7 +9,7 @@ Usage (from the repository root, after the pipeline has made the scene's files):
 
 Regions come from the first-hit albedo AOV of the scene's own materials: the glass (albedo 1),
 the tools (the jacks' and tweezers' steel, the blowpipe, the wooden handles and the paddle), the
-marver (dark steel) and the bench (its planks and front edge); the workshop's floor and wall
+marver (its steel) and the bench (its planks and front edge); the workshop's floor and wall
 are in none.
 
 Key light: the scene rendered with every light, and with the VolumeLight alone (the window and
@@ -50,8 +50,8 @@ ORIGINAL = ({"string lightsampler": '"power"'},
             {"string integration": '"midpoint"', "integer steps": "64", "bool internalemission": "false",
              "integer powersamples": "50"})
 # First-hit albedo of the scene's materials (data/scenes/glassblower.pbrt) by region.
-TOOL_ALBEDOS = [(0.8, 0.8, 0.8), (0.62, 0.62, 0.63), (0.55, 0.36, 0.2), (0.5, 0.33, 0.18)]
-MARVER_ALBEDO = (0.3, 0.3, 0.31)
+TOOL_ALBEDOS = [(0.9, 0.9, 0.9), (0.62, 0.62, 0.63), (0.55, 0.36, 0.2), (0.5, 0.33, 0.18)]
+MARVER_ALBEDO = (0.45, 0.45, 0.46)
 ROOM_ALBEDO = (0.12, 0.11, 0.10)
 
 
