@@ -111,7 +111,8 @@ def measure(args, build):
         phases = r["stats"]["phases_seconds"]
         rows.append({
             "pixels_per_voxel": k, "voxel_size": size, "active_voxels": voxels, "grid_mib": mib,
-            "voxelize_s": vox_s, "setup_s": phases["bvh_build"] + phases.get("light_power", 0),
+            "voxelize_s": vox_s, "setup_s": sum(phases.get(phase, 0) for phase in
+                                                ("bvh_build", "light_power", "light_sampler")),
             "render_s": phases["render"],
             "mse_same_seed": same, "relmse_same_seed": same / ref_square,
             "mse_independent": independent,

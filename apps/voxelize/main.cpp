@@ -71,19 +71,18 @@ int parseAxis(const std::string& name) {
   throw molten::UsageError("unknown axis '" + name + "' (choose x, y or z)");
 }
 
-}  // namespace
+const char* const kHelp =
+    "Voxelizes the interior of a closed triangle mesh (PLY, OBJ, OFF, STL) into a sparse "
+    "OpenVDB emission field: only voxels whose centres lie inside are active, deep interior "
+    "regions are built from tiles, and the voxel size is the coarsest the scene needs. The "
+    "height rule ramps emission along an axis (float 'emission', or Vec3f 'Le' with --color); "
+    "the temperature rule writes a float 'temperature' grid in kelvin, hotter at the bottom "
+    "and cooler in a skin below the surface (or, with --bake-rgb, its blackbody colour as "
+    "Vec3f 'Le'). Open or non-manifold meshes are refused unless "
+    "--allow-open; inside-out meshes are flipped with a warning.";
 
-int main(int argc, char** argv) {
-  CLI::App app{
-      "Voxelizes the interior of a closed triangle mesh (PLY, OBJ, OFF, STL) into a sparse "
-      "OpenVDB emission field: only voxels whose centres lie inside are active, deep interior "
-      "regions are built from tiles, and the voxel size is the coarsest the scene needs. The "
-      "height rule ramps emission along an axis (float 'emission', or Vec3f 'Le' with --color); "
-      "the temperature rule writes a float 'temperature' grid in kelvin, hotter at the bottom "
-      "and cooler in a skin below the surface (or, with --bake-rgb, its blackbody colour as "
-      "Vec3f 'Le'). Open or non-manifold meshes are refused unless "
-      "--allow-open; inside-out meshes are flipped with a warning.",
-      "molten-voxelize"};
+// The command line, as CLI11 fills it.
+struct Flags {
   std::string checkPath, meshPath, outPath, rule = "height";
   std::string axisName = "y", rampName = "linear", compression = "blosc";
   VoxelSizeOptions sizeOptions;
@@ -95,161 +94,199 @@ int main(int argc, char** argv) {
   std::string blackbodyMode = "normalized", maxMemory;
   double bakeScale = 1;
   std::vector<std::string> metadata;
+};
 
-  app.add_option("--check", checkPath,
+void addFlags(CLI::App& app, Flags& f) {
+  app.add_option("--check", f.checkPath,
                  "Only print the mesh report; exit 0 for a closed manifold mesh, 2 otherwise");
-  app.add_option("mesh", meshPath, "Input mesh");
-  app.add_option("-o,--output", outPath, "Output .vdb (written atomically)");
-  app.add_option("--rule", rule, "height | temperature")->capture_default_str();
+  app.add_option("mesh", f.meshPath, "Input mesh");
+  app.add_option("-o,--output", f.outPath, "Output .vdb (written atomically)");
+  app.add_option("--rule", f.rule, "height | temperature")->capture_default_str();
   auto* sizeGroup = app.add_option_group("voxel size", "Exactly one of these");
-  sizeGroup->add_option("--voxel-size", sizeOptions.voxelSize, "Voxel edge length, mesh units");
-  sizeGroup->add_option("--resolution", sizeOptions.resolution,
+  sizeGroup->add_option("--voxel-size", f.sizeOptions.voxelSize, "Voxel edge length, mesh units");
+  sizeGroup->add_option("--resolution", f.sizeOptions.resolution,
                         "Voxels across the mesh's largest extent");
-  sizeGroup->add_option("--camera", sizeOptions.cameraScene,
+  sizeGroup->add_option("--camera", f.sizeOptions.cameraScene,
                         "pbrt-v4 scene: voxel = --pixels-per-voxel pixels at the mesh vertex "
                         "nearest the camera, with the mesh placed by the transform in force at "
                         "the Shape \"plymesh\" that names it (a minimal reader: LookAt, "
                         "Transform, perspective fov, Film resolution, attribute blocks; no "
                         "Include)");
   sizeGroup->require_option(0, 1);
-  app.add_option("--pixels-per-voxel", sizeOptions.pixelsPerVoxel, "With --camera")
+  app.add_option("--pixels-per-voxel", f.sizeOptions.pixelsPerVoxel, "With --camera")
       ->capture_default_str();
-  app.add_option("--axis", axisName, "Height axis: x, y or z")->capture_default_str();
-  app.add_option("--range", range, "Height range START END along the axis (default: mesh bounds)")
+  app.add_option("--axis", f.axisName, "Height axis: x, y or z")->capture_default_str();
+  app.add_option("--range", f.range, "Height range START END along the axis (default: mesh bounds)")
       ->expected(2);
-  app.add_option("--ramp", rampName, "linear | smoothstep")->capture_default_str();
-  app.add_option("--bottom-value", bottomValue, "height: emission at the range start")
+  app.add_option("--ramp", f.rampName, "linear | smoothstep")->capture_default_str();
+  app.add_option("--bottom-value", f.bottomValue, "height: emission at the range start")
       ->capture_default_str();
-  app.add_option("--top-value", topValue, "height: emission at the range end")->capture_default_str();
-  app.add_option("--color", colour, "height: linear RGB colour; writes a Vec3f 'Le' grid")
+  app.add_option("--top-value", f.topValue, "height: emission at the range end")
+      ->capture_default_str();
+  app.add_option("--color", f.colour, "height: linear RGB colour; writes a Vec3f 'Le' grid")
       ->expected(3);
-  app.add_option("--bottom-kelvin", bottomKelvin, "temperature: at the range start")
+  app.add_option("--bottom-kelvin", f.bottomKelvin, "temperature: at the range start")
       ->capture_default_str();
-  app.add_option("--top-kelvin", topKelvin, "temperature: at the range end")->capture_default_str();
-  app.add_option("--skin-depth", skinDepth,
+  app.add_option("--top-kelvin", f.topKelvin, "temperature: at the range end")
+      ->capture_default_str();
+  app.add_option("--skin-depth", f.skinDepth,
                  "temperature: skin thickness, mesh units (default 2% of the largest extent)");
-  app.add_option("--skin-drop", skinDrop,
-                 "temperature: kelvin cooler at the surface, fading linearly to 0 at the skin depth")
+  app.add_option(
+         "--skin-drop", f.skinDrop,
+         "temperature: kelvin cooler at the surface, fading linearly to 0 at the skin depth")
       ->capture_default_str();
-  app.add_flag("--bake-rgb", bakeRgb,
-               "temperature: write a Vec3f 'Le' grid = --scale x blackbody colour instead of kelvin");
-  app.add_option("--blackbody", blackbodyMode,
+  app.add_flag(
+      "--bake-rgb", f.bakeRgb,
+      "temperature: write a Vec3f 'Le' grid = --scale x blackbody colour instead of kelvin");
+  app.add_option("--blackbody", f.blackbodyMode,
                  "With --bake-rgb: normalized (luminance 1) | physical (sigma T^4 / pi)")
       ->capture_default_str();
-  app.add_option("--scale", bakeScale, "With --bake-rgb: factor on the colour")->capture_default_str();
-  app.add_flag("--allow-open", allowOpen,
+  app.add_option("--scale", f.bakeScale, "With --bake-rgb: factor on the colour")
+      ->capture_default_str();
+  app.add_flag("--allow-open", f.allowOpen,
                "Voxelize open or non-manifold meshes with a winding-number inside test");
-  app.add_option("--metadata", metadata, "Extra key=value grid metadata, repeatable");
-  app.add_option("--compression", compression, "blosc | zip | none")->capture_default_str();
-  app.add_flag("--half", half, "Store values as 16-bit floats");
-  app.add_option("--threads", threads, "Worker threads (default: all cores)");
-  app.add_option("--max-memory", maxMemory,
+  app.add_option("--metadata", f.metadata, "Extra key=value grid metadata, repeatable");
+  app.add_option("--compression", f.compression, "blosc | zip | none")->capture_default_str();
+  app.add_flag("--half", f.half, "Store values as 16-bit floats");
+  app.add_option("--threads", f.threads, "Worker threads (default: all cores)");
+  app.add_option("--max-memory", f.maxMemory,
                  "Refuse, with an estimate and before voxelizing, a voxel size that would need "
                  "more, e.g. 8G or 512M (default: the available memory, MemAvailable)");
-  app.add_flag("-q,--quiet", quiet, "No progress bar");
+  app.add_flag("-q,--quiet", f.quiet, "No progress bar");
+}
 
-  const auto voxelize = [&] {
-    std::optional<tbb::global_control> threadLimit;
-    if (threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, threads);
+// --check: the mesh report only.
+void checkOnly(const std::string& path) {
+  const molten::TriangleMesh mesh = molten::readMesh(path);
+  const molten::MeshReport report = molten::checkMesh(mesh);
+  std::printf("%s\n%s", path.c_str(), molten::formatReport(report, mesh).c_str());
+  if (!report.closedManifold()) throw molten::InputError(path + ": not a closed manifold mesh");
+}
 
-    if (!checkPath.empty()) {
-      const molten::TriangleMesh mesh = molten::readMesh(checkPath);
-      const molten::MeshReport report = molten::checkMesh(mesh);
-      std::printf("%s\n%s", checkPath.c_str(), molten::formatReport(report, mesh).c_str());
-      if (!report.closedManifold()) throw molten::InputError(checkPath + ": not a closed manifold mesh");
-      return;
-    }
-    if (meshPath.empty() || outPath.empty()) {
-      throw molten::UsageError("give a mesh and -o OUTPUT.vdb (or --check MESH)");
-    }
-    if (bakeRgb && rule != "temperature") throw molten::UsageError("--bake-rgb needs --rule temperature");
-    if (rule != "height" && rule != "temperature") {
-      throw molten::UsageError("unknown rule '" + rule + "' (choose height or temperature)");
-    }
-    const auto start = std::chrono::steady_clock::now();
-    molten::TriangleMesh mesh = molten::readMesh(meshPath);
-    const molten::MeshReport report = molten::checkMesh(mesh);
-    molten::requireVoxelizable(report, mesh, meshPath, allowOpen);
-    if (report.insideOut()) {
-      std::fprintf(stderr, "warning: %s is inside-out (signed volume %g); flipped its triangles\n",
-                   meshPath.c_str(), report.volume);
-      molten::flipOrientation(mesh);
-    }
-    const double loadSeconds = secondsSince(start);
+// The emission rule over the interior's distance field.
+molten::GridPtr applyRule(const Flags& f, const molten::Interior& interior,
+                          const molten::HeightRamp& height, double skinDepth) {
+  if (f.rule == "height") {
+    molten::HeightRule heightRule{height, f.bottomValue, f.topValue, std::nullopt};
+    if (!f.colour.empty())
+      heightRule.colour = molten::Rgb(float(f.colour[0]), float(f.colour[1]), float(f.colour[2]));
+    return molten::applyHeightRule(*interior.distance, heightRule);
+  }
+  const molten::TemperatureRule temperatureRule{height, f.bottomKelvin, f.topKelvin, skinDepth,
+                                                f.skinDrop};
+  molten::GridPtr grid = molten::applyTemperatureRule(*interior.distance, temperatureRule);
+  if (f.bakeRgb)
+    grid = molten::bakeBlackbody(*grid, parseBlackbodyMode(f.blackbodyMode), f.bakeScale);
+  return grid;
+}
 
-    const VoxelSizeChoice voxel = chooseVoxelSize(sizeOptions, mesh, meshPath);
+// The wall time of each step, for the report.
+struct StepSeconds {
+  double load = 0, voxelize = 0, rule = 0, write = 0;
+};
 
-    const molten::Bounds3d bounds = mesh.bounds();
-    molten::HeightRamp height;
-    height.axis = parseAxis(axisName);
-    height.ramp = molten::parseRamp(rampName);
-    height.start = range.empty() ? bounds.min[height.axis] : range[0];
-    height.end = range.empty() ? bounds.max[height.axis] : range[1];
-    if (skinDepth < 0) skinDepth = 0.02 * bounds.maxExtent();
+void printReport(const Flags& f, const molten::TriangleMesh& mesh, const VoxelSizeChoice& voxel,
+                 const molten::Interior& interior, bool windingNumber,
+                 const openvdb::GridBase& grid, const StepSeconds& seconds, double totalSeconds) {
+  std::printf("%s: %zu triangles -> %s, voxel %g (%s)\n", f.meshPath.c_str(), mesh.triangles.size(),
+              f.outPath.c_str(), voxel.size, voxel.from.c_str());
+  if (windingNumber) {
+    std::printf("inside test: winding number, %llu ambiguous voxels (1/4 < w < 3/4)\n",
+                (unsigned long long)interior.ambiguousVoxels);
+  }
+  const molten::GridSummary interiorSummary = molten::summarizeGrid(*interior.distance);
+  std::printf("interior: %llu voxels in %llu leaves + %llu tiles, %.2f MiB\n",
+              (unsigned long long)interiorSummary.activeVoxels,
+              (unsigned long long)interiorSummary.leafNodes,
+              (unsigned long long)interiorSummary.activeTiles,
+              double(interiorSummary.memoryBytes) / (1 << 20));
+  std::printf("%s", molten::formatSummary(molten::summarizeGrid(grid)).c_str());
+  std::printf(
+      "time: load+check %.2f s, voxelize %.2f s, rule %.2f s, write %.2f s, total %.2f s; "
+      "peak memory %.0f MiB\n",
+      seconds.load, seconds.voxelize, seconds.rule, seconds.write, totalSeconds,
+      molten::peakMemoryMiB());
+}
 
-    molten::VoxelizeOptions options;
-    options.voxelSize = voxel.size;
-    options.exactDepth = rule == "temperature" ? skinDepth : 0.0;
-    options.windingNumber = allowOpen && !report.closedManifold();
-    options.quiet = quiet;
-    options.maxMemoryBytes = molten::memoryLimit(maxMemory, "--max-memory");
-    options.emissionFloats = !colour.empty() || bakeRgb ? 3 : 1;
-    const auto voxelizeStart = std::chrono::steady_clock::now();
-    const molten::Interior interior = molten::voxelizeInterior(mesh, options);
-    const double voxelizeSeconds = secondsSince(voxelizeStart);
+void voxelize(Flags& f) {
+  std::optional<tbb::global_control> threadLimit;
+  if (f.threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, f.threads);
+  if (!f.checkPath.empty()) return checkOnly(f.checkPath);
+  if (f.meshPath.empty() || f.outPath.empty()) {
+    throw molten::UsageError("give a mesh and -o OUTPUT.vdb (or --check MESH)");
+  }
+  if (f.bakeRgb && f.rule != "temperature")
+    throw molten::UsageError("--bake-rgb needs --rule temperature");
+  if (f.rule != "height" && f.rule != "temperature") {
+    throw molten::UsageError("unknown rule '" + f.rule + "' (choose height or temperature)");
+  }
+  StepSeconds seconds;
+  const auto start = std::chrono::steady_clock::now();
+  molten::TriangleMesh mesh = molten::readMesh(f.meshPath);
+  const molten::MeshReport report = molten::checkMesh(mesh);
+  molten::requireVoxelizable(report, mesh, f.meshPath, f.allowOpen);
+  if (report.insideOut()) {
+    std::fprintf(stderr, "warning: %s is inside-out (signed volume %g); flipped its triangles\n",
+                 f.meshPath.c_str(), report.volume);
+    molten::flipOrientation(mesh);
+  }
+  seconds.load = secondsSince(start);
 
-    const auto ruleStart = std::chrono::steady_clock::now();
-    molten::GridPtr grid;
-    if (rule == "height") {
-      molten::HeightRule heightRule{height, bottomValue, topValue, std::nullopt};
-      if (!colour.empty()) heightRule.colour = molten::Rgb(float(colour[0]), float(colour[1]), float(colour[2]));
-      grid = molten::applyHeightRule(*interior.distance, heightRule);
-    } else {
-      const molten::TemperatureRule temperatureRule{height, bottomKelvin, topKelvin, skinDepth, skinDrop};
-      grid = molten::applyTemperatureRule(*interior.distance, temperatureRule);
-      if (bakeRgb) grid = molten::bakeBlackbody(*grid, parseBlackbodyMode(blackbodyMode), bakeScale);
-    }
-    const double ruleSeconds = secondsSince(ruleStart);
+  const VoxelSizeChoice voxel = chooseVoxelSize(f.sizeOptions, mesh, f.meshPath);
 
-    metadata.push_back("molten_source_mesh=" + meshPath);
-    metadata.push_back("molten_voxel_size=" + formatNumber(voxel.size));
-    metadata.push_back("molten_voxel_size_from=" + voxel.from);
-    metadata.push_back(std::string("molten_inside_test=") +
-                       (options.windingNumber ? "winding number" : "OpenVDB sign flood fill"));
-    if (report.insideOut()) metadata.push_back("molten_flipped_inside_out=1");
-    molten::setMetadataPairs(*grid, metadata);
+  const molten::Bounds3d bounds = mesh.bounds();
+  molten::HeightRamp height;
+  height.axis = parseAxis(f.axisName);
+  height.ramp = molten::parseRamp(f.rampName);
+  height.start = f.range.empty() ? bounds.min[height.axis] : f.range[0];
+  height.end = f.range.empty() ? bounds.max[height.axis] : f.range[1];
+  const double skinDepth = f.skinDepth < 0 ? 0.02 * bounds.maxExtent() : f.skinDepth;
 
-    const auto writeStart = std::chrono::steady_clock::now();
-    molten::WriteOptions writeOptions;
-    writeOptions.compression = molten::parseCompression(compression);
-    writeOptions.half = half;
-    molten::writeGrids(outPath, {grid}, writeOptions);
-    const double writeSeconds = secondsSince(writeStart);
+  molten::VoxelizeOptions options;
+  options.voxelSize = voxel.size;
+  options.exactDepth = f.rule == "temperature" ? skinDepth : 0.0;
+  options.windingNumber = f.allowOpen && !report.closedManifold();
+  options.quiet = f.quiet;
+  options.maxMemoryBytes = molten::memoryLimit(f.maxMemory, "--max-memory");
+  options.emissionFloats = !f.colour.empty() || f.bakeRgb ? 3 : 1;
+  const auto voxelizeStart = std::chrono::steady_clock::now();
+  const molten::Interior interior = molten::voxelizeInterior(mesh, options);
+  seconds.voxelize = secondsSince(voxelizeStart);
 
-    std::printf("%s: %zu triangles -> %s, voxel %g (%s)\n", meshPath.c_str(), mesh.triangles.size(),
-                outPath.c_str(), voxel.size, voxel.from.c_str());
-    if (options.windingNumber) {
-      std::printf("inside test: winding number, %llu ambiguous voxels (1/4 < w < 3/4)\n",
-                  (unsigned long long)interior.ambiguousVoxels);
-    }
-    const molten::GridSummary interiorSummary = molten::summarizeGrid(*interior.distance);
-    std::printf("interior: %llu voxels in %llu leaves + %llu tiles, %.2f MiB\n",
-                (unsigned long long)interiorSummary.activeVoxels,
-                (unsigned long long)interiorSummary.leafNodes,
-                (unsigned long long)interiorSummary.activeTiles,
-                double(interiorSummary.memoryBytes) / (1 << 20));
-    std::printf("%s", molten::formatSummary(molten::summarizeGrid(*grid)).c_str());
-    std::printf("time: load+check %.2f s, voxelize %.2f s, rule %.2f s, write %.2f s, total %.2f s; "
-                "peak memory %.0f MiB\n",
-                loadSeconds, voxelizeSeconds, ruleSeconds, writeSeconds, secondsSince(start),
-                molten::peakMemoryMiB());
-  };
+  const auto ruleStart = std::chrono::steady_clock::now();
+  const molten::GridPtr grid = applyRule(f, interior, height, skinDepth);
+  seconds.rule = secondsSince(ruleStart);
+
+  std::vector<std::string> metadata = f.metadata;
+  metadata.push_back("molten_source_mesh=" + f.meshPath);
+  metadata.push_back("molten_voxel_size=" + formatNumber(voxel.size));
+  metadata.push_back("molten_voxel_size_from=" + voxel.from);
+  metadata.push_back(std::string("molten_inside_test=") +
+                     (options.windingNumber ? "winding number" : "OpenVDB sign flood fill"));
+  if (report.insideOut()) metadata.push_back("molten_flipped_inside_out=1");
+  molten::setMetadataPairs(*grid, metadata);
+
+  const auto writeStart = std::chrono::steady_clock::now();
+  molten::WriteOptions writeOptions;
+  writeOptions.compression = molten::parseCompression(f.compression);
+  writeOptions.half = f.half;
+  molten::writeGrids(f.outPath, {grid}, writeOptions);
+  seconds.write = secondsSince(writeStart);
+  printReport(f, mesh, voxel, interior, options.windingNumber, *grid, seconds, secondsSince(start));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{kHelp, "molten-voxelize"};
+  Flags flags;
+  addFlags(app, flags);
   return molten::runTool(app, argc, argv, [&] {
     try {
-      voxelize();
+      voxelize(flags);
     } catch (const molten::InputError& e) {
       // Every error names the mesh; those about voxel sizes and the scene's camera do not.
-      const std::string mesh = checkPath.empty() ? meshPath : checkPath;
+      const std::string mesh = flags.checkPath.empty() ? flags.meshPath : flags.checkPath;
       const std::string what = e.what();
       if (mesh.empty() || what.find(mesh) != std::string::npos) throw;
       if (!e.where().file.empty()) throw molten::InputError(what + " (voxelizing " + mesh + ")");

@@ -24,12 +24,19 @@ using molten::Vec3f;
 
 namespace {
 
+// Without the progress bar of the power estimate.
+SceneLoadOptions quietLoad() {
+  SceneLoadOptions options;
+  options.quiet = true;
+  return options;
+}
+
 const SceneData& scene() {
   // 2 · 244 · 245 = 119,560 faces.
-  static const auto data = parseScene(
+  static const auto data = loadScene(
       "Camera \"perspective\"\nWorldBegin\nAreaLightSource \"diffuse\" \"rgb L\" [1 0.5 0.2]\n" +
           test::sphereMesh(0, 1, 0, 1, 246, 244),
-      "bench.pbrt", ".", false, [](const std::string&) {}, true);
+      "bench.pbrt", ".", quietLoad());
   return *data;
 }
 
@@ -45,10 +52,10 @@ const SceneData& volumeScene() {
     grid->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
     grid->fill(openvdb::CoordBBox(openvdb::Coord(-21, -1, -21), openvdb::Coord(21, 41, 21)), 1.f);
     molten::writeGrids(dir / "glow.vdb", {grid});
-    return parseScene("Camera \"perspective\"\nWorldBegin\nMaterial \"dielectric\"\n"
-                      "AreaLightSource \"volume\" \"string filename\" \"glow.vdb\" \"rgb L\" [1 0.5 0.2]\n" +
-                          test::sphereMesh(0, 1, 0, 1, 246, 244),
-                      "bench.pbrt", dir, false, [](const std::string&) {}, true);
+    return loadScene("Camera \"perspective\"\nWorldBegin\nMaterial \"dielectric\"\n"
+                     "AreaLightSource \"volume\" \"string filename\" \"glow.vdb\" \"rgb L\" [1 0.5 0.2]\n" +
+                         test::sphereMesh(0, 1, 0, 1, 246, 244),
+                     "bench.pbrt", dir, quietLoad());
   }();
   return *data;
 }

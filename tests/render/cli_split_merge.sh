@@ -30,6 +30,10 @@ SCENE
 "$imgtool" topng "$dir/merged.exr" "$dir/merged.png" --exposure 1
 test -s "$dir/whole.png" && test -s "$dir/merged.png"
 grep -q '"nonfinite_samples": 0' "$dir/stats.json"
+# Every phase of set-up and the render is timed.
+for phase in parse grid_load input_hash bvh_build light_power light_sampler render; do
+  grep -q "\"$phase\": [0-9]" "$dir/stats.json" || { echo "no phase $phase"; cat "$dir/stats.json"; exit 1; }
+done
 # A scene error exits 2 with file:line:column and leaves no output behind.
 echo 'WorldBegin Shape "cone"' > "$dir/bad.pbrt"
 set +e

@@ -10,7 +10,7 @@ namespace molten::render::test {
 
 // `text` read as the strict scene file test.pbrt in the working directory, warnings dropped.
 inline std::unique_ptr<SceneData> sceneFrom(const std::string& text) {
-  return parseScene(text, "test.pbrt", ".", false, [](const std::string&) {});
+  return loadScene(text, "test.pbrt", ".");
 }
 
 }  // namespace molten::render::test

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "camera.h"
@@ -46,6 +47,29 @@ void expectNear(const Vec3f& a, const Vec3f& b) {
 }
 
 }  // namespace
+
+// The "supported" list of an unknown directive's error is the parser's table: each name in it is
+// read as a directive (whatever else it then finds wrong), and the list is sorted.
+TEST(Parser, UnsupportedDirectiveListsWhatTheParserReads) {
+  const std::string prefix = "t.pbrt:1:1: unsupported directive; supported: ";
+  const std::string message = errorOf("Foo\n");
+  ASSERT_EQ(message.rfind(prefix, 0), 0u) << message;
+  const std::string list = message.substr(prefix.size(), message.find(" (got") - prefix.size());
+  std::vector<std::string> names;
+  for (std::size_t start = 0; start <= list.size();) {
+    const std::size_t comma = std::min(list.find(", ", start), list.size());
+    names.push_back(list.substr(start, comma - start));
+    start = comma + 2;
+  }
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end())) << list;
+  for (const char* name : {"Include", "Shape", "TransformEnd", "WorldBegin"})
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name << ": " << list;
+  for (const std::string& name : names) {
+    for (const std::string& text : {name + "\n", std::string(kHeader) + name + "\n"})
+      EXPECT_EQ(errorOf(text).find("unsupported directive"), std::string::npos)
+          << name << ": " << errorOf(text);
+  }
+}
 
 TEST(Parser, ErrorsReportFileLineAndColumn) {
   EXPECT_EQ(

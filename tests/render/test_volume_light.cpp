@@ -168,8 +168,7 @@ TEST(VolumeLight, OpenTriangleMeshHasOneLightPerFaceAndCountsEscapes) {
       "\" \"string integration\" \"exact\" \"bool internalemission\" false\n"
       "Shape \"trianglemesh\" \"point3 P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0] "
       "\"integer indices\" [0 2 1  0 3 2]\n";
-  const auto scene = parseScene(text, "open.pbrt", uniformFieldFile().parent_path(), false,
-                                [](const std::string&) {});
+  const auto scene = loadScene(text, "open.pbrt", uniformFieldFile().parent_path());
   ASSERT_EQ(scene->lights.size(), 2u);
   EXPECT_NEAR(radianceAtImpact(*scene, 0.2f, 4).mean, kEmission * 1.55, 1e-3);
   EXPECT_GT(scene->volumes[0]->escapes(), 0u);

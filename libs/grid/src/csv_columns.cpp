@@ -88,6 +88,71 @@ Header readHeader(const std::filesystem::path& path, const CsvImportOptions& opt
                    lineNo == 0 ? "empty file" : "no header and no rows (only comments or blank lines)");
 }
 
+namespace {
+
+// The column called `name` when --columns leaves it usable, else -1.
+int usableColumn(const std::vector<std::string>& names, const std::vector<bool>& usable,
+                 const char* name) {
+  const int c = findColumn(names, name);
+  return c >= 0 && usable[c] ? c : -1;
+}
+
+bool complete(const std::array<int, 3>& columns) {
+  return columns[0] >= 0 && columns[1] >= 0 && columns[2] >= 0;
+}
+
+// Without --value-columns: the one usable named column left, or r,g,b when those are the three.
+std::vector<int> inferValueColumns(const std::vector<std::string>& names,
+                                   const std::vector<bool>& usable, const FileLocation& headerLoc,
+                                   const std::string& seen) {
+  std::vector<int> candidates;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    // An unnamed column is an index written by pandas and the like, never a value.
+    if (usable[c] && !names[c].empty()) candidates.push_back(int(c));
+  }
+  const std::array<int, 3> rgb{usableColumn(names, usable, "r"), usableColumn(names, usable, "g"),
+                               usableColumn(names, usable, "b")};
+  if (candidates.size() == 1) return candidates;
+  if (candidates.size() == 3 && complete(rgb)) return {rgb[0], rgb[1], rgb[2]};
+  if (candidates.empty()) {
+    throw InputError(headerLoc,
+                     "the header names no usable value column (expected coordinates i,j,k or "
+                     "x,y,z and one value column, or r,g,b); " + seen);
+  }
+  std::vector<std::string> candidateNames;
+  for (int c : candidates) candidateNames.push_back(names[c]);
+  throw UsageError("more value columns than needed in " + headerLoc.file + " (" +
+                   joinQuoted(candidateNames) + "); choose with --value-columns or --columns; " +
+                   seen);
+}
+
+// Each column's role from the chosen coordinate and value columns, and the mapping that
+// describes them ("xyz=x xyz=y ... value=T").
+void assignRoles(ColumnPlan& plan) {
+  const std::vector<std::string>& names = plan.names;
+  plan.roles.assign(names.size(), ColumnRole{});
+  for (int a = 0; a < 3; ++a) {
+    if (plan.coordColumn[a] >= 0) {
+      plan.roles[plan.coordColumn[a]] = ColumnRole::coordinate(a);
+      plan.mapping += std::string(plan.coords == CoordKind::Index ? "ijk" : "xyz").substr(a, 1) +
+                      "=" + names[plan.coordColumn[a]] + " ";
+    }
+  }
+  for (std::size_t v = 0; v < plan.valueColumns.size(); ++v) {
+    const int c = plan.valueColumns[v];
+    if (plan.roles[c].kind != ColumnRole::Kind::Unused) {
+      throw UsageError("column '" + names[c] + "' cannot be both a coordinate and a value");
+    }
+    plan.roles[c] = ColumnRole::value(int(v));
+    plan.mapping += (plan.valueColumns.size() == 1 ? std::string("value")
+                                                   : std::string(1, "rgb"[v])) +
+                    "=" + names[c] + " ";
+  }
+  plan.mapping.pop_back();
+}
+
+}  // namespace
+
 ColumnPlan planColumns(const std::vector<std::string>& names, const CsvImportOptions& opt,
                        const FileLocation& headerLoc) {
   ColumnPlan plan;
@@ -104,14 +169,11 @@ ColumnPlan planColumns(const std::vector<std::string>& names, const CsvImportOpt
     std::fill(usable.begin(), usable.end(), false);
     for (const std::string& name : opt.columns) usable[require(name)] = true;
   }
-  auto usableColumn = [&](const char* name) {
-    const int c = findColumn(names, name);
-    return c >= 0 && usable[c] ? c : -1;
-  };
 
-  const std::array<int, 3> ijk{usableColumn("i"), usableColumn("j"), usableColumn("k")};
-  const std::array<int, 3> xyz{usableColumn("x"), usableColumn("y"), usableColumn("z")};
-  auto complete = [](const std::array<int, 3>& a) { return a[0] >= 0 && a[1] >= 0 && a[2] >= 0; };
+  const std::array<int, 3> ijk{usableColumn(names, usable, "i"), usableColumn(names, usable, "j"),
+                               usableColumn(names, usable, "k")};
+  const std::array<int, 3> xyz{usableColumn(names, usable, "x"), usableColumn(names, usable, "y"),
+                               usableColumn(names, usable, "z")};
   if (complete(ijk) && complete(xyz)) {
     throw UsageError("both index (i,j,k) and world (x,y,z) coordinates in " + headerLoc.file +
                      "; choose one set with --columns; " + seen);
@@ -133,48 +195,9 @@ ColumnPlan planColumns(const std::vector<std::string>& names, const CsvImportOpt
     }
     for (const std::string& name : opt.valueColumns) plan.valueColumns.push_back(require(name));
   } else {
-    std::vector<int> candidates;
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      // An unnamed column is an index written by pandas and the like, never a value.
-      if (usable[c] && !names[c].empty()) candidates.push_back(int(c));
-    }
-    const std::array<int, 3> rgb{usableColumn("r"), usableColumn("g"), usableColumn("b")};
-    if (candidates.size() == 1) {
-      plan.valueColumns = candidates;
-    } else if (candidates.size() == 3 && complete(rgb)) {
-      plan.valueColumns = {rgb[0], rgb[1], rgb[2]};
-    } else if (candidates.empty()) {
-      throw InputError(headerLoc,
-                       "the header names no usable value column (expected coordinates i,j,k or "
-                       "x,y,z and one value column, or r,g,b); " + seen);
-    } else {
-      std::vector<std::string> candidateNames;
-      for (int c : candidates) candidateNames.push_back(names[c]);
-      throw UsageError("more value columns than needed in " + headerLoc.file + " (" +
-                       joinQuoted(candidateNames) + "); choose with --value-columns or --columns; " +
-                       seen);
-    }
+    plan.valueColumns = inferValueColumns(names, usable, headerLoc, seen);
   }
-
-  plan.roles.assign(names.size(), ColumnRole{});
-  for (int a = 0; a < 3; ++a) {
-    if (plan.coordColumn[a] >= 0) {
-      plan.roles[plan.coordColumn[a]] = ColumnRole::coordinate(a);
-      plan.mapping += std::string(plan.coords == CoordKind::Index ? "ijk" : "xyz").substr(a, 1) +
-                      "=" + names[plan.coordColumn[a]] + " ";
-    }
-  }
-  for (std::size_t v = 0; v < plan.valueColumns.size(); ++v) {
-    const int c = plan.valueColumns[v];
-    if (plan.roles[c].kind != ColumnRole::Kind::Unused) {
-      throw UsageError("column '" + names[c] + "' cannot be both a coordinate and a value");
-    }
-    plan.roles[c] = ColumnRole::value(int(v));
-    plan.mapping += (plan.valueColumns.size() == 1 ? std::string("value")
-                                                   : std::string(1, "rgb"[v])) +
-                    "=" + names[c] + " ";
-  }
-  plan.mapping.pop_back();
+  assignRoles(plan);
   return plan;
 }
 

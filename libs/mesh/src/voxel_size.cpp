@@ -254,32 +254,18 @@ std::filesystem::path sameFile(const std::filesystem::path& file) {
   return ec ? file.lexically_normal() : canonical;
 }
 
-PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesystem::path& mesh) {
-  std::ifstream in(scene, std::ios::binary);
-  if (!in) throw InputError(scene.string() + ": cannot open the scene file");
-  std::stringstream text;
-  text << in.rdbuf();
-  Tokenizer tokens(text.str(), scene.string());
-  SceneReader reader(tokens);
+namespace {
 
-  PbrtCamera camera;
-  bool haveCamera = false, inWorld = false;
-  const std::filesystem::path meshFile = mesh.empty() ? mesh : sameFile(mesh);
-  const std::filesystem::path sceneDir = scene.parent_path();
-  if (!mesh.empty()) camera.meshPlacements.clear();
+// The current transform through the directives that change it, as pbrt-v4 keeps it.
+struct TransformState {
   Matrix ctm = identity();
   std::vector<Matrix> saved;  // AttributeBegin/TransformBegin
   std::map<std::string, Matrix> coordinateSystems;
-  int objectDepth = 0;  // inside ObjectBegin/End
-  Token d;
-  while (reader.nextDirective(d)) {
+
+  // Applies `d` when it is a transform directive; false when it is none.
+  bool apply(const Token& d, SceneReader& reader) {
     const std::string& name = d.text;
-    if (name == "WorldBegin") {
-      if (mesh.empty()) break;
-      inWorld = true;
-      ctm = identity();
-      coordinateSystems["world"] = ctm;
-    } else if (name == "LookAt") {
+    if (name == "LookAt") {
       ctm = ctm * lookAt(numbers(reader.looseValues(), 9, d), d.where);
     } else if (name == "Transform") {
       ctm = fromPbrt(numbers(reader.looseValues(), 16, d));
@@ -304,11 +290,6 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesys
       if (saved.empty()) throw InputError(d.where, name + " without a matching begin");
       ctm = saved.back();
       saved.pop_back();
-    } else if (name == "ObjectBegin") {
-      reader.quoted(d);
-      ++objectDepth;
-    } else if (name == "ObjectEnd") {
-      --objectDepth;
     } else if (name == "CoordinateSystem") {
       coordinateSystems[reader.quoted(d)] = ctm;
     } else if (name == "CoordSysTransform") {
@@ -318,6 +299,57 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesys
         throw InputError(d.where, "the --camera reader knows no coordinate system '" + system +
                                       "' here (it defines 'world' and those of CoordinateSystem)");
       ctm = it->second;
+    } else {
+      return false;
+    }
+    return true;
+  }
+};
+
+void checkCamera(const PbrtCamera& camera, bool haveCamera, const std::filesystem::path& scene,
+                 const std::filesystem::path& mesh) {
+  if (!haveCamera) throw InputError(scene.string() + ": no Camera directive before WorldBegin");
+  if (!(camera.fovDegrees > 0 && camera.fovDegrees < 180) || camera.xResolution < 1 ||
+      camera.yResolution < 1) {
+    throw InputError(scene.string() + ": camera fov must lie in (0, 180) and resolutions be positive");
+  }
+  if (camera.meshPlacements.empty())
+    throw InputError(scene.string() + ": no Shape \"plymesh\" names " + mesh.string() +
+                     ", so --camera cannot tell where the mesh is; give --voxel-size or "
+                     "--resolution instead");
+}
+
+}  // namespace
+
+PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesystem::path& mesh) {
+  std::ifstream in(scene, std::ios::binary);
+  if (!in) throw InputError(scene.string() + ": cannot open the scene file");
+  std::stringstream text;
+  text << in.rdbuf();
+  Tokenizer tokens(text.str(), scene.string());
+  SceneReader reader(tokens);
+
+  PbrtCamera camera;
+  bool haveCamera = false, inWorld = false;
+  const std::filesystem::path meshFile = mesh.empty() ? mesh : sameFile(mesh);
+  const std::filesystem::path sceneDir = scene.parent_path();
+  if (!mesh.empty()) camera.meshPlacements.clear();
+  TransformState transform;
+  int objectDepth = 0;  // inside ObjectBegin/End
+  Token d;
+  while (reader.nextDirective(d)) {
+    if (transform.apply(d, reader)) continue;
+    const std::string& name = d.text;
+    if (name == "WorldBegin") {
+      if (mesh.empty()) break;
+      inWorld = true;
+      transform.ctm = identity();
+      transform.coordinateSystems["world"] = transform.ctm;
+    } else if (name == "ObjectBegin") {
+      reader.quoted(d);
+      ++objectDepth;
+    } else if (name == "ObjectEnd") {
+      --objectDepth;
     } else if (name == "Camera") {
       const std::string type = reader.quoted(d);
       if (type != "perspective") {
@@ -326,7 +358,7 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesys
       for (const Parameter& p : reader.parameters()) {
         if (p.name == "fov") camera.fovDegrees = singleNumber(p);
       }
-      camera.position = cameraOrigin(ctm, d.where);
+      camera.position = cameraOrigin(transform.ctm, d.where);
       haveCamera = true;
     } else if (name == "Film") {
       reader.quoted(d);
@@ -342,7 +374,7 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesys
         if (objectDepth > 0)
           throw InputError(d.where, "the --camera reader does not place shapes inside "
                                     "ObjectBegin/ObjectEnd; give --voxel-size or --resolution");
-        camera.meshPlacements.push_back(ctm);
+        camera.meshPlacements.push_back(transform.ctm);
       }
     } else if (name == "Include" || name == "Import" || name == "ActiveTransform") {
       throw InputError(d.where, "the --camera reader does not follow " + name +
@@ -351,15 +383,7 @@ PbrtCamera readPbrtCamera(const std::filesystem::path& scene, const std::filesys
       reader.skipArguments();  // e.g. Sampler, Integrator, Material, LightSource, other shapes
     }
   }
-  if (!haveCamera) throw InputError(scene.string() + ": no Camera directive before WorldBegin");
-  if (!(camera.fovDegrees > 0 && camera.fovDegrees < 180) || camera.xResolution < 1 ||
-      camera.yResolution < 1) {
-    throw InputError(scene.string() + ": camera fov must lie in (0, 180) and resolutions be positive");
-  }
-  if (camera.meshPlacements.empty())
-    throw InputError(scene.string() + ": no Shape \"plymesh\" names " + mesh.string() +
-                     ", so --camera cannot tell where the mesh is; give --voxel-size or "
-                     "--resolution instead");
+  checkCamera(camera, haveCamera, scene, mesh);
   return camera;
 }
 

@@ -10,21 +10,12 @@
 #include <set>
 #include <sstream>
 
-#include "light_cache.h"
 #include "molten/core/interrupt.h"
 #include "scene_data.h"
 #include "tokenizer.h"
 
 namespace molten::render {
 namespace {
-
-const char* const kDirectives =
-    "ActiveTransform All, "
-    "Attribute, AttributeBegin, AttributeEnd, AreaLightSource, Camera, ConcatTransform, "
-    "CoordinateSystem, CoordSysTransform, Film, Identity, Import, Include, Integrator, "
-    "LightSource, LookAt, MakeNamedMaterial, Material, NamedMaterial, ObjectBegin, ObjectEnd, "
-    "ObjectInstance, Option, PixelFilter, ReverseOrientation, Rotate, Sampler, Scale, Shape, "
-    "Texture, Transform, TransformBegin, TransformEnd, TransformTimes, Translate, WorldBegin";
 
 struct GraphicsState {
   Transform ctm;
@@ -207,216 +198,307 @@ class Parser {
   }
 
   // --- directives ---
-  void directive(const Token& t) {
-    if (t.quoted) throw InputError(t.where, "expected a directive", t.text);
-    const std::string& d = t.text;
-    const std::filesystem::path dir = sources_.empty() ? "." : sources_.back().dir;
-    if (d == "Include" || d == "Import") {
-      const std::string name = expectString(t, "a file name");
-      const std::filesystem::path file = sceneFilePath(name, dir);
-      std::error_code ec;
-      // Not a device or a pipe: "/dev/zero" or "/dev/stdin" would never end.
-      if (!std::filesystem::is_regular_file(file, ec))
-        throw InputError(t.where, "cannot open the included file", file.string());
-      const std::filesystem::path canonical = std::filesystem::canonical(file, ec);
-      for (const Source& s : sources_)
-        if (!ec && s.canonical == canonical)
-          throw InputError(t.where, "recursive " + d + ": the file is already being read",
-                           file.string());
-      std::ifstream in(file, std::ios::binary);
-      if (!in) throw InputError(t.where, "cannot open the included file", file.string());
-      std::stringstream ss;
-      ss << in.rdbuf();
-      sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path(), canonical});
-      scene_.inputFiles.push_back(file);
-    } else if (d == "Translate") {
-      auto v = expectNumbers(t, 3);
-      concat(Transform::translate({v[0], v[1], v[2]}));
-    } else if (d == "Scale") {
-      auto v = expectNumbers(t, 3);
-      if (v[0] == 0 || v[1] == 0 || v[2] == 0) throw InputError(t.where, "Scale by zero");
-      concat(Transform::scale({v[0], v[1], v[2]}));
-    } else if (d == "Rotate") {
-      auto v = expectNumbers(t, 4);
-      if (v[1] == 0 && v[2] == 0 && v[3] == 0)
-        throw InputError(t.where, "Rotate about a zero axis");
-      concat(Transform::rotate(v[0], {v[1], v[2], v[3]}));
-    } else if (d == "LookAt") {
-      auto v = expectNumbers(t, 9);
-      Transform look;
-      if (!Transform::lookAt({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]}, &look))
-        throw InputError(
-            t.where,
-            "LookAt: the eye equals the target, or 'up' is parallel to the view direction");
-      concat(look);
-    } else if (d == "Transform" || d == "ConcatTransform") {
-      auto v = expectNumbers(t, 16);
-      Transform::Matrix m;
-      for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) m[i][j] = v[std::size_t(j * 4 + i)];  // pbrt's transposed order
-      Transform tr;
-      if (!Transform::fromMatrix(m, &tr)) throw InputError(t.where, d + ": the matrix is singular");
-      if (d == "Transform")
-        setTransform(tr);
-      else
-        concat(tr);
-    } else if (d == "Identity") {
-      setTransform(Transform());
-    } else if (d == "CoordinateSystem") {
-      coordinateSystems_[expectString(t, "a name")] = state_.ctm;
-    } else if (d == "CoordSysTransform") {
-      Token name = expect(t, "a name");
-      auto it = coordinateSystems_.find(name.text);
-      if (it == coordinateSystems_.end())
-        throw InputError(name.where, "unknown coordinate system", name.text);
-      setTransform(it->second);
-    } else if (d == "ActiveTransform") {
-      Token which = expect(t, "StartTime, EndTime or All");
-      if (which.text != "StartTime" && which.text != "EndTime" && which.text != "All")
-        throw InputError(which.where, "expected StartTime, EndTime or All after ActiveTransform",
-                         which.text);
-      if (which.text != "All")
-        unsupported(t.where, "ActiveTransform " + which.text, "motion blur",
-                    "rendered at the start time, without motion blur");
-      state_.endTimeOnly = which.text == "EndTime";
-    } else if (d == "TransformTimes") {
-      expectNumbers(t, 2);  // the shutter interval: without ActiveTransform it changes nothing
-    } else if (d == "MakeNamedMedium" || d == "MediumInterface") {
-      mediumDirective(t);
-    } else if (d == "ReverseOrientation") {
-      state_.reverseOrientation = !state_.reverseOrientation;
-    } else if (d == "AttributeBegin" || d == "TransformBegin") {
-      stack_.push_back({state_, t.where, d == "TransformBegin"});
-    } else if (d == "AttributeEnd" || d == "TransformEnd") {
-      if (stack_.empty() || stack_.back().transformOnly != (d == "TransformEnd"))
-        throw InputError(t.where,
-                         "'" + d + "' without a matching '" +
-                             (d == "AttributeEnd" ? "AttributeBegin'" : "TransformBegin'"));
-      if (stack_.back().transformOnly)
-        state_.ctm = stack_.back().state.ctm;
-      else
-        state_ = stack_.back().state;
-      stack_.pop_back();
-    } else if (d == "Option") {
-      ParamList params = parameters();
-      if (params.find("seed")) scene_.sampler.seed = std::uint64_t(params.getInt("seed", 0));
-      for (const char* ignored :
-           {"disablepixeljitter", "disabletexturefiltering", "disablewavelengthjitter",
-            "forcediffuse", "pixelstats", "wavefront", "rendercoordsys", "displacementedgescale"})
-        if (const Param* p = params.find(ignored)) {
-          p->used = true;
-          if (warn_)
-            warn_(p->where.str() + ": warning: Option \"" + ignored + "\" has no effect here");
-        }
-      check(params, "Option");
-    } else if (d == "Camera") {
-      requireOptions(t);
-      camera(t);
-    } else if (d == "Film") {
-      requireOptions(t);
-      film(t);
-    } else if (d == "Sampler") {
-      requireOptions(t);
-      sampler(t);
-    } else if (d == "PixelFilter") {
-      requireOptions(t);
-      pixelFilter(t);
-    } else if (d == "Integrator") {
-      requireOptions(t);
-      integrator(t);
-    } else if (d == "WorldBegin") {
-      requireOptions(t);
-      inWorld_ = true;
-      state_.ctm = Transform();
-      coordinateSystems_["world"] = state_.ctm;
-    } else if (d == "Attribute") {
-      requireWorld(t);
-      Token target = expect(t, "an attribute target");
-      if (!target.quoted || (target.text != "shape" && target.text != "light" &&
-                             target.text != "material" && target.text != "texture"))
-        throw InputError(target.where,
-                         "unsupported Attribute target; supported: shape, light, material, texture",
-                         target.text);
-      ParamList params = parameters();
-      ParamList& attributes = state_.attributes[target.text];
-      params.addDefaults(attributes);
-      attributes = params;
-    } else if (d == "Material") {
-      requireWorld(t);
-      const std::string type = expectString(t, "a material type");
-      state_.material = material(type, withAttributes(parameters(), "material"), t.where);
-    } else if (d == "MakeNamedMaterial") {
-      requireWorld(t);
-      const std::string name = expectString(t, "a material name");
-      ParamList params = withAttributes(parameters(), "material");
-      const std::string type = params.getString("type", "");
-      if (type.empty()) throw InputError(t.where, "MakeNamedMaterial needs \"string type\"", name);
-      namedMaterials_[name] = material(type, params, t.where);
-    } else if (d == "NamedMaterial") {
-      requireWorld(t);
-      Token name = expect(t, "a material name");
-      auto it = namedMaterials_.find(name.text);
-      if (it == namedMaterials_.end())
-        throw InputError(name.where, "undefined named material", name.text);
-      state_.material = it->second;
-    } else if (d == "Texture") {
-      requireWorld(t);
-      const std::string name = expectString(t, "a texture name");
-      Token kind = expect(t, "a texture type");
-      if (kind.text != "spectrum")
-        throw InputError(kind.where, "unsupported texture type; supported: spectrum", kind.text);
-      const std::string className = expectString(t, "a texture class");
-      ParamList params = withAttributes(parameters(), "texture");
-      textures_[name] = createTexture(className, params, t.where, textures_, dir);
-      check(params, "Texture \"" + className + "\"");
-      noteInputFile(params, dir);
-    } else if (d == "AreaLightSource") {
-      requireWorld(t);
-      const std::string type = expectString(t, "an area light type");
-      if (type != "diffuse" && type != "volume")
-        throw InputError(t.where, "unsupported area light type; supported: diffuse, volume", type);
-      state_.areaLight = AreaLightSpec{type, withAttributes(parameters(), "light"), t.where, dir};
-    } else if (d == "LightSource") {
-      requireWorld(t);
-      const std::string type = expectString(t, "a light type");
-      ParamList params = withAttributes(parameters(), "light");
-      if (currentObject_)
-        throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
-      addLight(createLight(type, params, t.where, state_.ctm, dir));
-      check(params, "LightSource \"" + type + "\"");
-      noteInputFile(params, dir);
-    } else if (d == "Shape") {
-      requireWorld(t);
-      shape(t, dir);
-    } else if (d == "ObjectBegin") {
-      requireWorld(t);
-      const std::string name = expectString(t, "an object name");
-      if (currentObject_) throw InputError(t.where, "ObjectBegin inside another ObjectBegin", name);
-      if (objects_.count(name)) throw InputError(t.where, "object defined twice", name);
-      stack_.push_back({state_, t.where, false});
-      currentObject_ = &objects_[name];
-      objectWhere_ = t.where;
-    } else if (d == "ObjectEnd") {
-      requireWorld(t);
-      if (!currentObject_) throw InputError(t.where, "ObjectEnd without ObjectBegin");
-      currentObject_ = nullptr;
-      state_ = stack_.back().state;
-      stack_.pop_back();
-    } else if (d == "ObjectInstance") {
-      requireWorld(t);
-      const std::string name = expectString(t, "an object name");
-      auto it = objects_.find(name);
-      if (it == objects_.end()) throw InputError(t.where, "undefined object", name);
-      if (currentObject_) throw InputError(t.where, "ObjectInstance inside ObjectBegin", name);
-      for (const Shape& prototype : it->second)
-        scene_.shapes.push_back(transformShape(prototype, state_.ctm, t.where));
-    } else {
-      throw InputError(t.where, std::string("unsupported directive; supported: ") + kDirectives, d);
-    }
+  // Where a directive may appear: anywhere, only before WorldBegin (the rendering options) or
+  // only after it (the world).
+  enum class Block { Any, Options, World };
+  struct Directive {
+    void (Parser::*handle)(const Token&);
+    Block block;
+  };
+
+  // From each directive's name to the method that reads it, as pbrt-v4's parser hands each one
+  // to a ParserTarget method. Sorted, so the "supported" list of the error below is too.
+  static const std::map<std::string, Directive, std::less<>>& directives() {
+    static const std::map<std::string, Directive, std::less<>> table = {
+        {"ActiveTransform", {&Parser::activeTransform, Block::Any}},
+        {"AreaLightSource", {&Parser::areaLightSource, Block::World}},
+        {"Attribute", {&Parser::attribute, Block::World}},
+        {"AttributeBegin", {&Parser::attributeBegin, Block::Any}},
+        {"AttributeEnd", {&Parser::attributeEnd, Block::Any}},
+        {"Camera", {&Parser::camera, Block::Options}},
+        {"ConcatTransform", {&Parser::transformMatrix, Block::Any}},
+        {"CoordSysTransform", {&Parser::coordSysTransform, Block::Any}},
+        {"CoordinateSystem", {&Parser::coordinateSystem, Block::Any}},
+        {"Film", {&Parser::film, Block::Options}},
+        {"Identity", {&Parser::identity, Block::Any}},
+        {"Import", {&Parser::include, Block::Any}},
+        {"Include", {&Parser::include, Block::Any}},
+        {"Integrator", {&Parser::integrator, Block::Options}},
+        {"LightSource", {&Parser::lightSource, Block::World}},
+        {"LookAt", {&Parser::lookAt, Block::Any}},
+        {"MakeNamedMaterial", {&Parser::makeNamedMaterial, Block::World}},
+        {"MakeNamedMedium", {&Parser::medium, Block::Any}},
+        {"Material", {&Parser::setMaterial, Block::World}},
+        {"MediumInterface", {&Parser::medium, Block::Any}},
+        {"NamedMaterial", {&Parser::namedMaterial, Block::World}},
+        {"ObjectBegin", {&Parser::objectBegin, Block::World}},
+        {"ObjectEnd", {&Parser::objectEnd, Block::World}},
+        {"ObjectInstance", {&Parser::objectInstance, Block::World}},
+        {"Option", {&Parser::option, Block::Any}},
+        {"PixelFilter", {&Parser::pixelFilter, Block::Options}},
+        {"ReverseOrientation", {&Parser::reverseOrientation, Block::Any}},
+        {"Rotate", {&Parser::rotate, Block::Any}},
+        {"Sampler", {&Parser::sampler, Block::Options}},
+        {"Scale", {&Parser::scale, Block::Any}},
+        {"Shape", {&Parser::shape, Block::World}},
+        {"Texture", {&Parser::texture, Block::World}},
+        {"Transform", {&Parser::transformMatrix, Block::Any}},
+        {"TransformBegin", {&Parser::attributeBegin, Block::Any}},
+        {"TransformEnd", {&Parser::attributeEnd, Block::Any}},
+        {"TransformTimes", {&Parser::transformTimes, Block::Any}},
+        {"Translate", {&Parser::translate, Block::Any}},
+        {"WorldBegin", {&Parser::worldBegin, Block::Options}},
+    };
+    return table;
   }
 
+  void directive(const Token& t) {
+    if (t.quoted) throw InputError(t.where, "expected a directive", t.text);
+    const auto found = directives().find(t.text);
+    if (found == directives().end()) {
+      std::string supported;
+      for (const auto& [name, handler] : directives())
+        supported += (supported.empty() ? "" : ", ") + name;
+      throw InputError(t.where, "unsupported directive; supported: " + supported, t.text);
+    }
+    const Directive& d = found->second;
+    if (d.block == Block::Options) requireOptions(t);
+    if (d.block == Block::World) requireWorld(t);
+    (this->*d.handle)(t);
+  }
+
+  // The directory that relative file names of the directive being read resolve against: read
+  // before its parameters, which may end an included file.
+  std::filesystem::path currentDir() const { return sources_.empty() ? "." : sources_.back().dir; }
+
+  // Include and Import (pbrt-v4's Import may be read in parallel; here it is an Include).
+  void include(const Token& t) {
+    const std::filesystem::path dir = currentDir();
+    const std::string name = expectString(t, "a file name");
+    const std::filesystem::path file = sceneFilePath(name, dir);
+    std::error_code ec;
+    // Not a device or a pipe: "/dev/zero" or "/dev/stdin" would never end.
+    if (!std::filesystem::is_regular_file(file, ec))
+      throw InputError(t.where, "cannot open the included file", file.string());
+    const std::filesystem::path canonical = std::filesystem::canonical(file, ec);
+    for (const Source& s : sources_)
+      if (!ec && s.canonical == canonical)
+        throw InputError(t.where, "recursive " + t.text + ": the file is already being read",
+                         file.string());
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw InputError(t.where, "cannot open the included file", file.string());
+    std::stringstream ss;
+    ss << in.rdbuf();
+    sources_.push_back({Tokenizer(ss.str(), file.string()), file.parent_path(), canonical});
+    scene_.inputFiles.push_back(file);
+  }
+
+  // --- transforms ---
+  void translate(const Token& t) {
+    auto v = expectNumbers(t, 3);
+    concat(Transform::translate({v[0], v[1], v[2]}));
+  }
+
+  void scale(const Token& t) {
+    auto v = expectNumbers(t, 3);
+    if (v[0] == 0 || v[1] == 0 || v[2] == 0) throw InputError(t.where, "Scale by zero");
+    concat(Transform::scale({v[0], v[1], v[2]}));
+  }
+
+  void rotate(const Token& t) {
+    auto v = expectNumbers(t, 4);
+    if (v[1] == 0 && v[2] == 0 && v[3] == 0) throw InputError(t.where, "Rotate about a zero axis");
+    concat(Transform::rotate(v[0], {v[1], v[2], v[3]}));
+  }
+
+  void lookAt(const Token& t) {
+    auto v = expectNumbers(t, 9);
+    Transform look;
+    if (!Transform::lookAt({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, {v[6], v[7], v[8]}, &look))
+      throw InputError(
+          t.where, "LookAt: the eye equals the target, or 'up' is parallel to the view direction");
+    concat(look);
+  }
+
+  // Transform (replaces the CTM) and ConcatTransform (multiplies it).
+  void transformMatrix(const Token& t) {
+    auto v = expectNumbers(t, 16);
+    Transform::Matrix m;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) m[i][j] = v[std::size_t(j * 4 + i)];  // pbrt's transposed order
+    Transform tr;
+    if (!Transform::fromMatrix(m, &tr))
+      throw InputError(t.where, t.text + ": the matrix is singular");
+    if (t.text == "Transform")
+      setTransform(tr);
+    else
+      concat(tr);
+  }
+
+  void identity(const Token&) { setTransform(Transform()); }
+
+  void coordinateSystem(const Token& t) {
+    coordinateSystems_[expectString(t, "a name")] = state_.ctm;
+  }
+
+  void coordSysTransform(const Token& t) {
+    Token name = expect(t, "a name");
+    auto it = coordinateSystems_.find(name.text);
+    if (it == coordinateSystems_.end())
+      throw InputError(name.where, "unknown coordinate system", name.text);
+    setTransform(it->second);
+  }
+
+  void activeTransform(const Token& t) {
+    Token which = expect(t, "StartTime, EndTime or All");
+    if (which.text != "StartTime" && which.text != "EndTime" && which.text != "All")
+      throw InputError(which.where, "expected StartTime, EndTime or All after ActiveTransform",
+                       which.text);
+    if (which.text != "All")
+      unsupported(t.where, "ActiveTransform " + which.text, "motion blur",
+                  "rendered at the start time, without motion blur");
+    state_.endTimeOnly = which.text == "EndTime";
+  }
+
+  void transformTimes(const Token& t) {
+    expectNumbers(t, 2);  // the shutter interval: without ActiveTransform it changes nothing
+  }
+
+  // --- graphics state ---
+  void reverseOrientation(const Token&) { state_.reverseOrientation = !state_.reverseOrientation; }
+
+  // AttributeBegin saves the whole graphics state, TransformBegin only the transform.
+  void attributeBegin(const Token& t) {
+    stack_.push_back({state_, t.where, t.text == "TransformBegin"});
+  }
+
+  void attributeEnd(const Token& t) {
+    const bool transformEnd = t.text == "TransformEnd";
+    if (stack_.empty() || stack_.back().transformOnly != transformEnd)
+      throw InputError(t.where, "'" + t.text + "' without a matching '" +
+                                    (transformEnd ? "TransformBegin'" : "AttributeBegin'"));
+    if (stack_.back().transformOnly)
+      state_.ctm = stack_.back().state.ctm;
+    else
+      state_ = stack_.back().state;
+    stack_.pop_back();
+  }
+
+  void option(const Token&) {
+    ParamList params = parameters();
+    if (params.find("seed")) scene_.sampler.seed = std::uint64_t(params.getInt("seed", 0));
+    for (const char* ignored :
+         {"disablepixeljitter", "disabletexturefiltering", "disablewavelengthjitter",
+          "forcediffuse", "pixelstats", "wavefront", "rendercoordsys", "displacementedgescale"})
+      if (const Param* p = params.find(ignored)) {
+        p->used = true;
+        if (warn_)
+          warn_(p->where.str() + ": warning: Option \"" + ignored + "\" has no effect here");
+      }
+    check(params, "Option");
+  }
+
+  void worldBegin(const Token&) {
+    inWorld_ = true;
+    state_.ctm = Transform();
+    coordinateSystems_["world"] = state_.ctm;
+  }
+
+  void attribute(const Token& t) {
+    Token target = expect(t, "an attribute target");
+    if (!target.quoted || (target.text != "shape" && target.text != "light" &&
+                           target.text != "material" && target.text != "texture"))
+      throw InputError(target.where,
+                       "unsupported Attribute target; supported: shape, light, material, texture",
+                       target.text);
+    ParamList params = parameters();
+    ParamList& attributes = state_.attributes[target.text];
+    params.addDefaults(attributes);
+    attributes = params;
+  }
+
+  // --- materials and textures ---
+  void setMaterial(const Token& t) {
+    const std::string type = expectString(t, "a material type");
+    state_.material = material(type, withAttributes(parameters(), "material"), t.where);
+  }
+
+  void makeNamedMaterial(const Token& t) {
+    const std::string name = expectString(t, "a material name");
+    ParamList params = withAttributes(parameters(), "material");
+    const std::string type = params.getString("type", "");
+    if (type.empty()) throw InputError(t.where, "MakeNamedMaterial needs \"string type\"", name);
+    namedMaterials_[name] = material(type, params, t.where);
+  }
+
+  void namedMaterial(const Token& t) {
+    Token name = expect(t, "a material name");
+    auto it = namedMaterials_.find(name.text);
+    if (it == namedMaterials_.end())
+      throw InputError(name.where, "undefined named material", name.text);
+    state_.material = it->second;
+  }
+
+  void texture(const Token& t) {
+    const std::filesystem::path dir = currentDir();
+    const std::string name = expectString(t, "a texture name");
+    Token kind = expect(t, "a texture type");
+    if (kind.text != "spectrum")
+      throw InputError(kind.where, "unsupported texture type; supported: spectrum", kind.text);
+    const std::string className = expectString(t, "a texture class");
+    ParamList params = withAttributes(parameters(), "texture");
+    textures_[name] = createTexture(className, params, t.where, textures_, dir);
+    check(params, "Texture \"" + className + "\"");
+    noteInputFile(params, dir);
+  }
+
+  // --- lights ---
+  void areaLightSource(const Token& t) {
+    const std::filesystem::path dir = currentDir();
+    const std::string type = expectString(t, "an area light type");
+    if (type != "diffuse" && type != "volume")
+      throw InputError(t.where, "unsupported area light type; supported: diffuse, volume", type);
+    state_.areaLight = AreaLightSpec{type, withAttributes(parameters(), "light"), t.where, dir};
+  }
+
+  void lightSource(const Token& t) {
+    const std::filesystem::path dir = currentDir();
+    const std::string type = expectString(t, "a light type");
+    ParamList params = withAttributes(parameters(), "light");
+    if (currentObject_)
+      throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
+    addLight(createLight(type, params, t.where, state_.ctm, dir));
+    check(params, "LightSource \"" + type + "\"");
+    noteInputFile(params, dir);
+  }
+
+  // --- object instances (flattened into copies of their shapes) ---
+  void objectBegin(const Token& t) {
+    const std::string name = expectString(t, "an object name");
+    if (currentObject_) throw InputError(t.where, "ObjectBegin inside another ObjectBegin", name);
+    if (objects_.count(name)) throw InputError(t.where, "object defined twice", name);
+    stack_.push_back({state_, t.where, false});
+    currentObject_ = &objects_[name];
+    objectWhere_ = t.where;
+  }
+
+  void objectEnd(const Token& t) {
+    if (!currentObject_) throw InputError(t.where, "ObjectEnd without ObjectBegin");
+    currentObject_ = nullptr;
+    state_ = stack_.back().state;
+    stack_.pop_back();
+  }
+
+  void objectInstance(const Token& t) {
+    const std::string name = expectString(t, "an object name");
+    auto it = objects_.find(name);
+    if (it == objects_.end()) throw InputError(t.where, "undefined object", name);
+    if (currentObject_) throw InputError(t.where, "ObjectInstance inside ObjectBegin", name);
+    for (const Shape& prototype : it->second)
+      scene_.shapes.push_back(transformShape(prototype, state_.ctm, t.where));
+  }
   // Participating media are not rendered: MediumInterface "" "" (no medium) is all there is.
-  void mediumDirective(const Token& t) {
+  void medium(const Token& t) {
     bool namesAMedium = false;
     if (t.text == "MakeNamedMedium") {
       expectString(t, "a medium name");
@@ -461,7 +543,8 @@ class Parser {
     scene_.lights.push_back(std::move(light));
   }
 
-  void shape(const Token& t, const std::filesystem::path& dir) {
+  void shape(const Token& t) {
+    const std::filesystem::path dir = currentDir();
     const std::string type = expectString(t, "a shape type");
     ParamList params = withAttributes(parameters(), "shape");
     if (type == "curve") {
@@ -696,96 +779,15 @@ class Parser {
   std::set<std::string> warnedFeatures_;  // --lenient: unsupported features warned about
 };
 
-// The VolumeLights' face powers, estimated or through the cache file (light_cache.h) keyed by
-// the scene's geometry, the light's grid file and its settings; their total and its error.
-void estimateVolumePowers(SceneData& scene, bool quiet, const std::filesystem::path& lightCache,
-                          bool rewrite, const std::function<bool()>& stopRequested,
-                          const WarningSink& warn) {
-  if (scene.integrator.volumeReference) {
-    // Reference mode samples no VolumeLight faces, so their powers would steer nothing.
-    for (const auto& volume : scene.volumes) volume->attach(*scene.accel);
-    if (!lightCache.empty() && !scene.volumes.empty() && warn)
-      warn("warning: --light-cache " + lightCache.string() +
-           " is not used: Integrator \"string volumemode\" \"reference\" needs no face powers");
-    return;
-  }
-  std::optional<LightCache> cache;
-  std::uint64_t geometry = 0;
-  if (!lightCache.empty()) {
-    cache.emplace(lightCache, rewrite);
-    geometry = geometryKey(scene.shapes);
-  }
-  double powerVariance = 0;
-  for (std::size_t i = 0; i < scene.volumes.size(); ++i) {
-    VolumeEmitter& volume = *scene.volumes[i];
-    volume.attach(*scene.accel);
-    const auto estimate = [&] { return volume.estimateFacePowers(quiet, stopRequested); };
-    if (cache) {
-      const std::uint64_t key = ContentHash()
-                                    .value(geometry)
-                                    .value(volume.settingsKey)
-                                    .value(scene.inputFileHashes.at(volume.gridFile))
-                                    .digest();
-      volume.setFacePowers(cache->facePowers(i, key, volume.shape().primitiveCount(),
-                                             volume.shape().where, estimate));
-    } else {
-      volume.setFacePowers(estimate());
-    }
-    const FacePowers& powers = volume.facePowers();
-    if (powers.total == 0 && warn)
-      warn(volume.where.str() +
-           ": warning: VolumeLight power is 0: no emission reaches the glass's surface (is the "
-           "grid inside the shape? it lives in the shape's object space)");
-    scene.volumePower += powers.total;
-    const double standardError = powers.relativeStandardError * powers.total;
-    powerVariance += standardError * standardError;
-  }
-  scene.volumePowerRelativeStandardError =
-      scene.volumePower > 0 ? std::sqrt(powerVariance) / scene.volumePower : 0.0;
-  if (cache) {
-    cache->finish(scene.volumes.size());
-    scene.lightCacheUse = cache->wasRead() ? "read" : "written";
-  }
-}
-
 }  // namespace
 
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
-                                      const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn, bool quiet,
-                                      const std::filesystem::path& lightCache,
-                                      bool rewriteLightCache, std::uint64_t maxMemoryBytes,
-                                      const std::function<bool()>& stopRequested) {
-  using Clock = std::chrono::steady_clock;
+                                      const std::filesystem::path& dir,
+                                      const SceneLoadOptions& options) {
   auto scene = std::make_unique<SceneData>();
   scene->sourceName = name;
-  scene->memory = MemoryBudget(maxMemoryBytes);
-  const auto start = Clock::now();
-  Parser(*scene, lenient, warn, stopRequested).parse(text, name, dir);
-  ContentHash source;
-  source.text(text);
-  for (const std::filesystem::path& file : scene->inputFiles) {
-    stopIfRequested(stopRequested, "hashing the scene's input files");
-    auto [it, first] = scene->inputFileHashes.try_emplace(file, 0);
-    if (first) it->second = ContentHash().file(file).digest();
-    source.value(it->second);
-  }
-  scene->sourceHash = source.digest();
-  const auto parsed = Clock::now();
-
-  scene->accel = std::make_unique<Accel>(scene->shapes, stopRequested);
-  const auto built = Clock::now();
-  estimateVolumePowers(*scene, quiet, lightCache, rewriteLightCache, stopRequested, warn);
-  const auto powered = Clock::now();
-  for (auto& light : scene->lights) light->preprocess(scene->accel->bounds());
-  std::vector<const Light*> lights;
-  for (const auto& light : scene->lights) lights.push_back(light.get());
-  scene->lightSampler = createLightSampler(scene->integrator.lightSampler, lights, {name});
-  stopIfRequested(stopRequested, "building the light sampler");
-  scene->parseSeconds = std::chrono::duration<double>(parsed - start).count();
-  scene->powerSeconds = std::chrono::duration<double>(powered - built).count();
-  scene->buildSeconds =
-      std::chrono::duration<double>(Clock::now() - parsed).count() - scene->powerSeconds;
+  scene->memory = MemoryBudget(options.maxMemoryBytes);
+  Parser(*scene, options.lenient, options.warn, options.stopRequested).parse(text, name, dir);
   return scene;
 }
 

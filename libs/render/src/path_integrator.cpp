@@ -82,6 +82,8 @@ Rgb PathIntegrator::sampleLd(const SurfaceInteraction& si, const Bsdf& bsdf, con
   return L * f * (powerHeuristic(pLight, pBsdf) / pLight);
 }
 
+// Long on purpose, like pbrt-v4's PathIntegrator::Li: one bounce loop whose state (beta, the MIS
+// terms, the glass the path is inside and whether Le_s covers it) every step reads and updates.
 Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounters& rays,
                        FirstHit* first) const {
   Rgb L, beta(1);

@@ -9,9 +9,13 @@
 
 namespace molten::render {
 namespace {
-WarningSink warningSink(const SceneLoadOptions& options) {
-  if (options.warn) return options.warn;
-  return [](const std::string& message) { std::fprintf(stderr, "%s\n", message.c_str()); };
+// Without a sink of their own, warnings go to stderr.
+SceneLoadOptions withWarningSink(SceneLoadOptions options) {
+  if (!options.warn)
+    options.warn = [](const std::string& message) {
+      std::fprintf(stderr, "%s\n", message.c_str());
+    };
+  return options;
 }
 }  // namespace
 
@@ -25,18 +29,14 @@ Scene Scene::load(const std::filesystem::path& file, const SceneLoadOptions& opt
   if (!in) throw InputError(FileLocation{file.string()}, "cannot open the scene file");
   std::stringstream text;
   text << in.rdbuf();
-  return Scene(parseScene(text.str(), file.string(),
-                          file.parent_path().empty() ? "." : file.parent_path(), options.lenient,
-                          warningSink(options), options.quiet, options.lightCache,
-                          options.rewriteLightCache, options.maxMemoryBytes,
-                          options.stopRequested));
+  return Scene(loadScene(text.str(), file.string(),
+                         file.parent_path().empty() ? "." : file.parent_path(),
+                         withWarningSink(options)));
 }
 
 Scene Scene::fromString(const std::string& text, const std::string& name,
                         const std::filesystem::path& dir, const SceneLoadOptions& options) {
-  return Scene(parseScene(text, name, dir, options.lenient, warningSink(options), options.quiet,
-                          options.lightCache, options.rewriteLightCache, options.maxMemoryBytes,
-                          options.stopRequested));
+  return Scene(loadScene(text, name, dir, withWarningSink(options)));
 }
 
 SceneSummary Scene::summary() const {
@@ -50,8 +50,10 @@ SceneSummary Scene::summary() const {
     if (std::holds_alternative<TriangleMesh>(shape.geometry)) s.triangles += shape.primitiveCount();
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
+  s.hashSeconds = data_->hashSeconds;
   s.buildSeconds = data_->buildSeconds;
   s.powerSeconds = data_->powerSeconds;
+  s.lightSamplerSeconds = data_->lightSamplerSeconds;
   s.volumeLights = data_->volumes.size();
   s.volumePower = data_->volumePower;
   s.volumePowerRelativeStandardError = data_->volumePowerRelativeStandardError;

@@ -16,6 +16,7 @@
 #include "lights.h"
 #include "materials.h"
 #include "memory_budget.h"
+#include "molten/render/scene.h"
 #include "sampler.h"
 #include "shapes.h"
 #include "volume_light.h"
@@ -65,8 +66,10 @@ struct SceneData {
   std::vector<std::unique_ptr<VolumeEmitter>> volumes;
   std::unique_ptr<LightSampler> lightSampler;
   std::unique_ptr<Accel> accel;
-  double parseSeconds = 0, buildSeconds = 0, powerSeconds = 0;
+  // The wall time of each phase of loadScene, as --stats reports them.
+  double parseSeconds = 0;
   double gridLoadSeconds = 0;  // part of parseSeconds
+  double hashSeconds = 0, buildSeconds = 0, powerSeconds = 0, lightSamplerSeconds = 0;
   // Σ of the VolumeLights' face power estimates and its relative standard error (NaN when a
   // VolumeLight has 1 power sample).
   double volumePower = 0, volumePowerRelativeStandardError = 0;
@@ -86,16 +89,30 @@ struct SceneData {
   }
 };
 
-// Parses a scene (Include/Import resolved), builds its acceleration structure, estimates the
-// VolumeLights' face powers (progress on stderr unless quiet; through the cache file
-// `lightCache` when it is not empty, light_cache.h) and builds the light sampler. Throws
-// molten::Interrupted soon after `stopRequested` returns true, before the cache is written.
+// A scene is loaded in phases, each one a function that polls `options.stopRequested` and
+// throws molten::Interrupted soon after it returns true, before anything is written:
+//
+// Parsing (parser.cpp): the text, Include/Import resolved, to a SceneData with its settings,
+// materials, shapes (meshes read), lights and VolumeEmitters (grids read); `name` is what
+// errors show and relative file names resolve against `dir`.
 std::unique_ptr<SceneData> parseScene(const std::string& text, const std::string& name,
-                                      const std::filesystem::path& dir, bool lenient,
-                                      const WarningSink& warn, bool quiet = false,
-                                      const std::filesystem::path& lightCache = {},
-                                      bool rewriteLightCache = false,
-                                      std::uint64_t maxMemoryBytes = 0,
-                                      const std::function<bool()>& stopRequested = {});
+                                      const std::filesystem::path& dir,
+                                      const SceneLoadOptions& options);
+// Set-up (scene_setup.cpp), in this order: the content hash of the text and of every input
+// file, which --resume checks; the Embree BVH; the VolumeLights' face powers (progress on
+// stderr unless options.quiet; through the cache file options.lightCache when it is not empty,
+// light_cache.h, written only once all are known); the lights' preprocessing and the light
+// sampler.
+void hashSceneInputs(SceneData& scene, const std::string& text,
+                     const std::function<bool()>& stopRequested);
+void buildAccel(SceneData& scene, const std::function<bool()>& stopRequested);
+void estimateVolumePowers(SceneData& scene, const SceneLoadOptions& options);
+void buildLightSampler(SceneData& scene, const std::function<bool()>& stopRequested);
+
+// All the phases, each timed into the SceneData's ...Seconds. options.warn receives the
+// warnings (none are shown when it is empty).
+std::unique_ptr<SceneData> loadScene(const std::string& text, const std::string& name,
+                                     const std::filesystem::path& dir,
+                                     const SceneLoadOptions& options = {});
 
 }  // namespace molten::render

@@ -1,5 +1,7 @@
 #include "shapes.h"
 
+#include <optional>
+
 #include "loop_subdivision.h"
 
 namespace molten::render {
@@ -230,6 +232,67 @@ Sphere makeSphere(float radius, const Transform& transform, bool reverseOrientat
   return {transform.point({0, 0, 0}), float(radius * s), reverseOrientation};
 }
 
+// "trianglemesh" and "bilinearmesh" from their parameters, in object space.
+TriangleMesh parameterMesh(const std::string& type, const ParamList& params,
+                           const FileLocation& where, const std::string& what,
+                           MemoryBudget* memory) {
+  TriangleMesh mesh;
+  mesh.p = params.getPoint3s("P");
+  mesh.n = params.getPoint3s("N");
+  mesh.uv = params.getPoint2s("uv");
+  if (type == "trianglemesh") {
+    mesh.indices = readIndices(params, where, 3, mesh.p.size(), what);
+  } else {
+    // Each bilinear patch (p00, p10, p01, p11) becomes two triangles with the patch's
+    // orientation (its normal is dp/du x dp/dv, as in pbrt-v4).
+    const std::vector<std::uint32_t> idx = readIndices(params, where, 4, mesh.p.size(), what);
+    for (std::size_t k = 0; k < idx.size(); k += 4) {
+      const std::uint32_t v00 = idx[k], v10 = idx[k + 1], v01 = idx[k + 2], v11 = idx[k + 3];
+      mesh.indices.insert(mesh.indices.end(), {v00, v10, v11, v00, v11, v01});
+    }
+  }
+  validateMesh(mesh, params, where, what);
+  if (memory)
+    memory->addGeometry(triangleMeshBytes(mesh.p.size(), mesh.indices.size() / 3), where, what);
+  return mesh;
+}
+
+TriangleMesh plyMesh(const ParamList& params, const FileLocation& where, const std::string& what,
+                     const std::filesystem::path& dir, MemoryBudget* memory) {
+  const std::string name = params.getString("filename", "");
+  if (name.empty()) throw InputError(where, what + " needs \"string filename\"");
+  const std::filesystem::path file = sceneFilePath(name, dir);
+  const FileLocation& fileWhere = params.find("filename")->where;
+  if (memory)
+    memory->addGeometry(plyMemoryEstimate(file, fileWhere), fileWhere,
+                        "the PLY mesh " + file.string());
+  return readPly(file, fileWhere);
+}
+
+// "loopsubdiv": the control mesh subdivided "integer levels" times.
+TriangleMesh loopSubdivisionMesh(const ParamList& params, const FileLocation& where,
+                                 const std::string& what, MemoryBudget* memory) {
+  const std::vector<Vec3f> p = params.getPoint3s("P");
+  if (p.empty()) throw InputError(where, what + " needs vertex positions \"point3 P\"");
+  const std::vector<std::uint32_t> indices = readIndices(params, where, 3, p.size(), what);
+  checkIndexRange(indices, p.size(), params, where, what);
+  const int levels = params.getInt("levels", 3);  // pbrt-v4's default
+  if (levels < 0) throw InputError(params.find("levels")->where, what + ": levels must be >= 0");
+  // Each level splits every triangle in four; a closed mesh has half as many vertices.
+  // Vertex indices and Embree's primitive ids are 32-bit.
+  const double triangles = double(indices.size() / 3) * std::pow(4.0, levels);
+  if (!(triangles <= double(std::numeric_limits<std::int32_t>::max())))
+    throw InputError(params.find("levels")->where,
+                     what + ": levels " + std::to_string(levels) + " would make more than " +
+                         std::to_string(std::numeric_limits<std::int32_t>::max()) +
+                         " triangles (32-bit indices)");
+  if (memory)
+    memory->addGeometry(
+        triangleMeshBytes(std::size_t(triangles / 2) + p.size(), std::size_t(triangles)), where,
+        what);
+  return loopSubdivide(p, indices, levels, where);
+}
+
 }  // namespace
 
 Shape createShape(const std::string& type, const ParamList& params, const FileLocation& where,
@@ -238,68 +301,17 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
   Shape shape;
   shape.where = where;
   const std::string what = "Shape \"" + type + "\"";
+  std::optional<TriangleMesh> mesh;
   if (type == "trianglemesh" || type == "bilinearmesh") {
-    TriangleMesh mesh;
-    mesh.p = params.getPoint3s("P");
-    mesh.n = params.getPoint3s("N");
-    mesh.uv = params.getPoint2s("uv");
-    if (type == "trianglemesh") {
-      mesh.indices = readIndices(params, where, 3, mesh.p.size(), what);
-    } else {
-      // Each bilinear patch (p00, p10, p01, p11) becomes two triangles with the patch's
-      // orientation (its normal is dp/du x dp/dv, as in pbrt-v4).
-      const std::vector<std::uint32_t> idx = readIndices(params, where, 4, mesh.p.size(), what);
-      for (std::size_t k = 0; k < idx.size(); k += 4) {
-        const std::uint32_t v00 = idx[k], v10 = idx[k + 1], v01 = idx[k + 2], v11 = idx[k + 3];
-        mesh.indices.insert(mesh.indices.end(), {v00, v10, v11, v00, v11, v01});
-      }
-    }
-    validateMesh(mesh, params, where, what);
-    if (memory)
-      memory->addGeometry(triangleMeshBytes(mesh.p.size(), mesh.indices.size() / 3), where, what);
-    toWorld(mesh, transform, reverseOrientation);
-    shape.geometry = std::move(mesh);
+    mesh = parameterMesh(type, params, where, what, memory);
   } else if (type == "plymesh") {
-    const std::string name = params.getString("filename", "");
-    if (name.empty()) throw InputError(where, what + " needs \"string filename\"");
-    const std::filesystem::path file = sceneFilePath(name, dir);
-    const FileLocation& fileWhere = params.find("filename")->where;
-    if (memory)
-      memory->addGeometry(plyMemoryEstimate(file, fileWhere), fileWhere,
-                          "the PLY mesh " + file.string());
-    TriangleMesh mesh = readPly(file, fileWhere);
-    toWorld(mesh, transform, reverseOrientation);
-    shape.geometry = std::move(mesh);
-  } else if (type == "disk" || type == "cylinder" || type == "loopsubdiv") {
-    TriangleMesh mesh;
-    if (type == "disk") {
-      mesh = diskMesh(params, where, what);
-    } else if (type == "cylinder") {
-      mesh = cylinderMesh(params, where, what);
-    } else {
-      const std::vector<Vec3f> p = params.getPoint3s("P");
-      if (p.empty()) throw InputError(where, what + " needs vertex positions \"point3 P\"");
-      const std::vector<std::uint32_t> indices = readIndices(params, where, 3, p.size(), what);
-      checkIndexRange(indices, p.size(), params, where, what);
-      const int levels = params.getInt("levels", 3);  // pbrt-v4's default
-      if (levels < 0)
-        throw InputError(params.find("levels")->where, what + ": levels must be >= 0");
-      // Each level splits every triangle in four; a closed mesh has half as many vertices.
-      // Vertex indices and Embree's primitive ids are 32-bit.
-      const double triangles = double(indices.size() / 3) * std::pow(4.0, levels);
-      if (!(triangles <= double(std::numeric_limits<std::int32_t>::max())))
-        throw InputError(params.find("levels")->where,
-                         what + ": levels " + std::to_string(levels) + " would make more than " +
-                             std::to_string(std::numeric_limits<std::int32_t>::max()) +
-                             " triangles (32-bit indices)");
-      if (memory)
-        memory->addGeometry(
-            triangleMeshBytes(std::size_t(triangles / 2) + p.size(), std::size_t(triangles)), where,
-            what);
-      mesh = loopSubdivide(p, indices, levels, where);
-    }
-    toWorld(mesh, transform, reverseOrientation);
-    shape.geometry = std::move(mesh);
+    mesh = plyMesh(params, where, what, dir, memory);
+  } else if (type == "disk") {
+    mesh = diskMesh(params, where, what);
+  } else if (type == "cylinder") {
+    mesh = cylinderMesh(params, where, what);
+  } else if (type == "loopsubdiv") {
+    mesh = loopSubdivisionMesh(params, where, what, memory);
   } else if (type == "sphere") {
     const float radius = params.getFloat("radius", 1);
     if (!(radius > 0)) throw InputError(params.find("radius")->where, "sphere radius must be > 0");
@@ -310,6 +322,10 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
         "unsupported shape type; supported: trianglemesh, plymesh, bilinearmesh, loopsubdiv, "
         "sphere, disk, cylinder",
         type);
+  }
+  if (mesh) {
+    toWorld(*mesh, transform, reverseOrientation);
+    shape.geometry = std::move(*mesh);
   }
   return shape;
 }

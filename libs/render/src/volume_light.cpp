@@ -306,32 +306,31 @@ std::vector<std::string> volumeLightWarnings(const AreaLightSpec& spec, const Sh
   return warnings;
 }
 
-std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
-                                                   const Transform& worldFromObject,
-                                                   MemoryBudget* memory, const WarningSink& warn) {
-  const ParamList& params = spec.params;
-  float eta = 1;  // "interface"
-  if (shape.material) {
-    const Bxdf bxdf = shape.material->bxdf({});
-    const auto* dielectric = std::get_if<DielectricBxdf>(&bxdf);
-    if (!dielectric)
-      throw InputError(shape.where,
-                       "AreaLightSource \"volume\" (" + spec.where.str() +
-                           ") needs a \"dielectric\" or \"interface\" material on its shape");
-    // Le_s follows smooth refraction and mirror reflections; rough glass would need the
-    // microfacet BSDF inside the chain, which it does not model, so it is refused.
-    if (!dielectric->distribution.effectivelySmooth())
-      throw InputError(spec.where,
-                       "AreaLightSource \"volume\" needs smooth glass, but the shape's "
-                       "dielectric (Material at " + shape.material->where.str() +
-                           ") is rough: the VolumeLight refracts through smooth glass only; "
-                           "remove its \"float roughness\" (or uroughness, vroughness)");
-    eta = dielectric->eta;
-  }
-  const std::string name = params.getString("filename", "");
-  if (name.empty()) throw InputError(spec.where, "volume light: needs \"string filename\"");
-  const std::filesystem::path file = sceneFilePath(name, spec.dir);
+namespace {
 
+// The refractive index of the glass around the VolumeLight: its shape's smooth "dielectric",
+// or 1 for "interface" (no material).
+float volumeLightEta(const AreaLightSpec& spec, const Shape& shape) {
+  if (!shape.material) return 1;  // "interface"
+  const Bxdf bxdf = shape.material->bxdf({});
+  const auto* dielectric = std::get_if<DielectricBxdf>(&bxdf);
+  if (!dielectric)
+    throw InputError(shape.where,
+                     "AreaLightSource \"volume\" (" + spec.where.str() +
+                         ") needs a \"dielectric\" or \"interface\" material on its shape");
+  // Le_s follows smooth refraction and mirror reflections; rough glass would need the
+  // microfacet BSDF inside the chain, which it does not model, so it is refused.
+  if (!dielectric->distribution.effectivelySmooth())
+    throw InputError(spec.where,
+                     "AreaLightSource \"volume\" needs smooth glass, but the shape's "
+                     "dielectric (Material at " + shape.material->where.str() +
+                         ") is rough: the VolumeLight refracts through smooth glass only; "
+                         "remove its \"float roughness\" (or uroughness, vroughness)");
+  return dielectric->eta;
+}
+
+// The field's emission: its colour and scale, the temperature mapping and the blackbody mode.
+EmissionParams emissionParams(const ParamList& params) {
   EmissionParams emission;
   emission.L = params.getRgb("L").value_or(Rgb(1));
   emission.scale = params.getFloat("scale", 1);
@@ -344,6 +343,21 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
                      "volume light: blackbody must be normalized or physical", blackbody);
   emission.blackbodyMode =
       blackbody == "physical" ? BlackbodyMode::Physical : BlackbodyMode::Normalized;
+  return emission;
+}
+
+}  // namespace
+
+std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, const Shape& shape,
+                                                   const Transform& worldFromObject,
+                                                   MemoryBudget* memory, const WarningSink& warn) {
+  const ParamList& params = spec.params;
+  const float eta = volumeLightEta(spec, shape);
+  const std::string name = params.getString("filename", "");
+  if (name.empty()) throw InputError(spec.where, "volume light: needs \"string filename\"");
+  const std::filesystem::path file = sceneFilePath(name, spec.dir);
+
+  EmissionParams emission = emissionParams(params);
   const Param* sigmaParam = params.find("sigma_a");
   const Rgb sigmaA = sigmaParam && sigmaParam->type == "float"
                          ? Rgb(params.getFloat("sigma_a", 0))

@@ -23,9 +23,9 @@ struct SceneLoadOptions {
   // > 0: a scene whose grids and meshes, estimated from their file headers before they are
   // read, would need more bytes is refused with an InputError that shows the estimate.
   std::uint64_t maxMemoryBytes = 0;
-  // Polled while the scene is parsed (with its meshes and grids), its BVH built and the light
-  // power estimated: once it returns true, load() throws molten::Interrupted within a fraction
-  // of a second and writes nothing (no light cache).
+  // Polled in every phase of loading (parsing with the meshes and grids, hashing the input
+  // files, the BVH, the light power, the light sampler): once it returns true, load() throws
+  // molten::Interrupted within a fraction of a second and writes nothing (no light cache).
   std::function<bool()> stopRequested;
 };
 
@@ -34,8 +34,11 @@ struct SceneSummary {
   std::string filmFilename;
   int samplesPerPixel = 0;
   std::size_t shapes = 0, triangles = 0, lights = 0;
-  double parseSeconds = 0, buildSeconds = 0;  // parsing and BVH/light-sampler construction
-  double powerSeconds = 0;                     // the VolumeLights' face power estimation
+  // The wall time of each phase of loading, in order: parsing (meshes and grids read), the
+  // content hash of the input files, the Embree BVH, the VolumeLights' face power estimation
+  // (or the light cache read), the lights' preprocessing and the light sampler.
+  double parseSeconds = 0, hashSeconds = 0, buildSeconds = 0, powerSeconds = 0;
+  double lightSamplerSeconds = 0;
   std::size_t volumeLights = 0;                // AreaLightSource "volume" shapes
   // Σ of their face power estimates (luminance) and its relative standard error (NaN: unknown,
   // with "integer powersamples" 1).
