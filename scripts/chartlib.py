@@ -3,15 +3,54 @@ reading its EXR as numpy, image regions, error metrics and test geometry (a UV s
 emission grid).
 
 Used by scripts/speed_accuracy_chart.py, scripts/stability_charts.py, scripts/sampler_chart.py,
-bench/render/small_ball.py and bench/render/glassblower.py (system /usr/bin/python3).
+bench/render/small_ball.py, bench/render/pbrt_v4_sphere.py and bench/render/glassblower.py (system
+/usr/bin/python3).
 """
 
+import contextlib
 import json
 import os
+import tempfile
 
 import numpy as np
 
 import moltenlib
+
+
+def add_equal_time_options(parser, quick, spp, seeds, reference_spp, reference, check_spp, check):
+    """--quick, --spp, --seeds, --reference-spp and --check-spp of the equal-time comparisons
+    (bench/render/small_ball.py, bench/render/pbrt_v4_sphere.py): `quick` describes the toy
+    settings, `reference` and `check` name the long renders."""
+    parser.add_argument("--quick", action="store_true", help=f"toy settings ({quick}): checks the script")
+    parser.add_argument("--spp", type=int, default=spp, help=f"samples per pixel of the measured renders ({spp})")
+    parser.add_argument("--seeds", type=int, default=seeds,
+                        help=f"seeds per variant measured, MSE and time averaged ({seeds})")
+    parser.add_argument("--reference-spp", type=int, default=reference_spp,
+                        help=f"spp of the long {reference} render, split in two halves ({reference_spp})")
+    parser.add_argument("--check-spp", type=int, default=check_spp,
+                        help=f"spp of the long {check} render that checks agreement with the reference ({check_spp})")
+
+
+@contextlib.contextmanager
+def work_folder(keep=None):
+    """The folder to render in: `keep` (a script's --keep, created if need be and left in place),
+    else a temporary folder removed afterwards."""
+    if keep:
+        os.makedirs(keep, exist_ok=True)
+        yield keep
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            yield tmp
+
+
+def write_table(path, rows, columns):
+    """The rows as a CSV file at `path` and as a Markdown table on stdout, then an empty line."""
+    moltenlib.write_rows(path, rows, columns)
+    print("| " + " | ".join(columns) + " |")
+    print("|" + "---|" * len(columns))
+    for row in rows:
+        print("| " + " | ".join(str(row[c]) for c in columns) + " |")
+    print()
 
 
 def render(build_dir, scene, exr, spp, seed, threads, aovs=False, light_cache=None):
@@ -60,6 +99,17 @@ def regions_from_albedo(image, names, floor_albedo=None):
         return {"glass": glass, "surfaces": np.all(albedo > 0.01, axis=-1) & ~glass}
     floor = np.all(np.abs(albedo - floor_albedo) < 0.02, axis=-1)
     return {"glass": glass, "floor": floor}
+
+
+def region_mean(image, mask):
+    return float(image[mask].mean())
+
+
+def mean_sigma(a, b, mask):
+    """Standard error of the region mean of (a + b)/2, from the per-pixel differences of the two
+    independent halves (pixels taken as independent; heavy-tailed noise makes it an underestimate)."""
+    deviation = ((a - b) / 2).mean(axis=-1)[mask]
+    return float(np.sqrt(np.sum(deviation ** 2)) / deviation.size)
 
 
 def mse(a, b, mask=None):

@@ -37,7 +37,6 @@ docs/charts/small_ball_quick.csv).
 import argparse
 import os
 import sys
-import tempfile
 
 import numpy as np
 
@@ -78,14 +77,9 @@ def parse_args():
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]))
     moltenlib.add_build_option(p)
-    p.add_argument("--quick", action="store_true",
-                   help="toy settings (48x36, 4 spp, 2 seeds, 512-spp reference, 400 faces): checks the script")
-    p.add_argument("--spp", type=int, default=32, help="samples per pixel of the measured renders (32)")
-    p.add_argument("--seeds", type=int, default=4, help="seeds per mode, MSE and CPU time averaged (4)")
-    p.add_argument("--reference-spp", type=int, default=8192,
-                   help="spp of the long reference-mode render, split in two halves (8192)")
-    p.add_argument("--check-spp", type=int, default=1024,
-                   help="spp of the long light-mode render that checks agreement with the reference (1024)")
+    chartlib.add_equal_time_options(p, "48x36, 4 spp, 2 seeds, 512-spp reference, 400 faces", spp=32, seeds=4,
+                                    reference_spp=8192, reference="reference-mode", check_spp=1024,
+                                    check="light-mode")
     p.add_argument("--faces", type=int, default=20164,
                    help="triangles asked of the UV sphere before its degenerate pole faces are dropped "
                         "(20164: 19,880 faces)")
@@ -165,22 +159,9 @@ def render_halves(args, mode_files, spp, label, work, aovs=False):
     return chartlib.rgb(*halves[0]), chartlib.rgb(*halves[1]), halves[0]
 
 
-def region_mean(image, mask):
-    return float(image[mask].mean())
-
-
-def mean_sigma(a, b, mask):
-    """Standard error of the region mean of (a + b)/2, from the per-pixel differences of the two
-    independent halves (pixels taken as independent; heavy-tailed noise makes it an underestimate)."""
-    deviation = ((a - b) / 2).mean(axis=-1)[mask]
-    return float(np.sqrt(np.sum(deviation ** 2)) / deviation.size)
-
-
 def main():
     args = parse_args()
-    with tempfile.TemporaryDirectory() as tmp:
-        work = args.keep or tmp
-        os.makedirs(work, exist_ok=True)
+    with chartlib.work_folder(args.keep) as work:
         scenes = write_scenes(args, work)
 
         ref_a, ref_b, (ref_image, names) = render_halves(args, scenes["reference"], args.reference_spp,
@@ -197,9 +178,9 @@ def main():
         check = (chk_a + chk_b) / 2
         agreement = {}
         for r, m in regions.items():
-            mean = region_mean(reference, m)
-            sigma = np.hypot(mean_sigma(ref_a, ref_b, m), mean_sigma(chk_a, chk_b, m))
-            agreement[r] = ((region_mean(check, m) - mean) / mean, sigma / mean)
+            mean = chartlib.region_mean(reference, m)
+            sigma = np.hypot(chartlib.mean_sigma(ref_a, ref_b, m), chartlib.mean_sigma(chk_a, chk_b, m))
+            agreement[r] = ((chartlib.region_mean(check, m) - mean) / mean, sigma / mean)
 
         rows = []
         for name in scenes:
@@ -211,7 +192,7 @@ def main():
                 image = chartlib.rgb(*chartlib.read_exr(args.build, exr))
                 for r, m in regions.items():
                     errors[r].append(chartlib.mse(image, reference, m))
-                    means[r].append(region_mean(image, m))
+                    means[r].append(chartlib.region_mean(image, m))
             seconds = float(np.mean(cpu))
             print(f"{name}: {args.seeds} x {args.spp} spp, {seconds:.2f} CPU s each", file=sys.stderr)
             for r in regions:
@@ -228,19 +209,14 @@ def main():
                              "render_cpu_seconds": f"{seconds:.3f}",
                              "efficiency": f"{1 / (mse * seconds):.4g}",
                              "mean_relative_to_reference":
-                                 f"{np.mean(means[r]) / region_mean(reference, regions[r]) - 1:+.4f}"})
+                                 f"{np.mean(means[r]) / chartlib.region_mean(reference, regions[r]) - 1:+.4f}"})
     for row in rows:
         ref_row = next(x for x in rows if x["mode"] == "reference" and x["region"] == row["region"])
         row["efficiency_vs_reference"] = f"{float(row['efficiency']) / float(ref_row['efficiency']):.3g}"
 
     columns = ["mode", "region", "spp", "seeds", "mse_measured", "reference_noise", "mse", "mse_seed_spread",
                "render_cpu_seconds", "efficiency", "efficiency_vs_reference", "mean_relative_to_reference"]
-    moltenlib.write_rows(args.csv, rows, columns)
-    print("| " + " | ".join(columns) + " |")
-    print("|" + "---|" * len(columns))
-    for row in rows:
-        print("| " + " | ".join(str(row[c]) for c in columns) + " |")
-    print()
+    chartlib.write_table(args.csv, rows, columns)
     for r, (diff, sigma) in agreement.items():
         print(f"light mode at {args.check_spp} spp vs reference at {args.reference_spp} spp, {r} mean: "
               f"{diff:+.4f} relative (1 sigma {sigma:.4f})")
