@@ -243,7 +243,7 @@ TEST(Parser, MaterialsTexturesAndNamedMaterials) {
       "t.pbrt");
   EXPECT_FLOAT_EQ(std::get<DielectricBxdf>(glass.data().shapes[0].material->bxdf({})).eta, 1.5168f);
   EXPECT_NE(errorOf(std::string(kHeader) + "Material \"dielectric\" \"spectrum eta\" \"glass-X\"\n")
-                .find("supported: glass-"),
+                .find("nor a named spectrum (glass-{BK7,"),
             std::string::npos);
   const std::string undefined =
       errorOf(std::string(kHeader) + "Material \"diffuse\" \"texture reflectance\" \"nope\"\n");

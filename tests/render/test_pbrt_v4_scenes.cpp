@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "molten/image/image.h"
 #include "molten/render/renderer.h"
@@ -32,30 +33,45 @@ std::array<double, 3> channelMeans(const Image& image, const std::array<int, 4>&
   return {sum[0] / n, sum[1] / n, sum[2] / n};
 }
 
-}  // namespace
-
-TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
-  const std::filesystem::path scene = kScenes / "killeroos" / "killeroo-simple-small.pbrt";
-  const std::filesystem::path reference = kScenes / "refs" / "killeroo-simple-1024.exr";
-  if (!std::filesystem::exists(scene) || !std::filesystem::exists(reference))
-    GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
+// Renders `scene` (a -small copy) unmodified at 64 spp, seed 2 (as pbrt-v4's own 64-spp image)
+// and checks the bounds against pbrt-v4's 1024-spp `reference`: no NaN or Inf, channel
+// means within 2%, relMSE at most 1.5 times `pbrtRelMse64`, pbrt-v4's own at 64 spp (README).
+// Returns the render and the reference, or nothing when the shared data is absent.
+std::optional<std::pair<Image, Image>> renderAndCheck(const std::string& scene,
+                                                      const std::string& reference,
+                                                      double pbrtRelMse64) {
+  const std::filesystem::path scenePath = kScenes / "killeroos" / scene;
+  const std::filesystem::path referencePath = kScenes / "refs" / reference;
+  if (!std::filesystem::exists(scenePath) || !std::filesystem::exists(referencePath))
+    return std::nullopt;
   RenderOptions options;
-  options.samplesPerPixel = 64;  // pbrt-v4's own 64-spp image has relMSE 0.00122 (README)
+  options.samplesPerPixel = 64;
+  options.seed = 2;
   options.quiet = true;
-  Scene s = Scene::load(scene);
-  const Image image = render(s, options);
-  const Image ref = readExr(reference);
-  ASSERT_EQ(image.width, ref.width);
-  ASSERT_EQ(image.height, ref.height);
+  Scene s = Scene::load(scenePath);
+  Image image = render(s, options);
+  Image ref = readExr(referencePath);
+  EXPECT_EQ(image.width, ref.width);
+  EXPECT_EQ(image.height, ref.height);
+  if (image.width != ref.width || image.height != ref.height) return std::nullopt;
   for (const ChannelStats& c : imageStats(image)) {
     EXPECT_EQ(c.nanCount, 0u) << c.name;
     EXPECT_EQ(c.infCount, 0u) << c.name;
   }
-  // The bounds: channel means within 2%, relMSE at most 1.5x pbrt-v4's own at 64 spp.
   const std::array<int, 4> whole{0, image.width, 0, image.height};
   const auto mean = channelMeans(image, whole), refMean = channelMeans(ref, whole);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c] / refMean[c], 1, 0.02) << c;
-  EXPECT_LT(diffImages(image, ref).relMse, 1.5 * 0.00122);
+  EXPECT_LT(diffImages(image, ref).relMse, 1.5 * pbrtRelMse64);
+  return std::make_pair(std::move(image), std::move(ref));
+}
+
+}  // namespace
+
+TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
+  const auto images =
+      renderAndCheck("killeroo-simple-small.pbrt", "killeroo-simple-1024.exr", 0.00122);
+  if (!images) GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
+  const auto& [image, ref] = *images;
   // The light sphere dominates those means; the two coateddiffuse killeroos (roughness 0.15,
   // left, and 0.025, right) get 1%: pbrt-v4's own 64-spp image is within 0.05% of its 1024-spp
   // one on both, and a rough coat whose MIS weight differs from pbrt-v4's is 3% off on the left.
@@ -63,5 +79,18 @@ TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
        {std::array<int, 4>{50, 210, 135, 255}, std::array<int, 4>{200, 320, 150, 300}}) {
     const auto m = channelMeans(image, crop), r = channelMeans(ref, crop);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c] / r[c], 1, 0.01) << crop[0] << " " << c;
+  }
+}
+
+TEST(PbrtV4Scenes, KillerooGoldMatchesPbrtV4) {
+  const auto images = renderAndCheck("killeroo-gold-small.pbrt", "killeroo-gold-1024.exr", 0.0404);
+  if (!images) GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
+  const auto& [image, ref] = *images;
+  // The gold (its spectral eta and k reduced to RGB, spectrum.h) on the killeroo's back and
+  // flank, where only the conductor is seen, without the floor's lines behind it.
+  const std::array<int, 4> gold{215, 300, 75, 150};
+  const auto m = channelMeans(image, gold), r = channelMeans(ref, gold);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(m[c] / r[c], 1, 0.02) << c;
   }
 }

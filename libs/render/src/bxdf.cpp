@@ -255,6 +255,8 @@ std::optional<BsdfSample> ThinDielectricBxdf::sample(const Vec3f& wo, float uc, 
 
 // --- conductor ---
 
+Rgb ConductorBxdf::fresnel(float cosTheta) const { return scale * frConductor(cosTheta, eta, k); }
+
 Rgb ConductorBxdf::f(const Vec3f& wo, const Vec3f& wi) const {
   if (!sameHemisphere(wo, wi) || isSpecular()) return {};
   const float cosO = absCosTheta(wo), cosI = absCosTheta(wi);
@@ -262,14 +264,14 @@ Rgb ConductorBxdf::f(const Vec3f& wo, const Vec3f& wi) const {
   Vec3f wm = wi + wo;
   if (lengthSquared(wm) == 0) return {};
   wm = normalize(wm);
-  const Rgb F = frConductor(absDot(wo, wm), eta, k);
+  const Rgb F = fresnel(absDot(wo, wm));
   return F * (distribution.D(wm) * distribution.G(wo, wi) / (4 * cosI * cosO));
 }
 
 std::optional<BsdfSample> ConductorBxdf::sample(const Vec3f& wo, float, Vec2f u) const {
   if (isSpecular()) {
     const Vec3f wi(-wo.x, -wo.y, wo.z);
-    return BsdfSample{frConductor(absCosTheta(wi), eta, k) / absCosTheta(wi), wi, 1, true};
+    return BsdfSample{fresnel(absCosTheta(wi)) / absCosTheta(wi), wi, 1, true};
   }
   if (wo.z == 0) return std::nullopt;
   const Vec3f wm = distribution.sampleWm(wo, u);
@@ -278,7 +280,7 @@ std::optional<BsdfSample> ConductorBxdf::sample(const Vec3f& wo, float, Vec2f u)
   const float pdf = distribution.pdf(wo, wm) / (4 * absDot(wo, wm));
   const float cosO = absCosTheta(wo), cosI = absCosTheta(wi);
   if (cosI == 0 || cosO == 0) return std::nullopt;
-  const Rgb F = frConductor(absDot(wo, wm), eta, k);
+  const Rgb F = fresnel(absDot(wo, wm));
   return BsdfSample{F * (distribution.D(wm) * distribution.G(wo, wi) / (4 * cosI * cosO)), wi, pdf};
 }
 

@@ -89,6 +89,11 @@ struct ThinDielectricBxdf {
 struct ConductorBxdf {
   Rgb eta, k;
   TrowbridgeReitz distribution;
+  // A factor on the Fresnel reflectance per channel: 1, except for a spectral conductor reduced
+  // to RGB whose colour lies outside the Rec.709 gamut and so reflects more than 1 in a channel
+  // (spectrum.h, conductorRgb).
+  Rgb scale = Rgb(1);
+  Rgb fresnel(float cosTheta) const;  // scale times the Fresnel reflectance
   Rgb f(const Vec3f& wo, const Vec3f& wi) const;
   std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
   float pdf(const Vec3f& wo, const Vec3f& wi) const;

@@ -14,7 +14,7 @@ Rgb Light::Le(const Vec3f&) const { return {}; }
 namespace {
 
 Rgb readEmission(const ParamList& params, const char* name) {
-  const Rgb L = params.getRgb(name).value_or(Rgb(1));
+  const Rgb L = params.getRgb(name, SpectrumType::Illuminant).value_or(Rgb(1));
   return L * params.getFloat("scale", 1);
 }
 

@@ -1,7 +1,9 @@
 #include "materials.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "molten/image/image.h"
 #include "sampler.h"
@@ -9,64 +11,137 @@
 namespace molten::render {
 namespace {
 
-class ConstantTexture final : public RgbTexture {
+template <class T>
+class ConstantTexture final : public Texture<T> {
  public:
-  explicit ConstantTexture(Rgb value) : value_(value) {}
-  Rgb evaluate(Vec2f) const override { return value_; }
+  explicit ConstantTexture(T value) : value_(value) {}
+  T evaluate(Vec2f) const override { return value_; }
   bool isConstant() const override { return true; }
 
  private:
-  Rgb value_;
+  T value_;
 };
 
-// pbrt-v4's 2D checkerboard with the uv mapping: tex1 where floor(s) + floor(t) is even.
-class CheckerboardTexture final : public RgbTexture {
+template <class T>
+using TexturePtr = std::shared_ptr<const Texture<T>>;
+
+// pbrt-v4's uv mapping: (s, t) = (su·u + du, sv·v + dv).
+struct UvMapping {
+  float su = 1, sv = 1, du = 0, dv = 0;
+  Vec2f operator()(Vec2f uv) const { return {su * uv.x + du, sv * uv.y + dv}; }
+};
+
+UvMapping readUvMapping(const ParamList& params, const std::string& className) {
+  const std::string mapping = params.getString("mapping", "uv");
+  if (mapping != "uv")
+    throw InputError(params.find("mapping")->where,
+                     className + ": only the \"uv\" mapping is supported", mapping);
+  return {params.getFloat("uscale", 1), params.getFloat("vscale", 1), params.getFloat("udelta", 0),
+          params.getFloat("vdelta", 0)};
+}
+
+// pbrt-v4's 2D checkerboard: tex1 where floor(s) + floor(t) is even.
+template <class T>
+class CheckerboardTexture final : public Texture<T> {
  public:
-  CheckerboardTexture(std::shared_ptr<const RgbTexture> tex1,
-                      std::shared_ptr<const RgbTexture> tex2, float su, float sv, float du,
-                      float dv)
-      : tex1_(std::move(tex1)), tex2_(std::move(tex2)), su_(su), sv_(sv), du_(du), dv_(dv) {}
-  Rgb evaluate(Vec2f uv) const override {
-    const float s = su_ * uv.x + du_, t = sv_ * uv.y + dv_;
-    const long parity = long(std::floor(s)) + long(std::floor(t));
+  CheckerboardTexture(TexturePtr<T> tex1, TexturePtr<T> tex2, UvMapping mapping)
+      : tex1_(std::move(tex1)), tex2_(std::move(tex2)), mapping_(mapping) {}
+  T evaluate(Vec2f uv) const override {
+    const Vec2f st = mapping_(uv);
+    const long parity = long(std::floor(st.x)) + long(std::floor(st.y));
     return (parity % 2 == 0 ? tex1_ : tex2_)->evaluate(uv);
   }
 
  private:
-  std::shared_ptr<const RgbTexture> tex1_, tex2_;
-  float su_, sv_, du_, dv_;
+  TexturePtr<T> tex1_, tex2_;
+  UvMapping mapping_;
+};
+
+// pbrt-v4's "scale": tex · scale, both textures.
+template <class T>
+class ScaleTexture final : public Texture<T> {
+ public:
+  ScaleTexture(TexturePtr<T> tex, TexturePtr<float> scale)
+      : tex_(std::move(tex)), scale_(std::move(scale)) {}
+  T evaluate(Vec2f uv) const override { return tex_->evaluate(uv) * scale_->evaluate(uv); }
+  bool isConstant() const override { return tex_->isConstant() && scale_->isConstant(); }
+
+ private:
+  TexturePtr<T> tex_;
+  TexturePtr<float> scale_;
+};
+
+// pbrt-v4's "mix": (1 − amount)·tex1 + amount·tex2.
+template <class T>
+class MixTexture final : public Texture<T> {
+ public:
+  MixTexture(TexturePtr<T> tex1, TexturePtr<T> tex2, TexturePtr<float> amount)
+      : tex1_(std::move(tex1)), tex2_(std::move(tex2)), amount_(std::move(amount)) {}
+  T evaluate(Vec2f uv) const override {
+    const float a = amount_->evaluate(uv);
+    return tex1_->evaluate(uv) * (1 - a) + tex2_->evaluate(uv) * a;
+  }
+  bool isConstant() const override {
+    return tex1_->isConstant() && tex2_->isConstant() && amount_->isConstant();
+  }
+
+ private:
+  TexturePtr<T> tex1_, tex2_;
+  TexturePtr<float> amount_;
+};
+
+// pbrt-v4's "bilerp": v00 at (s, t) = (0, 0), v10 at (1, 0), v01 at (0, 1), v11 at (1, 1).
+template <class T>
+class BilerpTexture final : public Texture<T> {
+ public:
+  BilerpTexture(std::array<T, 4> v, UvMapping mapping) : v_(v), mapping_(mapping) {}
+  T evaluate(Vec2f uv) const override {
+    const Vec2f st = mapping_(uv);
+    return v_[0] * ((1 - st.x) * (1 - st.y)) + v_[1] * ((1 - st.x) * st.y) +
+           v_[2] * (st.x * (1 - st.y)) + v_[3] * (st.x * st.y);
+  }
+
+ private:
+  std::array<T, 4> v_;  // v00, v01, v10, v11
+  UvMapping mapping_;
 };
 
 // pbrt-v4's "imagemap": bilinear lookup with the uv mapping, t flipped so v = 0 is the image's
-// bottom row. PNGs are sRGB-decoded unless "encoding" is "linear"; EXRs are linear.
-class ImageTexture final : public RgbTexture {
+// bottom row. PNGs are sRGB-decoded unless "encoding" is "linear"; EXRs are linear. A float
+// imagemap reads the first channel, as pbrt-v4's does.
+template <class T>
+class ImageTexture final : public Texture<T> {
  public:
   enum class Wrap { Repeat, Clamp, Black };
-  ImageTexture(Image image, Wrap wrap, float scale, bool invert, float su, float sv, float du,
-               float dv)
-      : image_(std::move(image)),
-        wrap_(wrap),
-        scale_(scale),
-        invert_(invert),
-        su_(su),
-        sv_(sv),
-        du_(du),
-        dv_(dv) {}
-  Rgb evaluate(Vec2f uv) const override {
-    const float s = su_ * uv.x + du_, t = 1 - (sv_ * uv.y + dv_);
-    const float x = s * float(image_.width) - 0.5f, y = t * float(image_.height) - 0.5f;
+  ImageTexture(std::shared_ptr<const Image> image, Wrap wrap, float scale, bool invert,
+               UvMapping mapping)
+      : image_(std::move(image)), wrap_(wrap), scale_(scale), invert_(invert), mapping_(mapping) {}
+  T evaluate(Vec2f uv) const override {
+    const Vec2f st = mapping_(uv);
+    const float s = st.x, t = 1 - st.y;
+    const float x = s * float(image_->width) - 0.5f, y = t * float(image_->height) - 0.5f;
     const int xi = int(std::floor(x)), yi = int(std::floor(y));
     const float dx = x - float(xi), dy = y - float(yi);
     Rgb c = texel(xi, yi) * ((1 - dx) * (1 - dy)) + texel(xi + 1, yi) * (dx * (1 - dy)) +
             texel(xi, yi + 1) * ((1 - dx) * dy) + texel(xi + 1, yi + 1) * (dx * dy);
     c *= scale_;
     if (invert_) c = Rgb(std::max(0.f, 1 - c.r), std::max(0.f, 1 - c.g), std::max(0.f, 1 - c.b));
-    return c;
+    if constexpr (std::is_same_v<T, float>)
+      return c.r;
+    else
+      return c;
+  }
+  // pbrt-v4 folds a constant "scale" texture over an image into the image's scale, which
+  // applies before "invert".
+  std::shared_ptr<const ImageTexture> scaled(float factor) const {
+    auto copy = std::make_shared<ImageTexture>(*this);
+    copy->scale_ *= factor;
+    return copy;
   }
 
  private:
   Rgb texel(int x, int y) const {
-    const int w = image_.width, h = image_.height;
+    const int w = image_->width, h = image_->height;
     if (wrap_ == Wrap::Repeat) {
       x = ((x % w) + w) % w;
       y = ((y % h) + h) % h;
@@ -76,18 +151,18 @@ class ImageTexture final : public RgbTexture {
     } else if (x < 0 || y < 0 || x >= w || y >= h) {
       return {};
     }
-    return {image_.at(x, y, 0), image_.at(x, y, 1), image_.at(x, y, 2)};
+    return {image_->at(x, y, 0), image_->at(x, y, 1), image_->at(x, y, 2)};
   }
-  Image image_;  // linear R, G, B
+  std::shared_ptr<const Image> image_;  // linear R, G, B
   Wrap wrap_;
   float scale_;
   bool invert_;
-  float su_, sv_, du_, dv_;
+  UvMapping mapping_;
 };
 
-std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params,
-                                                     const FileLocation& where,
-                                                     const std::filesystem::path& dir) {
+template <class T>
+TexturePtr<T> createImageTexture(const ParamList& params, const FileLocation& where,
+                                 const std::filesystem::path& dir) {
   const std::string name = params.getString("filename", "");
   if (name.empty()) throw InputError(where, "imagemap needs \"string filename\"");
   const std::filesystem::path file = sceneFilePath(name, dir);
@@ -97,37 +172,110 @@ std::shared_ptr<const RgbTexture> createImageTexture(const ParamList& params,
   if (encoding != "sRGB" && encoding != "linear")
     throw InputError(params.find("encoding")->where, "imagemap: supported encodings: sRGB, linear",
                      encoding);
-  Image rgb = readLinearRgb(file, at, encoding == "sRGB");
+  auto rgb = std::make_shared<const Image>(readLinearRgb(file, at, encoding == "sRGB"));
   const std::string filter = params.getString("filter", "bilinear");
   if (filter != "bilinear")
     throw InputError(params.find("filter")->where, "imagemap: supported filter: bilinear", filter);
   const std::string wrap = params.getString("wrap", "repeat");
-  ImageTexture::Wrap w;
+  using Wrap = typename ImageTexture<T>::Wrap;
+  Wrap w;
   if (wrap == "repeat")
-    w = ImageTexture::Wrap::Repeat;
+    w = Wrap::Repeat;
   else if (wrap == "clamp")
-    w = ImageTexture::Wrap::Clamp;
+    w = Wrap::Clamp;
   else if (wrap == "black")
-    w = ImageTexture::Wrap::Black;
+    w = Wrap::Black;
   else
     throw InputError(params.find("wrap")->where,
                      "imagemap: supported wrap modes: repeat, clamp, black", wrap);
-  return std::make_shared<ImageTexture>(std::move(rgb), w, params.getFloat("scale", 1),
-                                        params.getBool("invert", false),
-                                        params.getFloat("uscale", 1), params.getFloat("vscale", 1),
-                                        params.getFloat("udelta", 0), params.getFloat("vdelta", 0));
+  return std::make_shared<ImageTexture<T>>(std::move(rgb), w, params.getFloat("scale", 1),
+                                           params.getBool("invert", false),
+                                           readUvMapping(params, "imagemap"));
 }
 
-// A spectrum parameter that may be an rgb value or the name of a texture.
-std::shared_ptr<const RgbTexture> rgbOrTexture(const ParamList& params, const std::string& name,
-                                               Rgb fallback, const TextureMap& textures) {
+// A constant parameter of a texture or material: a spectrum (rgb or sampled) or a float.
+template <class T>
+std::optional<T> readValue(const ParamList& params, const std::string& name);
+template <>
+std::optional<Rgb> readValue(const ParamList& params, const std::string& name) {
+  return params.getRgb(name, SpectrumType::Unbounded);
+}
+template <>
+std::optional<float> readValue(const ParamList& params, const std::string& name) {
+  const bool given = params.find(name) != nullptr;
+  const float value = params.getFloat(name, 0);  // also records the name as supported
+  return given ? std::optional<float>(value) : std::nullopt;
+}
+
+template <class T>
+const std::map<std::string, TexturePtr<T>>& texturesOf(const TextureMap& textures) {
+  if constexpr (std::is_same_v<T, float>)
+    return textures.floats;
+  else
+    return textures.spectrum;
+}
+
+// A parameter that may be a value or the name of a texture of the same kind.
+template <class T>
+TexturePtr<T> valueOrTexture(const ParamList& params, const std::string& name, T fallback,
+                             const TextureMap& textures) {
   if (auto texName = params.getTextureName(name)) {
-    auto it = textures.find(*texName);
-    if (it == textures.end())
-      throw InputError(params.find(name)->where, "undefined spectrum texture", *texName);
+    const auto& named = texturesOf<T>(textures);
+    auto it = named.find(*texName);
+    if (it == named.end())
+      throw InputError(params.find(name)->where,
+                       std::is_same_v<T, float> ? "undefined float texture"
+                                                : "undefined spectrum texture",
+                       *texName);
     return it->second;
   }
-  return std::make_shared<ConstantTexture>(params.getRgb(name).value_or(fallback));
+  return std::make_shared<ConstantTexture<T>>(readValue<T>(params, name).value_or(fallback));
+}
+
+template <class T>
+TexturePtr<T> createScaleTexture(const ParamList& params, const TextureMap& textures) {
+  TexturePtr<T> tex = valueOrTexture(params, "tex", T(1), textures);
+  TexturePtr<float> scale = valueOrTexture(params, "scale", 1.f, textures);
+  if (scale->isConstant()) {
+    const float factor = scale->evaluate({});
+    if (factor == 1) return tex;
+    if (auto image = std::dynamic_pointer_cast<const ImageTexture<T>>(tex))
+      return image->scaled(factor);
+  }
+  return std::make_shared<ScaleTexture<T>>(std::move(tex), std::move(scale));
+}
+
+template <class T>
+TexturePtr<T> createTexture(const std::string& className, const ParamList& params,
+                            const FileLocation& where, const TextureMap& textures,
+                            const std::filesystem::path& dir) {
+  if (className == "imagemap") return createImageTexture<T>(params, where, dir);
+  if (className == "constant") return valueOrTexture(params, "value", T(1), textures);
+  if (className == "scale") return createScaleTexture<T>(params, textures);
+  if (className == "mix")
+    return std::make_shared<MixTexture<T>>(valueOrTexture(params, "tex1", T(0), textures),
+                                           valueOrTexture(params, "tex2", T(1), textures),
+                                           valueOrTexture(params, "amount", 0.5f, textures));
+  if (className == "bilerp") {
+    auto corner = [&](const char* name, float fallback) {
+      return readValue<T>(params, name).value_or(T(fallback));
+    };
+    return std::make_shared<BilerpTexture<T>>(
+        std::array<T, 4>{corner("v00", 0), corner("v01", 1), corner("v10", 0), corner("v11", 1)},
+        readUvMapping(params, "bilerp"));
+  }
+  if (className == "checkerboard") {
+    if (params.getInt("dimension", 2) != 2)
+      throw InputError(params.find("dimension")->where,
+                       "checkerboard: only dimension 2 is supported");
+    return std::make_shared<CheckerboardTexture<T>>(
+        valueOrTexture(params, "tex1", T(1), textures),
+        valueOrTexture(params, "tex2", T(0), textures), readUvMapping(params, "checkerboard"));
+  }
+  throw InputError(where,
+                   "unsupported texture class; supported: constant, scale, mix, bilerp, "
+                   "checkerboard, imagemap",
+                   className);
 }
 
 Rgb clamp01(const Rgb& c) {
@@ -201,23 +349,27 @@ class UniformMaterial final : public Material {
 // gets the same material, whatever the thread or the sample order).
 class MixMaterial final : public Material {
  public:
-  MixMaterial(const Material* first, const Material* second, float amount, std::uint64_t seed)
-      : first_(first), second_(second), amount_(amount), seed_(seed) {}
+  MixMaterial(const Material* first, const Material* second,
+              std::shared_ptr<const FloatTexture> amount, std::uint64_t seed)
+      : first_(first), second_(second), amount_(std::move(amount)), seed_(seed) {}
   Bxdf bxdf(const MaterialContext& ctx) const override { return choose(ctx).bxdf(ctx); }
-  bool usesUv() const override { return first_->usesUv() || second_->usesUv(); }
+  bool usesUv() const override {
+    return first_->usesUv() || second_->usesUv() || !amount_->isConstant();
+  }
 
  private:
   const Material& choose(const MaterialContext& ctx) const {
-    if (amount_ <= 0) return *first_;
-    if (amount_ >= 1) return *second_;
+    const float amount = amount_->evaluate(ctx.uv);
+    if (amount <= 0) return *first_;
+    if (amount >= 1) return *second_;
     const std::uint64_t h =
         hashValues(floatPairBits(ctx.p.x, ctx.p.y), floatPairBits(ctx.p.z, ctx.wo.x),
                    floatPairBits(ctx.wo.y, ctx.wo.z), seed_);
     const float u = float(h >> 40) * 0x1p-24f;
-    return amount_ < u ? *first_ : *second_;
+    return amount < u ? *first_ : *second_;
   }
   const Material *first_, *second_;
-  float amount_;
+  std::shared_ptr<const FloatTexture> amount_;
   std::uint64_t seed_;
 };
 
@@ -251,15 +403,21 @@ TrowbridgeReitz readRoughness(const ParamList& params) {
   return {u, v};
 }
 
-// A dielectric's "eta": a float, or a named glass spectrum at its d-line index; > 0.
+// A dielectric's "eta": a float, or a spectrum (named glass, file, list) at its d-line index;
+// > 0.
 float readEta(const ParamList& params, const std::string& type) {
   const Param* etaParam = params.find("eta");
   float eta;
   if (etaParam && etaParam->type != "float") {
-    const auto rgb = params.getRgb("eta", namedGlassIor, kGlassNames);
-    if (!rgb || rgb->r != rgb->g || rgb->g != rgb->b)
-      throw InputError(etaParam->where, type + " eta must be a float or a named glass spectrum");
-    eta = rgb->g;
+    if (auto spectrum = params.getSpectrum("eta", namedGlassIor, kGlassNames)) {
+      eta = float(spectrum->at(587.6));  // the d line, as for the named glasses
+    } else {
+      const auto rgb = params.getRgb("eta", SpectrumType::Unbounded, namedGlassIor, kGlassNames);
+      if (!rgb || rgb->r != rgb->g || rgb->g != rgb->b)
+        throw InputError(etaParam->where,
+                         type + " eta must be a float, a spectrum or a named glass spectrum");
+      eta = rgb->g;
+    }
   } else {
     eta = params.getFloat("eta", 1.5f);
   }
@@ -268,6 +426,7 @@ float readEta(const ParamList& params, const std::string& type) {
 }
 
 std::unique_ptr<Material> createMix(const ParamList& params, const FileLocation& where,
+                                    const TextureMap& textures,
                                     const NamedMaterialMap& namedMaterials) {
   const std::vector<std::string> materials = params.getStrings("materials");
   const Param* names = params.find("materials");
@@ -285,7 +444,8 @@ std::unique_ptr<Material> createMix(const ParamList& params, const FileLocation&
   }
   // The seed tells two mixes of the same materials apart (pbrt-v4 hashes their addresses).
   const std::uint64_t seed = (std::uint64_t(where.line) << 20) ^ std::uint64_t(where.column);
-  return std::make_unique<MixMaterial>(chosen[0], chosen[1], params.getFloat("amount", 0.5f), seed);
+  return std::make_unique<MixMaterial>(chosen[0], chosen[1],
+                                       valueOrTexture(params, "amount", 0.5f, textures), seed);
 }
 
 std::unique_ptr<Material> createCoatedDiffuse(const ParamList& params, const TextureMap& textures) {
@@ -294,7 +454,7 @@ std::unique_ptr<Material> createCoatedDiffuse(const ParamList& params, const Tex
   bxdf.top.distribution = readRoughness(params);
   // pbrt-v4 keeps the thickness above 0 the same way.
   bxdf.thickness = std::max(params.getFloat("thickness", 0.01f), std::numeric_limits<float>::min());
-  bxdf.albedo = clamp01(params.getRgb("albedo").value_or(Rgb(0)));
+  bxdf.albedo = clamp01(params.getRgb("albedo", SpectrumType::Unbounded).value_or(Rgb(0)));
   bxdf.g = params.getFloat("g", 0);
   if (!(bxdf.g > -1 && bxdf.g < 1))
     throw InputError(params.find("g")->where, "coateddiffuse: g must be in (-1, 1)");
@@ -305,7 +465,7 @@ std::unique_ptr<Material> createCoatedDiffuse(const ParamList& params, const Tex
     throw InputError(bad->where, "coateddiffuse: maxdepth and nsamples must be >= 1");
   }
   return std::make_unique<CoatedDiffuseMaterial>(
-      rgbOrTexture(params, "reflectance", Rgb(0.5f), textures), bxdf);
+      valueOrTexture(params, "reflectance", Rgb(0.5f), textures), bxdf);
 }
 
 }  // namespace
@@ -330,28 +490,16 @@ std::optional<Rgb> namedMetalSpectrum(const std::string& name) {
   return it->second;
 }
 
-std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
-                                                const ParamList& params, const FileLocation& where,
-                                                const TextureMap& textures,
-                                                const std::filesystem::path& dir) {
-  if (className == "imagemap") return createImageTexture(params, where, dir);
-  if (className == "constant") return rgbOrTexture(params, "value", Rgb(1), textures);
-  if (className == "checkerboard") {
-    if (params.getInt("dimension", 2) != 2)
-      throw InputError(params.find("dimension")->where,
-                       "checkerboard: only dimension 2 is supported");
-    const std::string mapping = params.getString("mapping", "uv");
-    if (mapping != "uv")
-      throw InputError(params.find("mapping")->where,
-                       "checkerboard: only the \"uv\" mapping is supported", mapping);
-    auto tex1 = rgbOrTexture(params, "tex1", Rgb(1), textures);
-    auto tex2 = rgbOrTexture(params, "tex2", Rgb(0), textures);
-    return std::make_shared<CheckerboardTexture>(
-        tex1, tex2, params.getFloat("uscale", 1), params.getFloat("vscale", 1),
-        params.getFloat("udelta", 0), params.getFloat("vdelta", 0));
-  }
-  throw InputError(where, "unsupported texture class; supported: constant, checkerboard, imagemap",
-                   className);
+void addTexture(TextureMap& textures, const std::string& name, const std::string& kind,
+                const FileLocation& kindWhere, const std::string& className,
+                const ParamList& params, const FileLocation& where,
+                const std::filesystem::path& dir) {
+  if (kind == "spectrum")
+    textures.spectrum[name] = createTexture<Rgb>(className, params, where, textures, dir);
+  else if (kind == "float")
+    textures.floats[name] = createTexture<float>(className, params, where, textures, dir);
+  else
+    throw InputError(kindWhere, "unsupported texture type; supported: spectrum, float", kind);
 }
 
 std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
@@ -359,7 +507,7 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
                                          const NamedMaterialMap& namedMaterials) {
   if (type == "diffuse")
     return std::make_unique<DiffuseMaterial>(
-        rgbOrTexture(params, "reflectance", Rgb(0.5f), textures));
+        valueOrTexture(params, "reflectance", Rgb(0.5f), textures));
   if (type == "dielectric") {
     DielectricBxdf bxdf;
     bxdf.eta = readEta(params, type);
@@ -368,7 +516,7 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
   }
   if (type == "conductor") {
     ConductorBxdf bxdf;
-    if (auto r = params.getRgb("reflectance")) {
+    if (auto r = params.getRgb("reflectance", SpectrumType::Unbounded)) {
       // pbrt-v4: an artist-friendly reflectance becomes eta = 1 and k = 2 sqrt(r) / sqrt(1 - r).
       auto kOf = [](float c) {
         c = std::clamp(c, 0.f, 0.9999f);
@@ -377,10 +525,19 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
       bxdf.eta = Rgb(1);
       bxdf.k = {kOf(r->r), kOf(r->g), kOf(r->b)};
     } else {
-      bxdf.eta = params.getRgb("eta", namedMetalSpectrum, kMetalNames)
-                     .value_or(*namedMetalSpectrum("metal-Cu-eta"));
-      bxdf.k = params.getRgb("k", namedMetalSpectrum, kMetalNames)
-                   .value_or(*namedMetalSpectrum("metal-Cu-k"));
+      const auto etaSpectrum = params.getSpectrum("eta", namedMetalSpectrum, kMetalNames);
+      const auto kSpectrum = params.getSpectrum("k", namedMetalSpectrum, kMetalNames);
+      if (etaSpectrum && kSpectrum) {
+        const ConductorRgb fit = conductorRgb(*etaSpectrum, *kSpectrum);
+        bxdf.eta = fit.eta;
+        bxdf.k = fit.k;
+        bxdf.scale = fit.scale;
+      } else {
+        bxdf.eta = params.getRgb("eta", SpectrumType::Unbounded, namedMetalSpectrum, kMetalNames)
+                       .value_or(*namedMetalSpectrum("metal-Cu-eta"));
+        bxdf.k = params.getRgb("k", SpectrumType::Unbounded, namedMetalSpectrum, kMetalNames)
+                     .value_or(*namedMetalSpectrum("metal-Cu-k"));
+      }
     }
     bxdf.distribution = readRoughness(params);
     return std::make_unique<UniformMaterial<ConductorBxdf>>(bxdf);
@@ -390,9 +547,9 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
         ThinDielectricBxdf{readEta(params, type)});
   if (type == "diffusetransmission")
     return std::make_unique<DiffuseTransmissionMaterial>(
-        rgbOrTexture(params, "reflectance", Rgb(0.25f), textures),
-        rgbOrTexture(params, "transmittance", Rgb(0.25f), textures), params.getFloat("scale", 1));
-  if (type == "mix") return createMix(params, where, namedMaterials);
+        valueOrTexture(params, "reflectance", Rgb(0.25f), textures),
+        valueOrTexture(params, "transmittance", Rgb(0.25f), textures), params.getFloat("scale", 1));
+  if (type == "mix") return createMix(params, where, textures, namedMaterials);
   if (type == "coateddiffuse") return createCoatedDiffuse(params, textures);
   if (type == "interface") return nullptr;
   throw InputError(where,

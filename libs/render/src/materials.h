@@ -11,21 +11,29 @@
 
 namespace molten::render {
 
-// A spectrum-valued texture, evaluated at surface texture coordinates.
-class RgbTexture {
+// A texture of spectrum (Rgb) or float values, evaluated at surface texture coordinates.
+template <class T>
+class Texture {
  public:
-  virtual ~RgbTexture() = default;
-  virtual Rgb evaluate(Vec2f uv) const = 0;
+  virtual ~Texture() = default;
+  virtual T evaluate(Vec2f uv) const = 0;
   virtual bool isConstant() const { return false; }
 };
+using RgbTexture = Texture<Rgb>;
+using FloatTexture = Texture<float>;
 
-using TextureMap = std::map<std::string, std::shared_ptr<const RgbTexture>>;
+// The named textures of a scene; float and spectrum textures have separate names, as in pbrt-v4.
+struct TextureMap {
+  std::map<std::string, std::shared_ptr<const RgbTexture>> spectrum;
+  std::map<std::string, std::shared_ptr<const FloatTexture>> floats;
+};
 
-// Relative image file names resolve against `dir`.
-std::shared_ptr<const RgbTexture> createTexture(const std::string& className,
-                                                const ParamList& params, const FileLocation& where,
-                                                const TextureMap& textures,
-                                                const std::filesystem::path& dir);
+// Makes the texture of a Texture directive, of `kind` "spectrum" or "float" (at `kindWhere`),
+// and stores it in `textures` under `name`. Relative image file names resolve against `dir`.
+void addTexture(TextureMap& textures, const std::string& name, const std::string& kind,
+                const FileLocation& kindWhere, const std::string& className,
+                const ParamList& params, const FileLocation& where,
+                const std::filesystem::path& dir);
 
 // Where a material is evaluated: the texture coordinates, and the point and outgoing direction
 // that "mix" hashes to choose one of its materials.

@@ -152,11 +152,57 @@ std::vector<Vec2f> ParamList::getPoint2s(const std::string& name) const {
   return v;
 }
 
-std::optional<Rgb> ParamList::getRgb(
-    const std::string& name,
-    const std::function<std::optional<Rgb>(const std::string&)>& namedSpectrum,
-    const char* knownNames) const {
-  const Param* p = lookup(name, {"rgb", "spectrum", "texture"});
+std::variant<Rgb, Spectrum> ParamList::spectrumValue(const Param& p,
+                                                      const NamedSpectrum& namedSpectrum,
+                                                      const char* knownNames) const {
+  if (p.type == "blackbody") {
+    requireNumbers(p);
+    requireCount(p, 1);
+    if (!(p.numbers[0] > 0))
+      throw InputError(p.where, "parameter '" + p.name + "': the temperature must be > 0 K",
+                       std::to_string(p.numbers[0]));
+    return Spectrum::blackbody(p.numbers[0]);
+  }
+  if (p.strings.empty()) {  // an inline [λ v …] list
+    requireNumbers(p);
+    requireCount(p, 0, 2);
+    std::vector<double> lambda, value;
+    for (std::size_t i = 0; i + 1 < p.numbers.size(); i += 2) {
+      if (!lambda.empty() && p.numbers[i] <= lambda.back())
+        throw InputError(p.where,
+                         "parameter '" + p.name + "': wavelengths must increase (previous " +
+                             std::to_string(lambda.back()) + " nm)",
+                         std::to_string(p.numbers[i]));
+      lambda.push_back(p.numbers[i]);
+      value.push_back(p.numbers[i + 1]);
+    }
+    return Spectrum::piecewiseLinear(lambda, value);
+  }
+  if (p.strings.size() != 1 || !p.numbers.empty())
+    throw InputError(p.where,
+                     "parameter '" + p.name +
+                         "' needs one spectrum name or file, or [wavelength value ...] numbers",
+                     "spectrum " + p.name);
+  const std::string& name = p.strings[0];
+  if (namedSpectrum)
+    if (auto c = namedSpectrum(name)) return *c;
+  if (auto s = Spectrum::namedIlluminant(name)) return *s;
+  const std::filesystem::path file = sceneFilePath(name, p.dir);
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec))
+    throw InputError(p.where,
+                     "parameter '" + p.name + "': neither a spectrum file nor a named spectrum (" +
+                         std::string(*knownNames ? knownNames : "") + (*knownNames ? ", " : "") +
+                         Spectrum::kIlluminantNames + ")",
+                     name);
+  filesRead_.push_back(file);
+  return readSpectrumFile(file, p.where);
+}
+
+std::optional<Rgb> ParamList::getRgb(const std::string& name, SpectrumType type,
+                                     const NamedSpectrum& namedSpectrum,
+                                     const char* knownNames) const {
+  const Param* p = lookup(name, {"rgb", "spectrum", "blackbody", "texture"});
   if (!p) return std::nullopt;
   if (p->type == "texture") {
     p->used = false;  // the caller reads it with getTextureName
@@ -170,17 +216,23 @@ std::optional<Rgb> ParamList::getRgb(
       throw InputError(p->where, "parameter '" + name + "' must not be negative", "rgb " + name);
     return c;
   }
-  if (p->strings.size() == 1 && namedSpectrum) {
-    if (auto c = namedSpectrum(p->strings[0])) return c;
-    throw InputError(p->where,
-                     "unknown named spectrum for '" + name + "'; supported: " + knownNames,
-                     p->strings[0]);
+  const auto value = spectrumValue(*p, namedSpectrum, knownNames);
+  if (const Rgb* c = std::get_if<Rgb>(&value)) return *c;
+  const Spectrum& s = std::get<Spectrum>(value);
+  return type == SpectrumType::Illuminant ? emissionRgb(s) : reflectanceRgb(s);
+}
+
+std::optional<Spectrum> ParamList::getSpectrum(const std::string& name,
+                                               const NamedSpectrum& namedSpectrum,
+                                               const char* knownNames) const {
+  const Param* p = lookup(name, {"rgb", "spectrum", "blackbody", "texture"});
+  if (!p || p->type == "rgb" || p->type == "texture") {
+    if (p) p->used = false;  // the caller reads it with getRgb or getTextureName
+    return std::nullopt;
   }
-  throw InputError(p->where,
-                   "parameter '" + name +
-                       "': only \"rgb\" values (or named spectra of metals and glasses) "
-                       "are supported, not sampled spectra",
-                   "spectrum " + name);
+  auto value = spectrumValue(*p, namedSpectrum, knownNames);
+  if (Spectrum* s = std::get_if<Spectrum>(&value)) return std::move(*s);
+  return std::nullopt;
 }
 
 std::optional<std::string> ParamList::getTextureName(const std::string& name) const {

@@ -152,6 +152,7 @@ class Parser {
                              "normal3, bool, string, texture, rgb, spectrum",
                          decl.text);
       param.where = decl.where;
+      param.dir = sources_.back().dir;
       auto addValue = [&](const Token& v) {
         if (v.quoted) {
           if (param.type == "bool" && (v.text == "true" || v.text == "false"))
@@ -185,8 +186,9 @@ class Parser {
     return list;
   }
 
-  void check(const ParamList& params, const std::string& what) const {
+  void check(const ParamList& params, const std::string& what) {
     params.reportUnused(what, lenient_, warn_);
+    for (const std::filesystem::path& file : params.filesRead()) scene_.inputFiles.push_back(file);
   }
   void requireWorld(const Token& t) const {
     if (!inWorld_) throw InputError(t.where, "'" + t.text + "' is only allowed after WorldBegin");
@@ -363,11 +365,9 @@ class Parser {
       requireWorld(t);
       const std::string name = expectString(t, "a texture name");
       Token kind = expect(t, "a texture type");
-      if (kind.text != "spectrum")
-        throw InputError(kind.where, "unsupported texture type; supported: spectrum", kind.text);
       const std::string className = expectString(t, "a texture class");
       ParamList params = withAttributes(parameters(), "texture");
-      textures_[name] = createTexture(className, params, t.where, textures_, dir);
+      addTexture(textures_, name, kind.text, kind.where, className, params, t.where, dir);
       check(params, "Texture \"" + className + "\"");
       noteInputFile(params, dir);
     } else if (d == "AreaLightSource") {

@@ -9,7 +9,7 @@ constexpr int kMaxInterfaceCrossings = 256;
 
 Rgb albedoOf(const Bxdf& bxdf) {
   if (const auto* d = std::get_if<DiffuseBxdf>(&bxdf)) return d->R;
-  if (const auto* c = std::get_if<ConductorBxdf>(&bxdf)) return frConductor(1, c->eta, c->k);
+  if (const auto* c = std::get_if<ConductorBxdf>(&bxdf)) return c->fresnel(1);
   if (const auto* t = std::get_if<DiffuseTransmissionBxdf>(&bxdf)) return t->R + t->T;
   if (const auto* l = std::get_if<CoatedDiffuseBxdf>(&bxdf)) return l->bottom.R;
   return Rgb(1);  // dielectrics: the charts' glass regions are albedo 1

@@ -333,7 +333,7 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
   const std::filesystem::path file = sceneFilePath(name, spec.dir);
 
   EmissionParams emission;
-  emission.L = params.getRgb("L").value_or(Rgb(1));
+  emission.L = params.getRgb("L", SpectrumType::Illuminant).value_or(Rgb(1));
   emission.scale = params.getFloat("scale", 1);
   emission.temperatureOffset = params.getFloat("temperatureoffset", 0);
   emission.temperatureScale = params.getFloat("temperaturescale", 1);
@@ -347,7 +347,7 @@ std::unique_ptr<VolumeEmitter> createVolumeEmitter(const AreaLightSpec& spec, co
   const Param* sigmaParam = params.find("sigma_a");
   const Rgb sigmaA = sigmaParam && sigmaParam->type == "float"
                          ? Rgb(params.getFloat("sigma_a", 0))
-                         : params.getRgb("sigma_a").value_or(Rgb(0));
+                         : params.getRgb("sigma_a", SpectrumType::Unbounded).value_or(Rgb(0));
   if (!sigmaA.isBlack()) {
     // The field attenuates per object unit; that is one scale per world unit only when the
     // transform scales uniformly.

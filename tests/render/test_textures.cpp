@@ -1,0 +1,124 @@
+// pbrt-v4's scale, mix, bilerp and constant textures, float and spectrum, as values or textures
+// of textures, and a mix material whose amount is a texture: closed forms at chosen (u, v).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "materials.h"
+#include "molten/core/error.h"
+#include "molten/image/image.h"
+#include "molten/render/scene.h"
+#include "scene_data.h"
+
+using namespace molten::render;
+using molten::Rgb;
+
+namespace {
+
+Scene sceneOf(const std::string& worldText, const std::filesystem::path& dir = ".") {
+  return Scene::fromString("Camera \"perspective\"\nWorldBegin\n" + worldText, "t.pbrt", dir);
+}
+
+std::string errorOf(const std::string& worldText) {
+  try {
+    sceneOf(worldText);
+  } catch (const molten::InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// The reflectance of the diffuse material of the scene's first shape at `uv`.
+Rgb reflectanceAt(const Scene& scene, Vec2f uv) {
+  return std::get<DiffuseBxdf>(scene.data().shapes[0].material->bxdf({uv, {}, {}})).R;
+}
+
+void expectRgbNear(const Rgb& a, const Rgb& b) {
+  EXPECT_NEAR(a.r, b.r, 1e-6f);
+  EXPECT_NEAR(a.g, b.g, 1e-6f);
+  EXPECT_NEAR(a.b, b.b, 1e-6f);
+}
+
+}  // namespace
+
+TEST(Textures, ScaleMultipliesASpectrumTextureByAFloatTexture) {
+  // killeroo-gold's form ("float scale", "texture tex"), then both as textures: a float bilerp
+  // that is t = v (v01 = v11 = 1) scaling a checkerboard.
+  const Scene scene = sceneOf(
+      "Texture \"grid\" \"spectrum\" \"checkerboard\" \"rgb tex1\" [1 0.5 0.25] \"rgb tex2\" [0 0 0]\n"
+      "Texture \"half\" \"spectrum\" \"scale\" \"float scale\" 0.5 \"texture tex\" \"grid\"\n"
+      "Texture \"ramp\" \"float\" \"bilerp\"\n"
+      "Texture \"shaded\" \"spectrum\" \"scale\" \"texture tex\" \"half\" \"texture scale\" \"ramp\"\n"
+      "Material \"diffuse\" \"texture reflectance\" \"shaded\"\nShape \"sphere\"\n");
+  expectRgbNear(reflectanceAt(scene, {0.25f, 0.5f}), Rgb(0.25f, 0.125f, 0.0625f));
+  expectRgbNear(reflectanceAt(scene, {0.5f, 0.2f}), Rgb(0.1f, 0.05f, 0.025f));
+  expectRgbNear(reflectanceAt(scene, {1.5f, 0.2f}), Rgb(0));  // tex2 of the checkerboard
+  EXPECT_TRUE(scene.data().shapes[0].material->usesUv());
+}
+
+TEST(Textures, MixAndBilerpFollowPbrtV4sFormulas) {
+  const Scene scene = sceneOf(
+      "Texture \"amount\" \"float\" \"constant\" \"float value\" 0.25\n"
+      "Texture \"m\" \"spectrum\" \"mix\" \"rgb tex1\" [1 0 0] \"rgb tex2\" [0 0 1] "
+      "\"texture amount\" \"amount\"\n"
+      "Material \"diffuse\" \"texture reflectance\" \"m\"\nShape \"sphere\"\n"
+      "Texture \"b\" \"spectrum\" \"bilerp\" \"rgb v00\" [1 0 0] \"rgb v01\" [0 1 0] "
+      "\"rgb v10\" [0 0 1] \"rgb v11\" [1 1 1] \"float uscale\" 2\n"
+      "Material \"diffuse\" \"texture reflectance\" \"b\"\nShape \"sphere\"\n");
+  expectRgbNear(reflectanceAt(scene, {0.7f, 0.1f}), Rgb(0.75f, 0, 0.25f));
+  EXPECT_FALSE(scene.data().shapes[0].material->usesUv());  // all of it constant
+  // s = 2u = 0.5, t = 0.25: (1−s)(1−t)·v00 + (1−s)t·v01 + s(1−t)·v10 + st·v11.
+  const Rgb b = std::get<DiffuseBxdf>(
+                    scene.data().shapes[1].material->bxdf({{0.25f, 0.25f}, {}, {}}))
+                    .R;
+  expectRgbNear(b, Rgb(0.375f + 0.125f, 0.125f + 0.125f, 0.375f + 0.125f));
+}
+
+TEST(Textures, AConstantScaleOverAnImageAppliesBeforeInvert) {
+  // pbrt-v4 folds a constant scale into the image texture's own scale, which applies before
+  // "invert": 1 − 2·0.2 = 0.6, not 2·(1 − 0.2).
+  const auto dir = std::filesystem::temp_directory_path() / "molten_textures_invert";
+  std::filesystem::create_directories(dir);
+  molten::Image image(1, 1, {"R", "G", "B"});
+  for (int c = 0; c < 3; ++c) image.at(0, 0, c) = 0.2f;
+  molten::writeExr(image, dir / "grey.exr");
+  const Scene scene = sceneOf(
+      "Texture \"img\" \"spectrum\" \"imagemap\" \"string filename\" \"grey.exr\" \"bool invert\" "
+      "true\n"
+      "Texture \"twice\" \"spectrum\" \"scale\" \"texture tex\" \"img\" \"float scale\" 2\n"
+      "Material \"diffuse\" \"texture reflectance\" \"twice\"\nShape \"sphere\"\n"
+      "Texture \"f\" \"float\" \"imagemap\" \"string filename\" \"grey.exr\"\n"
+      "Texture \"byf\" \"spectrum\" \"scale\" \"rgb tex\" [1 1 1] \"texture scale\" \"f\"\n"
+      "Material \"diffuse\" \"texture reflectance\" \"byf\"\nShape \"sphere\"\n",
+      dir);
+  expectRgbNear(reflectanceAt(scene, {0.5f, 0.5f}), Rgb(0.6f));
+  expectRgbNear(std::get<DiffuseBxdf>(scene.data().shapes[1].material->bxdf({{0.5f, 0.5f}, {}, {}})).R,
+                Rgb(0.2f));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Textures, MixMaterialAmountMayBeATexture) {
+  const Scene scene = sceneOf(
+      "MakeNamedMaterial \"red\" \"string type\" \"diffuse\" \"rgb reflectance\" [1 0 0]\n"
+      "MakeNamedMaterial \"blue\" \"string type\" \"diffuse\" \"rgb reflectance\" [0 0 1]\n"
+      "Texture \"halves\" \"float\" \"checkerboard\" \"float tex1\" 0 \"float tex2\" 1\n"
+      "Material \"mix\" \"string materials\" [\"red\" \"blue\"] \"texture amount\" \"halves\"\n"
+      "Shape \"sphere\"\n");
+  EXPECT_TRUE(scene.data().shapes[0].material->usesUv());
+  for (float y : {0.1f, 0.3f, 0.9f}) {
+    EXPECT_EQ(reflectanceAt(scene, {0.5f, y}), Rgb(1, 0, 0));  // floor(s) + floor(t) even
+    EXPECT_EQ(reflectanceAt(scene, {1.5f, y}), Rgb(0, 0, 1));
+  }
+}
+
+TEST(Textures, KindsAndNamesAreChecked) {
+  EXPECT_EQ(errorOf("Texture \"t\" \"color\" \"constant\"\n"),
+            "t.pbrt:3:13: unsupported texture type; supported: spectrum, float (got 'color')");
+  EXPECT_EQ(errorOf("Texture \"s\" \"spectrum\" \"constant\"\n"
+                    "Texture \"t\" \"spectrum\" \"scale\" \"texture scale\" \"s\"\n"),
+            "t.pbrt:4:32: undefined float texture (got 's')");
+  EXPECT_EQ(errorOf("Texture \"t\" \"float\" \"dots\"\n"),
+            "t.pbrt:3:1: unsupported texture class; supported: constant, scale, mix, bilerp, "
+            "checkerboard, imagemap (got 'dots')");
+}
