@@ -14,20 +14,16 @@
 #include "molten/core/error.h"
 #include "molten/render/scene.h"
 #include "scene_data.h"
+#include "scene_from_text.h"
 #include "spectrum.h"
 
 using namespace molten::render;
 using molten::Rgb;
+using molten::render::test::expectRgbNear;
 
 namespace {
 
 Spectrum constant(double v) { return Spectrum::piecewiseLinear({300, 900}, {v, v}); }
-
-void expectRgbNear(const Rgb& a, const Rgb& b, float tolerance) {
-  EXPECT_NEAR(a.r, b.r, tolerance);
-  EXPECT_NEAR(a.g, b.g, tolerance);
-  EXPECT_NEAR(a.b, b.b, tolerance);
-}
 
 std::filesystem::path tempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("molten_spectrum_" + name);
@@ -41,13 +37,8 @@ void writeText(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file) << text;
 }
 
-std::string loadError(const std::string& worldText, const std::filesystem::path& dir = ".") {
-  try {
-    Scene::fromString("Camera \"perspective\"\nWorldBegin\n" + worldText, "t.pbrt", dir);
-  } catch (const molten::InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+std::string worldError(const std::string& worldText, const std::filesystem::path& dir = ".") {
+  return test::loadError("Camera \"perspective\"\nWorldBegin\n" + worldText, dir);
 }
 
 }  // namespace
@@ -140,24 +131,24 @@ TEST(Spectrum, BadFilesAndListsAreErrorsNamingTheValue) {
   writeText(dir / "odd.spd", "400 0.5\n500\n");
   const std::string material = "Material \"conductor\" \"spectrum eta\" ";
   const std::string word = (dir / "word.spd").string();
-  EXPECT_EQ(loadError(material + "\"word.spd\"", dir),
+  EXPECT_EQ(worldError(material + "\"word.spd\"", dir),
             word + ":2:5: spectrum file: expected a number (got 'bright')");
-  EXPECT_EQ(loadError(material + "\"down.spd\"", dir),
+  EXPECT_EQ(worldError(material + "\"down.spd\"", dir),
             (dir / "down.spd").string() +
                 ":2:1: spectrum file: wavelengths must increase (previous 400.000000 nm) (got "
                 "'390')");
-  EXPECT_EQ(loadError(material + "\"odd.spd\"", dir),
+  EXPECT_EQ(worldError(material + "\"odd.spd\"", dir),
             (dir / "odd.spd").string() +
                 ":2: spectrum file: odd number of values (a wavelength without its value)");
-  EXPECT_EQ(loadError(material + "\"none.spd\"", dir),
+  EXPECT_EQ(worldError(material + "\"none.spd\"", dir),
             "t.pbrt:3:22: parameter 'eta': neither a spectrum file nor a named spectrum "
             "(metal-{Ag,Al,Au,Cu,CuZn}-{eta,k}, stdillum-{A,D65}) (got 'none.spd')");
-  EXPECT_EQ(loadError(material + "[400 1 500]"),
+  EXPECT_EQ(worldError(material + "[400 1 500]"),
             "t.pbrt:3:22: parameter 'eta' needs a multiple of 2 values, got 3 (got 'spectrum eta')");
-  EXPECT_EQ(loadError(material + "[500 1 400 1]"),
+  EXPECT_EQ(worldError(material + "[500 1 400 1]"),
             "t.pbrt:3:22: parameter 'eta': wavelengths must increase (previous 500.000000 nm) (got "
             "'400.000000')");
-  EXPECT_EQ(loadError("LightSource \"point\" \"blackbody I\" -5"),
+  EXPECT_EQ(worldError("LightSource \"point\" \"blackbody I\" -5"),
             "t.pbrt:3:21: parameter 'I': the temperature must be > 0 K (got '-5.000000')");
   std::filesystem::remove_all(dir);
 }

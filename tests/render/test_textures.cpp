@@ -10,6 +10,7 @@
 #include "molten/image/image.h"
 #include "molten/render/scene.h"
 #include "scene_data.h"
+#include "scene_from_text.h"
 
 using namespace molten::render;
 using molten::Rgb;
@@ -21,12 +22,7 @@ Scene sceneOf(const std::string& worldText, const std::filesystem::path& dir = "
 }
 
 std::string errorOf(const std::string& worldText) {
-  try {
-    sceneOf(worldText);
-  } catch (const molten::InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::loadError("Camera \"perspective\"\nWorldBegin\n" + worldText);
 }
 
 // The reflectance of the diffuse material of the scene's first shape at `uv`.
@@ -34,11 +30,7 @@ Rgb reflectanceAt(const Scene& scene, Vec2f uv) {
   return std::get<DiffuseBxdf>(scene.data().shapes[0].material->bxdf({uv, {}, {}})).R;
 }
 
-void expectRgbNear(const Rgb& a, const Rgb& b) {
-  EXPECT_NEAR(a.r, b.r, 1e-6f);
-  EXPECT_NEAR(a.g, b.g, 1e-6f);
-  EXPECT_NEAR(a.b, b.b, 1e-6f);
-}
+void expectRgbNear(const Rgb& a, const Rgb& b) { test::expectRgbNear(a, b, 1e-6f); }
 
 }  // namespace
 

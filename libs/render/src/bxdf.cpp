@@ -56,6 +56,8 @@ float frDielectric(float cosThetaI, float eta) {
   return (rParl * rParl + rPerp * rPerp) / 2;
 }
 
+float frConductor(float cosThetaI, float eta, float k) { return frComplex(cosThetaI, {eta, k}); }
+
 Rgb frConductor(float cosThetaI, const Rgb& eta, const Rgb& k) {
   return {frComplex(cosThetaI, {eta.r, k.r}), frComplex(cosThetaI, {eta.g, k.g}),
           frComplex(cosThetaI, {eta.b, k.b})};

@@ -125,6 +125,7 @@ using Bxdf = std::variant<DiffuseBxdf, DiffuseTransmissionBxdf, DielectricBxdf, 
 float frDielectric(float cosThetaI, float eta);
 // Fresnel reflectance of a conductor with complex IOR eta + i k, per channel.
 Rgb frConductor(float cosThetaI, const Rgb& eta, const Rgb& k);
+float frConductor(float cosThetaI, float eta, float k);
 // Refraction of wi about n (in wi's hemisphere convention); false on total internal reflection.
 bool refract(const Vec3f& wi, Vec3f n, float eta, float* etap, Vec3f* wt);
 

@@ -94,10 +94,6 @@ const ReflectanceWeights& reflectanceWeights() {
 float channel(const Rgb& c, int i) { return i == 0 ? c.r : i == 1 ? c.g : c.b; }
 void setChannel(Rgb& c, int i, float v) { (i == 0 ? c.r : i == 1 ? c.g : c.b) = v; }
 
-float fresnel(float cosTheta, float eta, float k) {
-  return frConductor(cosTheta, Rgb(eta), Rgb(k)).r;
-}
-
 struct ChannelFit {
   float eta = 1, k = 0, scale = 1;
   double error = 0;  // Σ μ·(scale·F(μ) − target)²
@@ -117,13 +113,13 @@ ChannelFit fitFresnel(const std::vector<float>& mu, const std::vector<float>& ta
     const double k = kOf(eta);
     double e = 0;
     for (std::size_t i = 0; i < mu.size(); ++i) {
-      const double d = fresnel(mu[i], float(eta), float(k)) - target[i];
+      const double d = frConductor(mu[i], float(eta), float(k)) - target[i];
       e += mu[i] * d * d;
     }
     return e;
   };
   // A scan in log η, then golden-section search in the bracket around the best sample.
-  constexpr int kScan = 128;
+  constexpr int kScan = 48;
   const double logLo = std::log(etaLo), logHi = std::log(etaHi);
   int best = 0;
   double bestError = std::numeric_limits<double>::infinity();
@@ -134,7 +130,7 @@ ChannelFit fitFresnel(const std::vector<float>& mu, const std::vector<float>& ta
   double a = logLo + (logHi - logLo) * std::max(best - 1, 0) / kScan;
   double b = logLo + (logHi - logLo) * std::min(best + 1, kScan) / kScan;
   const double phi = (std::sqrt(5.0) - 1) / 2;
-  for (int iteration = 0; iteration < 30; ++iteration) {
+  for (int iteration = 0; iteration < 24; ++iteration) {
     const double c = b - phi * (b - a), d = a + phi * (b - a);
     if (error(std::exp(c)) < error(std::exp(d)))
       b = d;
@@ -152,7 +148,7 @@ ChannelFit fitChannel(const std::vector<float>& mu, const std::vector<float>& ta
   if (peak <= 0.9999f) return fitFresnel(mu, target);
   ChannelFit best;
   best.error = std::numeric_limits<double>::infinity();
-  constexpr int kScales = 24;
+  constexpr int kScales = 12;
   for (int i = 0; i < kScales; ++i) {
     const float scale = peak / (0.9999f - 0.15f * float(i) / kScales);
     std::vector<float> scaled;
@@ -282,7 +278,7 @@ ConductorRgb conductorRgb(const Spectrum& eta, const Spectrum& k) {
   std::array<std::vector<float>, 3> target;
   for (float m : mu) {
     const Rgb f = reflectanceWeights().project(
-        [&](int nm) { return fresnel(m, float(eta.at(nm)), float(k.at(nm))); });
+        [&](int nm) { return frConductor(m, float(eta.at(nm)), float(k.at(nm))); });
     for (int c = 0; c < 3; ++c) target[std::size_t(c)].push_back(channel(f, c));
   }
   ConductorRgb result;
