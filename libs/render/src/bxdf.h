@@ -89,6 +89,11 @@ struct ThinDielectricBxdf {
 struct ConductorBxdf {
   Rgb eta, k;
   TrowbridgeReitz distribution;
+  // A factor on the Fresnel reflectance per channel: 1, except for a spectral conductor reduced
+  // to RGB whose colour lies outside the Rec.709 gamut and so reflects more than 1 in a channel
+  // (spectrum.h, conductorRgb).
+  Rgb scale = Rgb(1);
+  Rgb fresnel(float cosTheta) const;  // scale times the Fresnel reflectance
   Rgb f(const Vec3f& wo, const Vec3f& wi) const;
   std::optional<BsdfSample> sample(const Vec3f& wo, float uc, Vec2f u) const;
   float pdf(const Vec3f& wo, const Vec3f& wi) const;
@@ -120,6 +125,7 @@ using Bxdf = std::variant<DiffuseBxdf, DiffuseTransmissionBxdf, DielectricBxdf, 
 float frDielectric(float cosThetaI, float eta);
 // Fresnel reflectance of a conductor with complex IOR eta + i k, per channel.
 Rgb frConductor(float cosThetaI, const Rgb& eta, const Rgb& k);
+float frConductor(float cosThetaI, float eta, float k);
 // Refraction of wi about n (in wi's hemisphere convention); false on total internal reflection.
 bool refract(const Vec3f& wi, Vec3f n, float eta, float* etap, Vec3f* wt);
 
