@@ -218,33 +218,6 @@ TEST(EmissionField, AttenuationMatchesClosedFormForConstantField) {
   }
 }
 
-TEST(EmissionField, UniformFieldIsClosedFormInsideAndWalkedAcrossItsEdge) {
-  // Voxels 0..40 all 2: the field is 2 on [0, 4]³ (between the outer voxel centres). A segment
-  // inside is integrated in closed form, one that leaves the box by the cell walk; additivity
-  // across the box's edge ties the two, and stratified inside has no jitter noise.
-  auto grid = makeGrid(0, 40, 0.1, [](int, int, int) { return 2.f; });
-  EmissionParams params;
-  params.sigmaA = Rgb(0.5f, 0.f, 3.f);
-  const EmissionField field(grid, params);
-  const Segment whole = between({0.3, 0.5, 0.4}, {4.6, 3.1, 2.9});  // leaves through x = 4
-  const double l = (4.0 - 0.3) / whole.direction.x * 0.999;          // the part inside the box
-  const Segment inside{whole.origin, whole.direction, l};
-  const Segment rest{whole.origin + whole.direction * l, whole.direction, whole.length - l};
-  const Rgb decay(std::exp(-0.5f * float(l)), 1.f, std::exp(-3.f * float(l)));
-  for (const LineIntegrator& li : {kExact, stratified(4)}) {
-    EXPECT_LT(relativeError(field.integrate(inside, li, 0.1f), field.integrate(inside, li, 0.9f)), 1e-6);
-    EXPECT_LT(relativeError(field.integrate(inside, li) + decay * field.integrate(rest, kExact),
-                            field.integrate(whole, kExact)), 1e-5);
-  }
-  // One voxel of another value breaks the uniformity: the walk then sees it.
-  auto bumpedGrid = grid->deepCopy();  // the field reads its grid's buffers: leave them alone
-  bumpedGrid->tree().setValue({20, 20, 20}, 3.f);
-  const EmissionField bumped(bumpedGrid, params);
-  const Segment through = between({1.0, 2.0, 2.0}, {3.0, 2.0, 2.0});
-  EXPECT_GT(bumped.integrate(through, kExact).r, field.integrate(through, kExact).r * 1.01f);
-  EXPECT_LT(relativeError(bumped.integrate(through, kExact), bumped.integrate(through, midpoint(100000))), 1e-5);
-}
-
 TEST(EmissionField, AttenuatedRandomFieldExactMatchesFineMidpoint) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<float> value(0.f, 1.f);

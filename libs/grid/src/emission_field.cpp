@@ -327,7 +327,6 @@ class Field final : public EmissionField::Impl {
     buildIndexMap();
     buildMask(tree);
     if constexpr (kTemperature) buildTable(tree);
-    findUniformBox(tree);
   }
 
   Rgb emission(const Vec3d& worldPoint) const override {
@@ -348,10 +347,6 @@ class Field final : public EmissionField::Impl {
     }
     double ta = 0, tb = seg.length;
     if (!clip(p0, v, ta, tb)) return {};
-    if (li.method != LineMethod::Midpoint && inUniformBox(p0) && inUniformBox(p0 + v * seg.length)) {
-      uniformIntegral(seg.length, sum);
-      return result(sum);
-    }
     State& state = threadState_.local();
     state.stats = stats;
     switch (li.method) {
@@ -443,45 +438,6 @@ class Field final : public EmissionField::Impl {
     const double tMin = std::max(double(params_.temperatureCutoff), 1.0);
     if (tMax > tMin) table_ = BlackbodyTable(tMin, tMax, params_.blackbodyMode);
     else hasCells_ = false;  // nothing is hot enough to emit
-  }
-
-  // Where every voxel of the active voxels' bounding box is active and holds one value, the
-  // trilinear field is that constant between the box's outermost voxel centres: a segment inside
-  // (the interior chords of a glass shape filled uniformly) integrates in closed form. Exact
-  // gives the same to round-off; stratified gives its expected value, without its jitter noise.
-  void findUniformBox(const TreeT& tree) {
-    CoordBBox box;
-    if (!hasCells_ || !tree.evalActiveVoxelBoundingBox(box) || tree.activeVoxelCount() != box.volume()) {
-      return;
-    }
-    auto voxel = tree.cbeginValueOn();
-    const ValueT value = *voxel;
-    for (; voxel; ++voxel) {
-      if (!(*voxel == value)) return;
-    }
-    if constexpr (kTemperature) {
-      const double t = (double(value) - params_.temperatureOffset) * params_.temperatureScale;
-      if (t > params_.temperatureCutoff) table_.lookup(t, uniformValue_);
-    } else {
-      for (int c = 0; c < C; ++c) uniformValue_[c] = Channels<ValueT>::get(value, c);
-    }
-    uniformLo_ = Vec3d(box.min().x(), box.min().y(), box.min().z());
-    uniformHi_ = Vec3d(box.max().x(), box.max().y(), box.max().z());
-    hasUniformBox_ = true;
-  }
-
-  bool inUniformBox(const Vec3d& x) const {
-    return hasUniformBox_ && x.x >= uniformLo_.x && x.x <= uniformHi_.x && x.y >= uniformLo_.y &&
-           x.y <= uniformHi_.y && x.z >= uniformLo_.z && x.z <= uniformHi_.z;
-  }
-
-  // ∫_0^length e · exp(−σ·t) dt for the uniform box's e, before the gain.
-  void uniformIntegral(double length, double sum[3]) const {
-    constexpr int kIn = (C == 1 && !kTemperature) ? 1 : 3;
-    for (int c = 0; c < 3; ++c) {
-      const double x = sigma_[c] * length;
-      sum[c] = uniformValue_[kIn == 1 ? 0 : c] * (x > 0 ? -std::expm1(-x) / sigma_[c] : length);
-    }
   }
 
   // Clips [ta, tb] to the box of dual cells that can emit; false when nothing is left.
@@ -752,9 +708,6 @@ class Field final : public EmissionField::Impl {
   AffineToIndex toIndex_;
   Vec3d lo_, hi_;  // box of dual cells that can emit, in index space
   bool hasCells_ = false;
-  bool hasUniformBox_ = false;
-  Vec3d uniformLo_, uniformHi_;  // where the field is uniformValue_, in index space
-  double uniformValue_[3] = {0, 0, 0};
   bool attenuated_ = false;
   double sigma_[3] = {0, 0, 0};
   double gain_[3] = {1, 1, 1};
