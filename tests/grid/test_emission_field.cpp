@@ -362,6 +362,26 @@ TEST(EmissionFieldStability, SkipsEmptySpaceBetweenActiveRegions) {
   EXPECT_LE(stats.cells, 40);  // 2 regions × (16 cells of two mask blocks), not 100 000
 }
 
+TEST(EmissionFieldStability, GridsTooWideForTheLeafTableReadTheTree) {
+  // The same random block alone (its leaves in a table) and with a copy 16,000 voxels away on
+  // every axis (a box of 2,001³ leaves, too many to tabulate, so the walk reads the tree).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> value(0.5f, 2.f);
+  auto alone = makeGrid(0, 11, 0.5, [&](int, int, int) { return value(rng); });
+  auto wide = alone->deepCopy();
+  auto acc = wide->getAccessor();
+  for (auto it = alone->cbeginValueOn(); it; ++it) {
+    acc.setValue(it.getCoord().offsetBy(16000), *it);
+  }
+  const EmissionField narrowField(alone), wideField(wide);
+  for (int i = 0; i < 20; ++i) {
+    const Segment s = between(randomPoint(rng, -1, 7), randomPoint(rng, -1, 7));
+    const Rgb expected = narrowField.integrate(s, midpoint(100000));
+    EXPECT_LT(relativeError(narrowField.integrate(s, kExact), expected), 1e-6) << "chord " << i;
+    EXPECT_LT(relativeError(wideField.integrate(s, kExact), expected), 1e-6) << "chord " << i;
+  }
+}
+
 TEST(EmissionFieldStability, ActiveTilesEmitLikeTheirVoxels) {
   // A constant tile of 8³ voxels (value 2) next to a 128³ tile (value 1): no leaves at all.
   initializeVdb();

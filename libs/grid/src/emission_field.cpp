@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -72,6 +73,62 @@ template <> struct Channels<openvdb::Vec3f> {
   static double get(const openvdb::Vec3f& v, int c) { return v[c]; }
 };
 
+// Where the values of each 8³ leaf are, in a dense array over the box of leaves that the walk
+// can read: one load per leaf that the DDA enters, where a lookup in the tree chains three
+// loads (an internal node's child mask, its child table, the leaf's buffer pointer) that all
+// miss the cache on a random chord. A tile or the background stands in as its one value in the
+// tree, flagged in the pointer's low bit (values are at least 4-byte aligned). A box of more
+// than kMaxEntries leaves keeps the tree lookup.
+template <typename TreeT>
+class LeafTable {
+ public:
+  using ValueT = typename TreeT::ValueType;
+  static constexpr std::size_t kMaxEntries = std::size_t(1) << 22;  // 32 MiB of entries
+
+  LeafTable() = default;
+  // Leaves with origins in [lo, hi] (multiples of 8).
+  LeafTable(const TreeT& tree, const Coord& lo, const Coord& hi) : lo_(lo) {
+    for (int a = 0; a < 3; ++a) dims_[a] = std::size_t((hi[a] - lo[a]) / 8 + 1);
+    const std::size_t entries = dims_[0] * dims_[1] * dims_[2];
+    if (entries > kMaxEntries) return;
+    entries_.resize(entries);
+    openvdb::tree::ValueAccessor<const TreeT, false> accessor(tree);
+    std::size_t i = 0;
+    for (std::size_t x = 0; x < dims_[0]; ++x) {
+      for (std::size_t y = 0; y < dims_[1]; ++y) {
+        for (std::size_t z = 0; z < dims_[2]; ++z) {
+          const Coord o = lo.offsetBy(int(8 * x), int(8 * y), int(8 * z));
+          if (const auto* leaf = accessor.probeConstLeaf(o)) {
+            entries_[i++] = reinterpret_cast<std::uintptr_t>(leaf->buffer().data());
+          } else {
+            entries_[i++] = reinterpret_cast<std::uintptr_t>(&accessor.getValue(o)) | 1;
+          }
+        }
+      }
+    }
+  }
+
+  // The leaf at `origin`: its values and the index mask (511 for a leaf's buffer, 0 for a
+  // single value); false outside the table.
+  bool find(const Coord& origin, const ValueT*& data, int& mask) const {
+    std::size_t index = 0;
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t cell = std::size_t(std::int64_t(origin[a] - lo_[a]) >> 3);
+      if (cell >= dims_[a] || entries_.empty()) return false;  // also below lo: wraps to huge
+      index = index * dims_[a] + cell;
+    }
+    const std::uintptr_t entry = entries_[index];
+    data = reinterpret_cast<const ValueT*>(entry & ~std::uintptr_t(1));
+    mask = entry & 1 ? 0 : 511;
+    return true;
+  }
+
+ private:
+  Coord lo_;
+  std::size_t dims_[3] = {0, 0, 0};
+  std::vector<std::uintptr_t> entries_;
+};
+
 // The 8 values of the dual cells of one 8³ block, read straight from the leaf buffers. Dual cell
 // c reads voxels c..c+1, so a block with origin o reads the leaves ("slots") o + {0, 8}³: slot
 // 4·sx + 2·sy + sz. Slots are looked up when a cell first needs them; a tile or the background
@@ -82,8 +139,8 @@ class BlockReader {
   using ValueT = typename TreeT::ValueType;
   static constexpr int C = Channels<ValueT>::count;
 
-  explicit BlockReader(const TreeT& tree) : accessor_(tree) {}
-  BlockReader(const BlockReader& o) : accessor_(o.accessor_.tree()) {}
+  BlockReader(const TreeT& tree, const LeafTable<TreeT>& table) : accessor_(tree), table_(&table) {}
+  BlockReader(const BlockReader& o) : accessor_(o.accessor_.tree()), table_(o.table_) {}
 
   // Makes the block at `origin` (a multiple of 8) the current one.
   void enter(const Coord& origin) {
@@ -131,6 +188,7 @@ class BlockReader {
     for (int s = 0; s < 8; ++s) {
       if (!(slots & (1u << s))) continue;
       const Coord o = block_.offsetBy(s & 4 ? 8 : 0, s & 2 ? 8 : 0, s & 1 ? 8 : 0);
+      if (table_->find(o, data_[s], mask_[s])) continue;
       if (const auto* node = accessor_.probeConstLeaf(o)) {
         data_[s] = node->buffer().data();
         mask_[s] = 511;
@@ -143,6 +201,7 @@ class BlockReader {
   }
 
   openvdb::tree::ValueAccessor<const TreeT, false> accessor_;
+  const LeafTable<TreeT>* table_;
   Coord block_;
   unsigned resolved_ = 0;
   const ValueT* data_[8] = {};
@@ -359,7 +418,7 @@ class Field final : public EmissionField::Impl {
 
  private:
   struct State {
-    explicit State(const Field& f) : corners(f.grid_->tree()), mask(f.mask_) {}
+    explicit State(const Field& f) : corners(f.grid_->tree(), f.leaves_), mask(f.mask_) {}
     BlockReader<TreeT> corners;
     MaskAccessor mask;
     LineStats* stats = nullptr;
@@ -428,6 +487,10 @@ class Field final : public EmissionField::Impl {
       worldMax = max(worldMax, Vec3d(w.x(), w.y(), w.z()));
     }
     hasCells_ = true;
+    // Blocks of dual cells in [lo_, hi_) read the leaves at their origins + {0, 8}³.
+    const Coord loLeaf(cells.min().x() & ~7, cells.min().y() & ~7, cells.min().z() & ~7);
+    const Coord hiLeaf((cells.max().x() & ~7) + 8, (cells.max().y() & ~7) + 8, (cells.max().z() & ~7) + 8);
+    leaves_ = LeafTable<TreeT>(tree, loLeaf, hiLeaf);
   }
 
   void buildTable(const TreeT& tree) {
@@ -561,7 +624,12 @@ class Field final : public EmissionField::Impl {
     bool more = true;
     auto plan = [&](Planned& p) {
       reader.locate(dda.cell[0] & 7, dda.cell[1] & 7, dda.cell[2] & 7, p.corner);
-      for (const ValueT* c : p.corner) __builtin_prefetch(c);
+      // Corners k and k + 1 (z and z + 1) share a row of the leaf unless the cell is in the
+      // block's last z layer, where k + 1 lies in the next leaf.
+      for (int k = 0; k < 8; k += 2) __builtin_prefetch(p.corner[k]);
+      if ((dda.cell[2] & 7) == 7) {
+        for (int k = 1; k < 8; k += 2) __builtin_prefetch(p.corner[k]);
+      }
       for (int b = 0; b < 3; ++b) p.cell[b] = dda.cell[b];
       const int a = dda.exitAxis();
       p.tExit = std::min(dda.next[a], tb);
@@ -705,6 +773,7 @@ class Field final : public EmissionField::Impl {
   std::shared_ptr<const GridT> grid_;
   EmissionParams params_;
   MaskTree mask_{false};
+  LeafTable<TreeT> leaves_;
   AffineToIndex toIndex_;
   Vec3d lo_, hi_;  // box of dual cells that can emit, in index space
   bool hasCells_ = false;
