@@ -38,7 +38,7 @@ cmake --build --preset release -j "$(nproc)" \
 /usr/bin/python3 scripts/pipeline.py csv --build build/release --out out/sphere-grid \
   --resolution 300 200 --spp 16
 /usr/bin/python3 scripts/pipeline.py mesh --build build/release --scene data/scenes/glassblower.pbrt \
-  --mesh out/snail/snail.ply --resolution 480 320 --spp 16 --exposure 2
+  --out out/glassblower --mesh out/snail/snail.ply --resolution 480 320 --spp 16 --exposure 2
 echo "run-default: the picture is $here/out/snail/snail.png (float image: out/snail/snail.exr);"
 echo "             the sphere grid is out/sphere-grid/sphere-grid.png, the glassblower's bench"
 echo "             out/glassblower/glassblower.png; logs: out/*/pipeline.log"
