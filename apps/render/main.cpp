@@ -65,6 +65,8 @@ void writeStats(const std::string& file, const molten::render::Scene& scene,
         .value(summary.volumePowerRelativeStandardError, kGeneral, 6);
     json.key("shapes").value(std::uint64_t(summary.shapes));
     json.key("triangles").value(std::uint64_t(summary.triangles));
+    json.key("instances").value(std::uint64_t(summary.instances));
+    json.key("instanced_triangles").value(std::uint64_t(summary.instancedTriangles));
     json.key("lights").value(std::uint64_t(summary.lights));
     json.key("samples_per_pixel").value(s.samplesPerPixel);
     json.key("sample_range").beginArray(kOneLine);

@@ -54,8 +54,7 @@ std::vector<BareRay> bounceRays(const SceneData& data, int xRes, int yRes, std::
     camera.generateRay({px, py}, {0.5f, 0.5f}, &o, &d);
     RayHit hit;
     if (!data.accel->intersect(o, d, std::numeric_limits<float>::infinity(), &hit)) continue;
-    const SurfaceInteraction si =
-        data.shapes[hit.shape].interaction(hit.prim, hit.u, hit.v, o, d, hit.t, false);
+    const SurfaceInteraction si = data.accel->interaction(hit, o, d, false);
     const Vec3f n = faceForward(si.n, -d);
     const float u0 = uniformFloat(state), u1 = uniformFloat(state);
     const Vec3f wi = Frame::fromZ(n).fromLocal(sampleCosineHemisphere({u0, u1}));

@@ -22,6 +22,7 @@ target_compile_definitions(test_mesh_convert PRIVATE MOLTEN_MESH="$<TARGET_FILE:
 add_dependencies(test_mesh_convert molten-mesh)
 molten_test(test_light_cache SOURCES test_light_cache.cpp DEPS molten::render_internals)
 molten_test(test_shapes SOURCES test_shapes.cpp DEPS molten::render_internals)
+molten_test(test_instances SOURCES test_instances.cpp DEPS molten::render_internals)
 molten_test(test_materials SOURCES test_materials.cpp DEPS molten::render_internals)
 molten_test(test_textures SOURCES test_textures.cpp test_spectrum.cpp DEPS molten::render_internals)
 # The shared real pbrt-v4 scenes against pbrt-v4's own images (a 64-spp render, ~15 s of CPU).

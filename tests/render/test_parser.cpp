@@ -218,17 +218,6 @@ TEST(Parser, SpheresNeedUniformScale) {
   expectNear(s.center, {0, 1, 0});
 }
 
-TEST(Parser, ObjectInstancesAreFlattenedWithTheirTransforms) {
-  Scene scene =
-      Scene::fromString(std::string(kHeader) +
-                            "ObjectBegin \"tri\"\nShape \"trianglemesh\" \"point3 P\" [0 0 0  1 0 "
-                            "0  0 1 0]\nObjectEnd\n"
-                            "ObjectInstance \"tri\"\nTranslate 0 0 5\nObjectInstance \"tri\"\n",
-                        "t.pbrt");
-  ASSERT_EQ(scene.data().shapes.size(), 2u);
-  expectNear(meshOf(scene, 1).p[0], {0, 0, 5});
-}
-
 TEST(Parser, CameraFollowsPbrtConventions) {
   // Looking down +x with +y up, pbrt's left-handed camera has +x_camera = up x dir = -z_world:
   // the right edge of the image sees -z. Raster y grows downward. fov spans the shorter axis.

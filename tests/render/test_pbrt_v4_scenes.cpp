@@ -33,15 +33,13 @@ std::array<double, 3> channelMeans(const Image& image, const std::array<int, 4>&
   return {sum[0] / n, sum[1] / n, sum[2] / n};
 }
 
-// Renders `scene` (a -small copy) unmodified at 64 spp, seed 2 (as pbrt-v4's own 64-spp image)
-// and checks the bounds against pbrt-v4's 1024-spp `reference`: no NaN or Inf, channel
+// Renders `scenePath` unmodified at 64 spp, seed 2 (as pbrt-v4's own 64-spp image) and checks
+// the bounds against pbrt-v4's 1024-spp image `referencePath`: no NaN or Inf, channel
 // means within 2%, relMSE at most 1.5 times `pbrtRelMse64`, pbrt-v4's own at 64 spp (README).
-// Returns the render and the reference, or nothing when the shared data is absent.
-std::optional<std::pair<Image, Image>> renderAndCheck(const std::string& scene,
-                                                      const std::string& reference,
+// Returns the render and the reference, or nothing when either file is absent.
+std::optional<std::pair<Image, Image>> renderAndCheck(const std::filesystem::path& scenePath,
+                                                      const std::filesystem::path& referencePath,
                                                       double pbrtRelMse64) {
-  const std::filesystem::path scenePath = kScenes / "killeroos" / scene;
-  const std::filesystem::path referencePath = kScenes / "refs" / reference;
   if (!std::filesystem::exists(scenePath) || !std::filesystem::exists(referencePath))
     return std::nullopt;
   RenderOptions options;
@@ -69,7 +67,8 @@ std::optional<std::pair<Image, Image>> renderAndCheck(const std::string& scene,
 
 TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
   const auto images =
-      renderAndCheck("killeroo-simple-small.pbrt", "killeroo-simple-1024.exr", 0.00122);
+      renderAndCheck(kScenes / "killeroos" / "killeroo-simple-small.pbrt",
+                     kScenes / "refs" / "killeroo-simple-1024.exr", 0.00122);
   if (!images) GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
   const auto& [image, ref] = *images;
   // The light sphere dominates those means; the two coateddiffuse killeroos (roughness 0.15,
@@ -83,7 +82,8 @@ TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
 }
 
 TEST(PbrtV4Scenes, KillerooGoldMatchesPbrtV4) {
-  const auto images = renderAndCheck("killeroo-gold-small.pbrt", "killeroo-gold-1024.exr", 0.0404);
+  const auto images = renderAndCheck(kScenes / "killeroos" / "killeroo-gold-small.pbrt",
+                                     kScenes / "refs" / "killeroo-gold-1024.exr", 0.0404);
   if (!images) GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
   const auto& [image, ref] = *images;
   // The gold (its spectral eta and k reduced to RGB, spectrum.h) on the killeroo's back and

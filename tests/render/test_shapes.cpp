@@ -100,8 +100,7 @@ TEST(Shapes, RayHitsOnADiskMatchTheClosedForm) {
     if (!found) continue;
     ++hits;
     EXPECT_NEAR(hit.t, length(target - origin), 1e-4f);
-    const SurfaceInteraction si =
-        accel.shape(hit.shape).interaction(hit.prim, hit.u, hit.v, o, d, hit.t);
+    const SurfaceInteraction si = accel.interaction(hit, o, d);
     const Vec3f n = toWorld.normal({0, 0, 1});
     EXPECT_NEAR(dot(si.n, n), 1, 1e-5f);  // pbrt-v4's disk faces +z
     EXPECT_NEAR(si.uv.x, phi / phiMax, 2e-3f);
@@ -131,8 +130,7 @@ TEST(Shapes, RayHitsOnACylinderMatchTheClosedForm) {
     const float tExact = 5 - std::sqrt(1.5f * 1.5f - b * b);
     // The chords lie up to r * kRadialDeviation inside; |cos| of incidence is at least 0.866.
     EXPECT_NEAR(hit.t, tExact, 1.5 * kRadialDeviation / 0.866 + 1e-5);
-    const SurfaceInteraction si =
-        accel.shape(hit.shape).interaction(hit.prim, hit.u, hit.v, o, d, hit.t);
+    const SurfaceInteraction si = accel.interaction(hit, o, d);
     const Vec3f radial = normalize(Vec3f{si.p.x, si.p.y, 0});
     EXPECT_GT(dot(si.n, radial), 0.999f);  // outward
     EXPECT_GT(dot(si.ns, radial), 0.99999f);

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <cmath>
+#include <deque>
 
 #include "molten/core/interrupt.h"
 
@@ -90,33 +91,34 @@ void ignoreForShadows(const RTCFilterFunctionNArguments* args) {
 struct Accel::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  std::vector<SphereUserData> sphereData;
+  std::vector<RTCScene> objectScenes;  // by object; null for one that no instance shows
+  std::deque<SphereUserData> sphereData;  // a deque: the geometries point into it
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
+    for (RTCScene object : objectScenes)
+      if (object) rtcReleaseScene(object);
     if (device) rtcReleaseDevice(device);
   }
+
+  RTCScene newScene() const {
+    RTCScene s = rtcNewScene(device);
+    rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
+    return s;
+  }
+  // Attaches shape i of `shapes` to `target` as geometry i.
+  void attachShapes(RTCScene target, const std::deque<Shape>& shapes);
+  // Places `object` in the top-level scene as geometry `id`.
+  void attachInstance(RTCScene object, const Transform& worldFromObject, unsigned id) const;
+  void commit(RTCScene target, const std::function<bool()>& stopRequested) const;
 };
 
-// Embree calls this during the build; returning false cancels it.
-bool buildMayContinue(void* stopRequested, double) {
-  const auto& stop = *static_cast<const std::function<bool()>*>(stopRequested);
-  return !stop();
-}
-
-Accel::Accel(const std::deque<Shape>& shapes, const std::function<bool()>& stopRequested)
-    : impl_(std::make_unique<Impl>()), shapes_(&shapes) {
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
-  impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
-  impl_->sphereData.reserve(shapes.size());
+void Accel::Impl::attachShapes(RTCScene target, const std::deque<Shape>& shapes) {
   for (std::size_t id = 0; id < shapes.size(); ++id) {
     const Shape& shape = shapes[id];
-    bounds_.extend(shape.bounds());
     RTCGeometry geom;
     if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
-      geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
           geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh->p.size()));
       for (std::size_t i = 0; i < mesh->p.size(); ++i) {
@@ -130,25 +132,107 @@ Accel::Accel(const std::deque<Shape>& shapes, const std::function<bool()>& stopR
       std::copy(mesh->indices.begin(), mesh->indices.end(), idx);
       if (!shape.material) rtcSetGeometryOccludedFilterFunction(geom, ignoreForShadows);
     } else {
-      impl_->sphereData.push_back({&std::get<Sphere>(shape.geometry), shape.material != nullptr});
-      geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
+      sphereData.push_back({&std::get<Sphere>(shape.geometry), shape.material != nullptr});
+      geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
       rtcSetGeometryUserPrimitiveCount(geom, 1);
-      rtcSetGeometryUserData(geom, &impl_->sphereData.back());
+      rtcSetGeometryUserData(geom, &sphereData.back());
       rtcSetGeometryBoundsFunction(geom, sphereBounds, nullptr);
       rtcSetGeometryIntersectFunction(geom, sphereIntersect);
       rtcSetGeometryOccludedFunction(geom, sphereOccluded);
     }
     rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(impl_->scene, geom, unsigned(id));
+    rtcAttachGeometryByID(target, geom, unsigned(id));
     rtcReleaseGeometry(geom);
   }
+}
+
+void Accel::Impl::attachInstance(RTCScene object, const Transform& worldFromObject,
+                                 unsigned id) const {
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+  rtcSetGeometryInstancedScene(geom, object);
+  float xfm[12];  // the affine part, column by column
+  const Transform::Matrix& m = worldFromObject.matrix();
+  for (int col = 0; col < 4; ++col)
+    for (int row = 0; row < 3; ++row) xfm[3 * col + row] = float(m[row][col]);
+  rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometryByID(scene, geom, id);
+  rtcReleaseGeometry(geom);
+}
+
+// Embree calls this during the build; returning false cancels it.
+bool buildMayContinue(void* stopRequested, double) {
+  const auto& stop = *static_cast<const std::function<bool()>*>(stopRequested);
+  return !stop();
+}
+
+void Accel::Impl::commit(RTCScene target, const std::function<bool()>& stopRequested) const {
   if (stopRequested)
-    rtcSetSceneProgressMonitorFunction(impl_->scene, buildMayContinue,
+    rtcSetSceneProgressMonitorFunction(target, buildMayContinue,
                                        const_cast<std::function<bool()>*>(&stopRequested));
-  rtcCommitScene(impl_->scene);
+  rtcCommitScene(target);
   stopIfRequested(stopRequested, "building the BVH");
-  if (rtcGetDeviceError(impl_->device) != RTC_ERROR_NONE)
+  if (rtcGetDeviceError(device) != RTC_ERROR_NONE)
     throw std::runtime_error("Embree failed to build the scene");
+}
+
+Accel::Accel(const std::deque<Shape>& shapes, const std::vector<ObjectDefinition>& objects,
+             const std::vector<ObjectInstance>& instances,
+             const std::function<bool()>& stopRequested)
+    : impl_(std::make_unique<Impl>()), shapes_(&shapes), objects_(&objects),
+      instances_(&instances) {
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw std::runtime_error("cannot create the Embree device");
+  impl_->scene = impl_->newScene();
+  impl_->attachShapes(impl_->scene, shapes);
+  for (const Shape& shape : shapes) bounds_.extend(shape.bounds());
+  // One BVH per object that an instance shows, built before the instances refer to it.
+  impl_->objectScenes.assign(objects.size(), nullptr);
+  std::vector<Bounds3f> objectBounds(objects.size());
+  for (const ObjectInstance& instance : instances) {
+    const ObjectDefinition& object = objects[instance.object];
+    RTCScene& objectScene = impl_->objectScenes[instance.object];
+    if (objectScene || object.shapes.empty()) continue;
+    objectScene = impl_->newScene();
+    impl_->attachShapes(objectScene, object.shapes);
+    impl_->commit(objectScene, stopRequested);
+    for (const Shape& shape : object.shapes) objectBounds[instance.object].extend(shape.bounds());
+  }
+  // Instance i is geometry shapes.size() + i of the top-level scene.
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    const ObjectInstance& instance = instances[i];
+    RTCScene objectScene = impl_->objectScenes[instance.object];
+    if (!objectScene) continue;  // an empty object, as pbrt-v4 skips it
+    impl_->attachInstance(objectScene, instance.worldFromObject, unsigned(shapes.size() + i));
+    bounds_.extend(instance.worldFromObject.bounds(objectBounds[instance.object]));
+  }
+  impl_->commit(impl_->scene, stopRequested);
+}
+
+const Shape& Accel::shape(const RayHit& hit) const {
+  if (hit.instance == kNoInstance) return (*shapes_)[hit.shape];
+  return (*objects_)[(*instances_)[hit.instance].object].shapes[hit.shape];
+}
+
+SurfaceInteraction Accel::interaction(const RayHit& hit, const Vec3f& o, const Vec3f& d,
+                                      bool withUv) const {
+  const Shape& s = shape(hit);
+  if (hit.instance == kNoInstance)
+    return s.interaction(hit.prim, hit.u, hit.v, o, d, hit.t, withUv);
+  // Embree intersected the object-space ray, whose parameter t is the world ray's.
+  const Transform& worldFromObject = (*instances_)[hit.instance].worldFromObject;
+  const Transform objectFromWorld = worldFromObject.inverse();
+  const SurfaceInteraction local = s.interaction(
+      hit.prim, hit.u, hit.v, objectFromWorld.point(o), objectFromWorld.vector(d), hit.t, withUv);
+  SurfaceInteraction si = local;
+  si.p = worldFromObject.point(local.p);
+  si.pError = worldFromObject.pointError(local.p, local.pError);
+  si.ns = normalize(worldFromObject.normal(local.ns));
+  // The oriented geometric normal goes through the inverse transpose like any normal (a
+  // flattened copy's winding normal and its handedness flip give the same); facing it toward
+  // the shading normal again in world space is what a flattened copy's interaction does.
+  si.n = faceForward(normalize(worldFromObject.normal(local.n)), si.ns);
+  return si;
 }
 
 Accel::~Accel() = default;
@@ -176,6 +260,8 @@ bool Accel::intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit* hit) c
   rtcIntersect1(impl_->scene, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit->t = rh.ray.tfar;
+  const bool instanced = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID;
+  hit->instance = instanced ? std::uint32_t(rh.hit.instID[0] - shapes_->size()) : kNoInstance;
   hit->shape = rh.hit.geomID;
   hit->prim = rh.hit.primID;
   hit->u = rh.hit.u;

@@ -112,6 +112,19 @@ Vec3f Transform::point(const Vec3f& p) const {
   return {float(r[0] / r[3]), float(r[1] / r[3]), float(r[2] / r[3])};
 }
 
+Vec3f Transform::pointError(const Vec3f& p, const Vec3f& pError) const {
+  Vec3f e;
+  for (int i = 0; i < 3; ++i) {
+    double propagated = 0, magnitude = std::fabs(m_[i][3]);
+    for (int j = 0; j < 3; ++j) {
+      propagated += std::fabs(m_[i][j]) * pError[j];
+      magnitude += std::fabs(m_[i][j] * p[j]);
+    }
+    e[i] = float((gamma(3) + 1) * propagated + gamma(3) * magnitude);
+  }
+  return e;
+}
+
 Vec3f Transform::vector(const Vec3f& v) const {
   return {float(m_[0][0] * v.x + m_[0][1] * v.y + m_[0][2] * v.z),
           float(m_[1][0] * v.x + m_[1][1] * v.y + m_[1][2] * v.z),
@@ -124,6 +137,19 @@ Vec3f Transform::normal(const Vec3f& n) const {
           float(inv_[0][2] * n.x + inv_[1][2] * n.y + inv_[2][2] * n.z)};
 }
 
+Bounds3f Transform::bounds(const Bounds3f& b) const {
+  Bounds3f out;
+  if (b.empty()) return out;
+  for (int corner = 0; corner < 8; ++corner)
+    out.extend(point({corner & 1 ? b.hi.x : b.lo.x, corner & 2 ? b.hi.y : b.lo.y,
+                      corner & 4 ? b.hi.z : b.lo.z}));
+  return out;
+}
+
+bool Transform::isAffine() const {
+  return m_[3][0] == 0 && m_[3][1] == 0 && m_[3][2] == 0 && m_[3][3] == 1;
+}
+
 bool Transform::swapsHandedness() const {
   const double det = m_[0][0] * (m_[1][1] * m_[2][2] - m_[1][2] * m_[2][1]) -
                      m_[0][1] * (m_[1][0] * m_[2][2] - m_[1][2] * m_[2][0]) +
@@ -132,7 +158,7 @@ bool Transform::swapsHandedness() const {
 }
 
 double Transform::uniformScale() const {
-  if (m_[3][0] != 0 || m_[3][1] != 0 || m_[3][2] != 0 || m_[3][3] != 1) return 0;
+  if (!isAffine()) return 0;
   Vec3d cols[3];
   for (int j = 0; j < 3; ++j) cols[j] = {m_[0][j], m_[1][j], m_[2][j]};
   const double s = std::sqrt(dot(cols[0], cols[0]));

@@ -113,8 +113,15 @@ class Transform {
   bool isIdentity() const { return m_ == identity(); }
 
   Vec3f point(const Vec3f& p) const;
+  // A bound on the error of point(p) when p itself is off by up to pError per axis: the
+  // propagated error plus the rounding of a float evaluation (pbrt-v4's bound), which also
+  // covers Embree's own float copy of the matrix.
+  Vec3f pointError(const Vec3f& p, const Vec3f& pError) const;
   Vec3f vector(const Vec3f& v) const;
   Vec3f normal(const Vec3f& n) const;  // by the inverse transpose
+  // The box around the eight transformed corners of b.
+  Bounds3f bounds(const Bounds3f& b) const;
+  bool isAffine() const;  // the last row is (0 0 0 1)
   bool swapsHandedness() const;
   // If the linear part is a rotation times a uniform scale, returns that scale, else 0.
   double uniformScale() const;

@@ -66,8 +66,8 @@ std::uint64_t volumeLightKey(const ParamList& params, float eta, const Transform
   return h.digest();
 }
 
-std::uint64_t geometryKey(const std::deque<Shape>& shapes) {
-  ContentHash h;
+namespace {
+void hashShapes(ContentHash& h, const std::deque<Shape>& shapes) {
   h.value(shapes.size());
   for (const Shape& shape : shapes) {
     if (const auto* mesh = std::get_if<TriangleMesh>(&shape.geometry)) {
@@ -81,6 +81,19 @@ std::uint64_t geometryKey(const std::deque<Shape>& shapes) {
       h.value(sphere.center).value(sphere.radius).value(sphere.reverseOrientation);
     }
   }
+}
+}  // namespace
+
+std::uint64_t geometryKey(const std::deque<Shape>& shapes,
+                          const std::vector<ObjectDefinition>& objects,
+                          const std::vector<ObjectInstance>& instances) {
+  ContentHash h;
+  hashShapes(h, shapes);
+  h.value(objects.size());
+  for (const ObjectDefinition& object : objects) hashShapes(h, object.shapes);
+  h.value(instances.size());
+  for (const ObjectInstance& instance : instances)
+    h.value(instance.object).value(instance.worldFromObject.matrix());
   return h.digest();
 }
 

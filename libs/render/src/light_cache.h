@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "accel.h"
 #include "molten/core/error.h"
 #include "volume_light.h"
 
@@ -40,8 +41,11 @@ class ContentHash {
 // bytes: all its parameters (powersamples, L, scale, integration...), the IOR of its surface and
 // where its grid is placed.
 std::uint64_t volumeLightKey(const ParamList& params, float eta, const Transform& worldFromObject);
-// Every shape's geometry: interior rays may hit any of them.
-std::uint64_t geometryKey(const std::deque<Shape>& shapes);
+// Every shape's geometry, the objects' and where their instances place them: interior rays may
+// hit any of them.
+std::uint64_t geometryKey(const std::deque<Shape>& shapes,
+                          const std::vector<ObjectDefinition>& objects,
+                          const std::vector<ObjectInstance>& instances);
 
 class LightCache {
  public:

@@ -38,4 +38,6 @@ double triangleMeshBytes(std::size_t vertices, std::size_t triangles) {
   return double(vertices) * 48 + double(triangles) * 160;
 }
 
+double objectInstanceBytes() { return 1024; }
+
 }  // namespace molten::render

@@ -32,5 +32,8 @@ class MemoryBudget {
 
 // Bytes of a triangle mesh with its share of the BVH and lights (a rough upper estimate).
 double triangleMeshBytes(std::size_t vertices, std::size_t triangles);
+// Bytes of one ObjectInstance: its record (two 4x4 matrices), Embree's instance and its share
+// of the top-level BVH; the object's own geometry is counted once, at its shapes.
+double objectInstanceBytes();
 
 }  // namespace molten::render

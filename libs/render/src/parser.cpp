@@ -1,5 +1,5 @@
 // The pbrt-v4 scene parser: directives, graphics state, named materials/textures/coordinate
-// systems, object instances (flattened), Include/Import. Unsupported things are errors.
+// systems, objects and their instances, Include/Import. Unsupported things are errors.
 
 #include <charconv>
 #include <chrono>
@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "molten/core/interrupt.h"
 #include "scene_data.h"
@@ -51,17 +52,34 @@ class Parser {
       directive(*token);
     }
     if (!stack_.empty())
-      throw InputError(stack_.back().where, "AttributeBegin without a matching AttributeEnd");
-    if (currentObject_) throw InputError(objectWhere_, "ObjectBegin without a matching ObjectEnd");
+      throw InputError(stack_.back().where, std::string(stack_.back().opener) +
+                                                " without a matching " +
+                                                std::string(closerOf(stack_.back().opener)));
     if (!inWorld_) throw InputError(FileLocation{name}, "the scene has no WorldBegin");
+    resolveInstances();
   }
 
  private:
+  // What AttributeBegin, TransformBegin and ObjectBegin save, and which of them saved it.
   struct SavedState {
     GraphicsState state;
     FileLocation where;
-    bool transformOnly;
+    std::string_view opener;
   };
+  static std::string_view closerOf(std::string_view opener) {
+    return opener == "AttributeBegin"   ? "AttributeEnd"
+           : opener == "TransformBegin" ? "TransformEnd"
+                                        : "ObjectEnd";
+  }
+  // The error for `closer` (AttributeEnd, TransformEnd or ObjectEnd) when the innermost open
+  // block is not its own, as pbrt-v4 refuses mismatched nesting.
+  void requireInnermost(const Token& closer, std::string_view opener) const {
+    if (stack_.empty() || stack_.back().opener == opener) return;
+    throw InputError(closer.where, "'" + closer.text + "' while the " +
+                                       std::string(stack_.back().opener) + " at " +
+                                       stack_.back().where.str() +
+                                       " is open (mismatched nesting)");
+  }
 
   // --- tokens ---
   std::optional<Token> next() {
@@ -371,15 +389,18 @@ class Parser {
 
   // AttributeBegin saves the whole graphics state, TransformBegin only the transform.
   void attributeBegin(const Token& t) {
-    stack_.push_back({state_, t.where, t.text == "TransformBegin"});
+    stack_.push_back(
+        {state_, t.where, t.text == "TransformBegin" ? "TransformBegin" : "AttributeBegin"});
   }
 
   void attributeEnd(const Token& t) {
     const bool transformEnd = t.text == "TransformEnd";
-    if (stack_.empty() || stack_.back().transformOnly != transformEnd)
-      throw InputError(t.where, "'" + t.text + "' without a matching '" +
-                                    (transformEnd ? "TransformBegin'" : "AttributeBegin'"));
-    if (stack_.back().transformOnly)
+    const std::string_view opener = transformEnd ? "TransformBegin" : "AttributeBegin";
+    if (stack_.empty() || stack_.back().opener != opener) {
+      if (!stack_.empty() && stack_.back().opener == "ObjectBegin") requireInnermost(t, opener);
+      throw InputError(t.where, "'" + t.text + "' without a matching '" + std::string(opener) + "'");
+    }
+    if (transformEnd)
       state_.ctm = stack_.back().state.ctm;
     else
       state_ = stack_.back().state;
@@ -465,38 +486,71 @@ class Parser {
     const std::filesystem::path dir = currentDir();
     const std::string type = expectString(t, "a light type");
     ParamList params = withAttributes(parameters(), "light");
-    if (currentObject_)
-      throw InputError(t.where, "lights are not supported inside ObjectBegin/ObjectEnd");
+    if (currentObject_ && warn_)
+      warn_(t.where.str() +
+            ": warning: a LightSource inside ObjectBegin/ObjectEnd is one light, placed where it "
+            "is defined, not one per ObjectInstance (as in pbrt-v4)");
     addLight(createLight(type, params, t.where, state_.ctm, dir));
     check(params, "LightSource \"" + type + "\"");
     noteInputFile(params, dir);
   }
 
-  // --- object instances (flattened into copies of their shapes) ---
+  // --- objects and their instances (accel.h) ---
   void objectBegin(const Token& t) {
     const std::string name = expectString(t, "an object name");
-    if (currentObject_) throw InputError(t.where, "ObjectBegin inside another ObjectBegin", name);
-    if (objects_.count(name)) throw InputError(t.where, "object defined twice", name);
-    stack_.push_back({state_, t.where, false});
-    currentObject_ = &objects_[name];
-    objectWhere_ = t.where;
+    refuseNesting(t, name);
+    if (auto it = objectIndex_.find(name); it != objectIndex_.end())
+      throw InputError(t.where,
+                       "object defined twice (first at " + scene_.objects[it->second].where.str() +
+                           ")",
+                       name);
+    stack_.push_back({state_, t.where, "ObjectBegin"});
+    currentObject_ = std::uint32_t(scene_.objects.size());
+    objectIndex_.emplace(name, *currentObject_);
+    scene_.objects.push_back({name, t.where, {}});
   }
 
   void objectEnd(const Token& t) {
     if (!currentObject_) throw InputError(t.where, "ObjectEnd without ObjectBegin");
-    currentObject_ = nullptr;
+    requireInnermost(t, "ObjectBegin");
+    currentObject_.reset();
     state_ = stack_.back().state;
     stack_.pop_back();
   }
 
+  ObjectDefinition& object() { return scene_.objects[*currentObject_]; }
+
+  // ObjectBegin and ObjectInstance inside an object's definition, which pbrt-v4 refuses too.
+  void refuseNesting(const Token& t, const std::string& name) {
+    if (!currentObject_) return;
+    throw InputError(t.where,
+                     t.text + " inside the definition of object \"" + object().name +
+                         "\" (ObjectBegin at " + object().where.str() +
+                         "): objects cannot be nested",
+                     name);
+  }
+
+  // As in pbrt-v4, an instance may come before the object's definition: names are resolved
+  // after the last line (resolveInstances).
   void objectInstance(const Token& t) {
     const std::string name = expectString(t, "an object name");
-    auto it = objects_.find(name);
-    if (it == objects_.end()) throw InputError(t.where, "undefined object", name);
-    if (currentObject_) throw InputError(t.where, "ObjectInstance inside ObjectBegin", name);
-    for (const Shape& prototype : it->second)
-      scene_.shapes.push_back(transformShape(prototype, state_.ctm, t.where));
+    refuseNesting(t, name);
+    if (!state_.ctm.isAffine())
+      throw InputError(t.where, "ObjectInstance: an instance needs an affine transformation",
+                       name);
+    instanceUses_.push_back({name, state_.ctm, t.where});
   }
+
+  void resolveInstances() {
+    for (InstanceUse& use : instanceUses_) {
+      const auto it = objectIndex_.find(use.name);
+      if (it == objectIndex_.end())
+        throw InputError(use.where, "ObjectInstance of an undefined object", use.name);
+      scene_.memory.addGeometry(objectInstanceBytes(), use.where, "ObjectInstance");
+      scene_.instances.push_back({it->second, use.worldFromObject});
+    }
+  }
+
   // Participating media are not rendered: MediumInterface "" "" (no medium) is all there is.
   void medium(const Token& t) {
     bool namesAMedium = false;
@@ -557,9 +611,12 @@ class Parser {
     noteInputFile(params, dir);
     s.material = state_.material;
     if (currentObject_) {
-      if (state_.areaLight)
-        throw InputError(t.where, "area lights are not supported on object instances");
-      currentObject_->push_back(std::move(s));
+      // pbrt-v4 warns and renders such shapes without emission; so does molten.
+      if (state_.areaLight && areaLightWarned_.insert(*currentObject_).second && warn_)
+        warn_(t.where.str() + ": warning: the AreaLightSource at " + state_.areaLight->where.str() +
+              " is ignored inside ObjectBegin/ObjectEnd (object \"" + object().name +
+              "\"): shapes inside objects are not lights, as in pbrt-v4");
+      object().shapes.push_back(std::move(s));
       return;
     }
     scene_.shapes.push_back(std::move(s));
@@ -773,9 +830,15 @@ class Parser {
   std::map<std::string, Transform> coordinateSystems_;
   std::map<std::string, const Material*> namedMaterials_;
   TextureMap textures_;
-  std::map<std::string, std::vector<Shape>> objects_;
-  std::vector<Shape>* currentObject_ = nullptr;
-  FileLocation objectWhere_;
+  std::map<std::string, std::uint32_t> objectIndex_;  // by name, into scene_.objects
+  std::optional<std::uint32_t> currentObject_;        // between ObjectBegin and ObjectEnd
+  std::set<std::uint32_t> areaLightWarned_;           // objects warned about area lights
+  struct InstanceUse {
+    std::string name;
+    Transform worldFromObject;
+    FileLocation where;
+  };
+  std::vector<InstanceUse> instanceUses_;  // ObjectInstance lines, resolved after the last one
   std::set<std::string> warnedFeatures_;  // --lenient: unsupported features warned about
 };
 

@@ -42,9 +42,9 @@ Rgb PathIntegrator::shadowTransmittance(const Vec3f& origin, const Vec3f& target
     const float remaining = length(target - o) * (1 - kShadowEpsilon);
     RayHit hit;
     if (!scene_.accel->intersect(o, dir, remaining, &hit)) break;
-    const Shape& shape = scene_.shapes[hit.shape];
+    const Shape& shape = scene_.accel->shape(hit);
     if (shape.material) return {};
-    const SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, o, dir, hit.t, false);
+    const SurfaceInteraction si = scene_.accel->interaction(hit, o, dir, false);
     const bool leaving = dot(si.n, dir) > 0;
     if (shape.volume && leaving) T *= shape.volume->transmittance(length(si.p - entry));
     entered = shape.volume && !leaving ? shape.volume : nullptr;
@@ -123,9 +123,9 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       }
       break;
     }
-    const Shape& shape = scene_.shapes[hit.shape];
-    SurfaceInteraction si = shape.interaction(hit.prim, hit.u, hit.v, origin, dir, hit.t,
-                                              shape.material && shape.material->usesUv());
+    const Shape& shape = scene_.accel->shape(hit);
+    SurfaceInteraction si = scene_.accel->interaction(
+        hit, origin, dir, shape.material && shape.material->usesUv());
     const Vec3f wo = -dir;
     if (shape.volume) si.ns = glassShadingNormal(si, wo);
     distance += hit.t;
@@ -135,7 +135,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
         L += beta * shape.volume->E(origin, dir, length, sampler.get1D());
       beta *= shape.volume->transmittance(length);
     }
-    if (const Light* area = scene_.areaLight(hit.shape, hit.prim)) {
+    if (const Light* area = scene_.areaLight(hit)) {
       const Rgb Le = area->L(si, wo, sampler.get1D());
       if (!Le.isBlack()) L += beta * Le * emissionWeight(*area, si.p, si.n);
     }

@@ -45,9 +45,21 @@ SceneSummary Scene::summary() const {
   s.yResolution = data_->film.yResolution;
   s.filmFilename = data_->film.filename;
   s.samplesPerPixel = data_->sampler.samplesPerPixel;
+  const auto triangles = [](const std::deque<Shape>& shapes) {
+    std::size_t n = 0;
+    for (const Shape& shape : shapes)
+      if (std::holds_alternative<TriangleMesh>(shape.geometry)) n += shape.primitiveCount();
+    return n;
+  };
   s.shapes = data_->shapes.size();
-  for (const Shape& shape : data_->shapes)
-    if (std::holds_alternative<TriangleMesh>(shape.geometry)) s.triangles += shape.primitiveCount();
+  s.triangles = triangles(data_->shapes);
+  for (const ObjectDefinition& object : data_->objects) {
+    s.shapes += object.shapes.size();
+    s.triangles += triangles(object.shapes);
+  }
+  s.instances = data_->instances.size();
+  for (const ObjectInstance& instance : data_->instances)
+    s.instancedTriangles += triangles(data_->objects[instance.object].shapes);
   s.lights = data_->lights.size();
   s.parseSeconds = data_->parseSeconds;
   s.hashSeconds = data_->hashSeconds;

@@ -60,7 +60,9 @@ struct SceneData {
   IntegratorSettings integrator;
 
   std::vector<std::unique_ptr<Material>> materials;
-  std::deque<Shape> shapes;
+  std::deque<Shape> shapes;            // in world space
+  std::vector<ObjectDefinition> objects;  // ObjectBegin/ObjectEnd, each traced as one BVH
+  std::vector<ObjectInstance> instances;  // ObjectInstance: placements of those BVHs
   std::vector<std::unique_ptr<Light>> lights;
   std::vector<const Light*> infiniteLights;
   std::vector<std::unique_ptr<VolumeEmitter>> volumes;
@@ -82,10 +84,15 @@ struct SceneData {
   std::uint64_t sourceHash = 0;
   MemoryBudget memory;           // grids and geometry, estimated before they were read
 
-  // Index of the light emitted by primitive `prim` of shape `shape`, or nullptr.
+  // The light emitted by primitive `prim` of world shape `shape`, or nullptr.
   const Light* areaLight(std::uint32_t shape, std::uint32_t prim) const {
     const std::int64_t first = shapes[shape].firstLight;
     return first < 0 ? nullptr : lights[std::size_t(first) + prim].get();
+  }
+  // The light emitted where `hit` is, or nullptr: shapes inside objects emit none (pbrt-v4
+  // ignores their area lights too).
+  const Light* areaLight(const RayHit& hit) const {
+    return hit.instance == kNoInstance ? areaLight(hit.shape, hit.prim) : nullptr;
   }
 };
 

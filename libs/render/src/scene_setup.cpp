@@ -36,7 +36,8 @@ void hashSceneInputs(SceneData& scene, const std::string& text,
 }
 
 void buildAccel(SceneData& scene, const std::function<bool()>& stopRequested) {
-  scene.accel = std::make_unique<Accel>(scene.shapes, stopRequested);
+  scene.accel =
+      std::make_unique<Accel>(scene.shapes, scene.objects, scene.instances, stopRequested);
 }
 
 // Their total and its error go into the SceneData too; the cache key of a light is the scene's
@@ -56,7 +57,7 @@ void estimateVolumePowers(SceneData& scene, const SceneLoadOptions& options) {
   std::uint64_t geometry = 0;
   if (!lightCache.empty()) {
     cache.emplace(lightCache, options.rewriteLightCache);
-    geometry = geometryKey(scene.shapes);
+    geometry = geometryKey(scene.shapes, scene.objects, scene.instances);
   }
   double powerVariance = 0;
   for (std::size_t i = 0; i < scene.volumes.size(); ++i) {

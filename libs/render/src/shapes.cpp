@@ -330,20 +330,4 @@ Shape createShape(const std::string& type, const ParamList& params, const FileLo
   return shape;
 }
 
-Shape transformShape(const Shape& shape, const Transform& transform, const FileLocation& where) {
-  Shape out = shape;
-  out.where = where;
-  if (auto* mesh = std::get_if<TriangleMesh>(&out.geometry)) {
-    const bool reverse = mesh->flipNormals;
-    toWorld(*mesh, transform, false);
-    mesh->flipNormals = reverse != transform.swapsHandedness();
-  } else {
-    const auto& s = std::get<Sphere>(shape.geometry);
-    Sphere moved = makeSphere(s.radius, transform * Transform::translate(Vec3d(s.center)),
-                              s.reverseOrientation, where);
-    out.geometry = moved;
-  }
-  return out;
-}
-
 }  // namespace molten::render

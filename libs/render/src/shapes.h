@@ -1,5 +1,5 @@
 #pragma once
-// Shapes in world space: triangle meshes (from trianglemesh, plymesh, bilinearmesh, loopsubdiv,
+// Shapes in world space (or in an object's space, accel.h): triangle meshes (from trianglemesh, plymesh, bilinearmesh, loopsubdiv,
 // and finely tessellated disks and cylinders) and exact spheres, and the surface point a ray hit
 // on them.
 
@@ -65,8 +65,6 @@ struct Shape {
 Shape createShape(const std::string& type, const ParamList& params, const FileLocation& where,
                   const Transform& transform, bool reverseOrientation,
                   const std::filesystem::path& dir, MemoryBudget* memory = nullptr);
-// Applies an instance transform to a shape that is already in its definition's space.
-Shape transformShape(const Shape& shape, const Transform& transform, const FileLocation& where);
 
 // Reads a PLY mesh (ASCII or binary, triangles and quads) into object space.
 TriangleMesh readPly(const std::filesystem::path& file, const FileLocation& where);

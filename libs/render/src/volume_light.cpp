@@ -105,9 +105,9 @@ Rgb VolumeEmitter::interiorChain(SurfaceInteraction si, Vec3f wi, float u) const
         found ? molten::length(origin + wi * hit.t - si.p) : escapeLength(si.p, wi);
     sum += weight * E(si.p, wi, length, k == 0 ? u : chainUniform(u, 2 * k));
     // Another surface inside the glass, or an escape from an open mesh, ends the chain.
-    if (!internalEmission_ || !found || &accel_->shape(hit.shape) != shape_) break;
+    if (!internalEmission_ || !found || &accel_->shape(hit) != shape_) break;
     const Vec3f wo = -wi;
-    si = shape_->interaction(hit.prim, hit.u, hit.v, origin, wi, hit.t, false);
+    si = accel_->interaction(hit, origin, wi, false);
     if (!(dot(si.n, wo) < 0)) break;  // a face seen from its outside: not a closed interior
     const Vec3f ns = glassShadingNormal(si, wo);
     wi = reflect(wo, ns);

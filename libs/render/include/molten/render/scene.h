@@ -33,7 +33,10 @@ struct SceneSummary {
   int xResolution = 0, yResolution = 0;
   std::string filmFilename;
   int samplesPerPixel = 0;
+  // Shapes and triangles as stored: an object's once, however many instances show it.
   std::size_t shapes = 0, triangles = 0, lights = 0;
+  std::size_t instances = 0;           // ObjectInstance lines
+  std::size_t instancedTriangles = 0;  // the triangles they show, each instance counted
   // The wall time of each phase of loading, in order: parsing (meshes and grids read), the
   // content hash of the input files, the Embree BVH, the VolumeLights' face power estimation
   // (or the light cache read), the lights' preprocessing and the light sampler.
