@@ -76,13 +76,15 @@ std::vector<LightSampleContext> referencePoints() {
 
 void BM_BuildBvh(benchmark::State& state) {
   const std::vector<const Light*> all = lights();
-  std::size_t bytes = 0;
+  std::size_t bytes = 0, nodes = 0;
   for (auto _ : state) {
     BvhLightSampler sampler(all);
     bytes = sampler.memoryBytes();
+    nodes = sampler.nodeCount();
     benchmark::DoNotOptimize(bytes);
   }
   state.counters["lights"] = double(all.size());
+  state.counters["nodes"] = double(nodes);
   state.counters["MiB"] = double(bytes) / (1 << 20);
 }
 BENCHMARK(BM_BuildBvh)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();

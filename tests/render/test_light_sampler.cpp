@@ -197,19 +197,80 @@ TEST(BvhLightSampler, NonEmittingAndSingleLightsAndNoLights) {
   EXPECT_FALSE(empty->lightSampler->sample(ctx, 0.3f));
 }
 
-TEST(BvhLightSampler, IsTheDefaultWithTwoSmallNodesPerLight) {
+TEST(BvhLightSampler, IsTheDefaultWithFourChildrenPerNode) {
   const auto scene = sceneFrom(manyLightsScene("bvh"));
   const auto byDefault = sceneFrom("Camera \"perspective\"\nWorldBegin\n");
   EXPECT_EQ(byDefault->integrator.lightSampler, "bvh");
   const auto* bvh = dynamic_cast<const BvhLightSampler*>(scene->lightSampler.get());
   ASSERT_NE(bvh, nullptr);
-  EXPECT_LE(sizeof(BvhLightSampler::Node), 52u);  // decoded bounds and a child or light index
+  EXPECT_EQ(sizeof(BvhLightSampler::Node), 192u) << "four children's bounds in three cache lines";
   const std::size_t bounded = scene->lights.size() - 2;  // all but distant and infinite
-  EXPECT_EQ(bvh->nodeCount(), 2 * bounded - 1);
-  EXPECT_LE(bvh->memoryBytes(), bounded * 128);  // two nodes, a trail and a pointer per light
+  // A binary tree has bounded − 1 interior nodes, a full 4-wide one (bounded − 1) / 3.
+  EXPECT_LT(bvh->nodeCount(), bounded / 2);
+  // Less than a binary tree of 52-byte nodes: 2 × 52 bytes, a trail and a pointer per light.
+  EXPECT_LT(bvh->memoryBytes(), bounded * 120);
   EXPECT_THROW(sceneFrom("Integrator \"path\" \"string lightsampler\" \"exhaustive\"\n"
                          "Camera \"perspective\"\nWorldBegin\n"),
                InputError);
+}
+
+TEST(BvhLightSampler, AnyNumberOfLightsFillsTheNodes) {
+  // 1 to 9 point lights: a root with one to four children, partly filled nodes below it (the
+  // unused slots must never be chosen). Point lights reach every point off their position, so
+  // Σ pmf = 1 and a stratified sweep of u picks each light as often as its pmf says (up to one
+  // sweep step per child boundary on its path).
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> x(-3, 3);
+  for (int n = 1; n <= 9; ++n) {
+    std::string text = "Camera \"perspective\"\nWorldBegin\n";
+    for (int i = 0; i < n; ++i)
+      text += "LightSource \"point\" \"point3 from\" [" + std::to_string(x(rng)) + " " +
+              std::to_string(x(rng)) + " " + std::to_string(x(rng)) + "] \"rgb I\" [" +
+              std::to_string(i + 1) + " 1 1]\n";
+    const auto scene = sceneFrom(text);
+    const LightSampler& sampler = *scene->lightSampler;
+    for (const LightSampleContext& ctx : referencePoints(3, 9)) {
+      double sum = 0;
+      for (const auto& light : scene->lights) sum += sampler.pmf(ctx, *light);
+      EXPECT_NEAR(sum, 1, 1e-5) << n << " lights";
+      const int sweep = 1 << 14;
+      std::vector<int> counts(n);
+      for (int i = 0; i < sweep; ++i) {
+        const auto s = sampler.sample(ctx, (i + 0.5f) / sweep);
+        ASSERT_TRUE(s) << n << " lights";
+        ++counts[s->light->index];
+        EXPECT_EQ(s->p, sampler.pmf(ctx, *s->light));
+      }
+      for (int i = 0; i < n; ++i)
+        EXPECT_NEAR(double(counts[i]) / sweep, sampler.pmf(ctx, *scene->lights[i]), 8.0 / sweep)
+            << n << " lights, light " << i;
+    }
+  }
+}
+
+TEST(BvhLightSampler, DeepTreeOverManyFacesStaysADistribution) {
+  // 4,800 faces: six or more levels of four children, where rounding of the shares and of the
+  // remapped u compounds. Σ pmf + P(no light) = 1 as above, and every sample reports its pmf.
+  const auto scene = sceneFrom("Camera \"perspective\"\nWorldBegin\n"
+                               "AreaLightSource \"diffuse\" \"rgb L\" [1 1 1]\n" +
+                               test::sphereMesh(0, 1, 0, 1, 41, 60));
+  ASSERT_EQ(scene->lights.size(), 4800u);
+  const LightSampler& sampler = *scene->lightSampler;
+  const int sweep = 1 << 17;
+  for (const LightSampleContext& ctx : referencePoints(6, 10)) {
+    double sum = 0;
+    for (const auto& light : scene->lights) sum += sampler.pmf(ctx, *light);
+    int dead = 0, mismatches = 0;
+    for (int i = 0; i < sweep; ++i) {
+      const auto s = sampler.sample(ctx, (i + 0.5f) / sweep);
+      if (!s)
+        ++dead;
+      else if (s->p != sampler.pmf(ctx, *s->light))
+        ++mismatches;
+    }
+    EXPECT_NEAR(sum + double(dead) / sweep, 1, 2e-4) << "at " << ctx.p.x << " " << ctx.p.y;
+    EXPECT_EQ(mismatches, 0);
+  }
 }
 
 TEST(LightSamplers, UniformAndPowerPmfsSumToOneAndMatchTheirSamples) {

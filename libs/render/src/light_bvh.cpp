@@ -1,9 +1,10 @@
 #include "light_bvh.h"
 
-#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
+#include <experimental/simd>
 #include <limits>
 
 namespace molten::render {
@@ -12,7 +13,9 @@ namespace {
 constexpr std::uint64_t kInfiniteLight = ~std::uint64_t(0);  // trails_ entries that are no trail
 constexpr std::uint64_t kNotSampled = ~std::uint64_t(0) - 1;
 constexpr int kBuckets = 12;
-constexpr int kMaxSahDepth = 40;  // below it, median splits: depth < 64 bits of trail for 2^24 lights
+// Levels of SAH splits; below them, median splits, which quarter the lights at every level:
+// at most 32 levels, so 64 bits of trail, for up to 2^24 lights.
+constexpr int kMaxSahDepth = 20;
 constexpr std::uint32_t kParallelBuild = 4096;  // subtrees at least this large build in parallel
 // Extra angle (radians) added to a compact node's normal cone beyond the axis' quantization
 // error, for the rounding of the cone unions computed in float during the build.
@@ -24,14 +27,6 @@ float safeAcos(float c) { return std::acos(std::clamp(c, -1.f, 1.f)); }
 float angleBetween(const Vec3f& a, const Vec3f& b) {
   if (dot(a, b) < 0) return kPi - 2 * std::asin(std::min(1.f, length(a + b) / 2));
   return 2 * std::asin(std::min(1.f, length(b - a) / 2));
-}
-
-// cos(max(0, θa − θb)) and sin(max(0, θa − θb)) from the angles' sines and cosines.
-float cosSubClamped(float sinA, float cosA, float sinB, float cosB) {
-  return cosA > cosB ? 1 : cosA * cosB + sinA * sinB;
-}
-float sinSubClamped(float sinA, float cosA, float sinB, float cosB) {
-  return cosA > cosB ? 0 : sinA * cosB - cosA * sinB;
 }
 
 // The smallest cone around two cones of directions given by axis and half angle (pbrt-v4's
@@ -100,10 +95,10 @@ float evaluateCost(const BuildBounds& b, const Bounds3f& nodeBounds, int dim) {
   if (!(b.phi > 0)) return 0;  // no lights
   const float cosThetaO = std::cos(b.thetaO), sinThetaO = std::sin(b.thetaO);
   const float thetaW = std::min(b.thetaO + b.thetaE, kPi);
-  const float mOmega = 2 * kPi * (1 - cosThetaO) +
-                       kPi / 2 *
-                           (2 * thetaW * sinThetaO - std::cos(b.thetaO - 2 * thetaW) -
-                            2 * b.thetaO * sinThetaO + cosThetaO);
+  const float mOmega =
+      2 * kPi * (1 - cosThetaO) + kPi / 2 *
+                                      (2 * thetaW * sinThetaO - std::cos(b.thetaO - 2 * thetaW) -
+                                       2 * b.thetaO * sinThetaO + cosThetaO);
   const Vec3f d = nodeBounds.hi - nodeBounds.lo;
   const float kr = d[dim] > 0 ? maxComponent(d) / d[dim] : 1;
   return b.phi * mOmega * kr * surfaceArea(b.bounds);
@@ -150,37 +145,147 @@ float dequantizeBound(std::uint16_t q, float lo, float hi) {
 
 }  // namespace
 
-float BvhLightSampler::NodeBounds::importance(const Vec3f& p, const Vec3f& n) const {
-  const float d2 = lengthSquared(p - center);
-  // Inside the bounding sphere every direction and distance down to 0 is possible; the
-  // distance is clamped to the radius (pbrt-v4 clamps too), so importance stays finite.
-  if (d2 <= radius2) return std::min(phi / std::max(radius2, std::numeric_limits<float>::min()),
-                                     std::numeric_limits<float>::max());
-  const Vec3f wi = (p - center) / std::sqrt(d2);
-  float cosThetaW = dot(w, wi);
-  if (twoSided) cosThetaW = std::fabs(cosThetaW);
-  const float sinThetaW = safeSqrt(1 - sqr(cosThetaW));
-  // The cone of directions from the centre that the bounds subtend around p: half angle θb.
-  const float cosThetaB = safeSqrt(1 - radius2 / d2), sinThetaB = std::sqrt(radius2 / d2);
-  // θ' = max(0, θw − θo − θb): the smallest angle between an emitter normal and p.
-  const float cosThetaX = cosSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
-  const float sinThetaX = sinSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
-  const float cosThetaP = cosSubClamped(sinThetaX, cosThetaX, sinThetaB, cosThetaB);
-  if (cosThetaP <= cosThetaE) return 0;
-  float result = phi * cosThetaP / d2;
-  if (n.x != 0 || n.y != 0 || n.z != 0) {  // on a surface: the largest |cos θi| too
-    const float cosThetaI = absDot(wi, n);
-    const float sinThetaI = safeSqrt(1 - sqr(cosThetaI));
-    result *= cosSubClamped(sinThetaI, cosThetaI, sinThetaB, cosThetaB);
-  }
-  return std::max(result, 0.f);
-}
-
 struct BvhLightSampler::BuildItem {
   BuildBounds bounds;
   Vec3f centroid;
   std::uint32_t light;  // in lights_
 };
+
+namespace {
+
+using BuildItem = BvhLightSampler::BuildItem;
+using Node = BvhLightSampler::Node;
+constexpr int kWidth = BvhLightSampler::kWidth;
+
+// Splits items in two (pbrt-v4's split: the cheapest of kBuckets − 1 planes along each axis, a
+// surface area and orientation heuristic; median splits deep down or when every centroid
+// coincides) and returns the size of the first part, 0 < size < count.
+std::uint32_t split(BuildItem* items, std::uint32_t count, int depth) {
+  Bounds3f bounds, centroids;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    bounds.extend(items[i].bounds.bounds);
+    centroids.extend(items[i].centroid);
+  }
+  std::uint32_t mid = count / 2;
+  int bestDim = -1, bestSplit = 0;
+  const Vec3f extent = centroids.hi - centroids.lo;
+  if (depth < kMaxSahDepth) {
+    float bestCost = std::numeric_limits<float>::infinity();
+    for (int dim = 0; dim < 3; ++dim) {
+      if (!(extent[dim] > 0)) continue;
+      BuildBounds buckets[kBuckets];
+      for (std::uint32_t i = 0; i < count; ++i) {
+        const int b =
+            std::min(kBuckets - 1,
+                     int(kBuckets * ((items[i].centroid[dim] - centroids.lo[dim]) / extent[dim])));
+        extend(buckets[b], items[i].bounds);
+      }
+      BuildBounds above[kBuckets];  // above[k]: union of buckets k..
+      above[kBuckets - 1] = buckets[kBuckets - 1];
+      for (int k = kBuckets - 2; k >= 0; --k) {
+        above[k] = buckets[k];
+        extend(above[k], above[k + 1]);
+      }
+      BuildBounds below;
+      for (int plane = 1; plane < kBuckets; ++plane) {
+        extend(below, buckets[plane - 1]);
+        if (!(below.phi > 0 && above[plane].phi > 0)) continue;  // one side empty
+        const float cost =
+            evaluateCost(below, bounds, dim) + evaluateCost(above[plane], bounds, dim);
+        if (cost > 0 && cost < bestCost) bestCost = cost, bestDim = dim, bestSplit = plane;
+      }
+    }
+  }
+  if (bestDim >= 0) {
+    BuildItem* middle = std::partition(items, items + count, [&](const BuildItem& item) {
+      const int b = std::min(
+          kBuckets - 1,
+          int(kBuckets * ((item.centroid[bestDim] - centroids.lo[bestDim]) / extent[bestDim])));
+      return b < bestSplit;
+    });
+    mid = std::uint32_t(middle - items);
+  }
+  if (bestDim < 0 || mid == 0 || mid == count) {
+    mid = count / 2;
+    const int dim = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+    std::nth_element(
+        items, items + mid, items + count,
+        [&](const BuildItem& a, const BuildItem& b) { return a.centroid[dim] < b.centroid[dim]; });
+  }
+  return mid;
+}
+
+namespace stdx = std::experimental;
+using Lanes = stdx::simd<float, stdx::simd_abi::deduce_t<float, kWidth>>;  // one per child
+
+inline Lanes load(const float* values) { return Lanes(values, stdx::vector_aligned); }
+
+// cos(max(0, θa − θb)) and sin(max(0, θa − θb)) from the angles' sines and cosines.
+// (inline: GCC at -O2 otherwise calls them, a twentieth of a sample + pmf)
+inline Lanes cosSubClamped(const Lanes& sinA, const Lanes& cosA, const Lanes& sinB,
+                           const Lanes& cosB) {
+  Lanes c = cosA * cosB + sinA * sinB;
+  stdx::where(cosA > cosB, c) = 1.f;
+  return c;
+}
+inline Lanes sinSubClamped(const Lanes& sinA, const Lanes& cosA, const Lanes& sinB,
+                           const Lanes& cosB) {
+  Lanes s = sinA * cosB - cosA * sinB;
+  stdx::where(cosA > cosB, s) = 0.f;
+  return s;
+}
+inline Lanes sinFromCos(const Lanes& c) { return stdx::sqrt(stdx::max(Lanes(0.f), 1.f - c * c)); }
+
+// Per child of `node`, an upper bound of phi·cos θ'/d² · |cos θi| over its emitters seen from
+// p (surface normal n, or zero off surfaces): zero only where none of them can reach p. Returns
+// the sum, in double so that children with the clamped importance of a point inside their
+// bounds do not add up to infinity.
+double childImportances(const Node& node, const LightSampleContext& ctx, float* importance) {
+  const Lanes dx = ctx.p.x - load(node.centerX), dy = ctx.p.y - load(node.centerY),
+              dz = ctx.p.z - load(node.centerZ);
+  const Lanes d2 = dx * dx + dy * dy + dz * dz;
+  const Lanes invD = 1.f / stdx::sqrt(d2);
+  const Lanes wiX = dx * invD, wiY = dy * invD, wiZ = dz * invD;
+  const Lanes signedPhi = load(node.phi), phi = stdx::abs(signedPhi);
+  Lanes cosThetaW = load(node.wX) * wiX + load(node.wY) * wiY + load(node.wZ) * wiZ;
+  stdx::where(signedPhi < 0.f, cosThetaW) = stdx::abs(cosThetaW);  // two-sided
+  const Lanes sinThetaW = sinFromCos(cosThetaW);
+  // The cone of directions from the centre that the bounds subtend around p: half angle θb.
+  const Lanes radius = load(node.radius);
+  const Lanes sinThetaB = radius * invD, cosThetaB = sinFromCos(sinThetaB);
+  // θ' = max(0, θw − θo − θb): the smallest angle between an emitter normal and p.
+  const Lanes cosThetaO = load(node.cosThetaO), sinThetaO = load(node.sinThetaO);
+  const Lanes cosThetaX = cosSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
+  const Lanes sinThetaX = sinSubClamped(sinThetaW, cosThetaW, sinThetaO, cosThetaO);
+  const Lanes cosThetaP = cosSubClamped(sinThetaX, cosThetaX, sinThetaB, cosThetaB);
+  Lanes result = phi * cosThetaP * (invD * invD);
+  if (ctx.n.x != 0 || ctx.n.y != 0 || ctx.n.z != 0) {  // on a surface: the largest |cos θi| too
+    const Lanes cosThetaI = stdx::abs(wiX * ctx.n.x + wiY * ctx.n.y + wiZ * ctx.n.z);
+    result *= cosSubClamped(sinFromCos(cosThetaI), cosThetaI, sinThetaB, cosThetaB);
+  }
+  result = stdx::max(result, Lanes(0.f));
+  stdx::where(cosThetaP <= load(node.cosThetaE), result) = 0.f;
+  // Inside the bounding sphere every direction and distance down to 0 is possible; the
+  // distance is clamped to the radius (pbrt-v4 clamps too), so importance stays finite. The
+  // lanes computed above are meaningless (NaN where p is the centre) and replaced.
+  const Lanes radius2 = radius * radius;
+  const auto inside = d2 <= radius2;
+  if (stdx::any_of(inside))
+    stdx::where(inside, result) =
+        stdx::min(phi / stdx::max(radius2, Lanes(std::numeric_limits<float>::min())),
+                  Lanes(std::numeric_limits<float>::max()));
+  result.copy_to(importance, stdx::vector_aligned);
+  double total = 0;
+  for (int k = 0; k < kWidth; ++k) total += importance[k];
+  return total;
+}
+
+// The probability of descending to child `k` (sample() and pmf() share it bit for bit).
+float share(const float* importance, int k, double total) {
+  return float(double(importance[k]) / total);
+}
+
+}  // namespace
 
 BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
   std::size_t maxIndex = 0;
@@ -194,7 +299,7 @@ BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
       infinite_.push_back(light);
       trails_[light->index] = kInfiniteLight;
     } else if (b->phi > 0) {
-      const BuildBounds bb{b->bounds, b->phi, b->w, safeAcos(b->cosThetaO), safeAcos(b->cosThetaE),
+      const BuildBounds bb{b->bounds,  b->phi, b->w, safeAcos(b->cosThetaO), safeAcos(b->cosThetaE),
                            b->twoSided};
       items.push_back({bb, (b->bounds.lo + b->bounds.hi) * 0.5f, std::uint32_t(lights_.size())});
       lights_.push_back(light);
@@ -202,135 +307,93 @@ BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
     }
   }
   if (items.empty()) return;
-  nodes_.resize(2 * items.size() - 1);
-  build(items.data(), std::uint32_t(items.size()), 0, 0, 0);
+  // Every node has at least two children, except a root over a single light.
+  nodes_.resize(std::max<std::size_t>(1, items.size() - 1));
+  std::atomic<std::uint32_t> nodesUsed = 1;
+  build(items.data(), std::uint32_t(items.size()), 0, 0, 0, nodesUsed);
+  nodes_.resize(nodesUsed);
+  nodes_.shrink_to_fit();
 }
 
-BvhLightSampler::BuildBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count, std::uint32_t nodeIndex,
-                                   std::uint64_t trail, int depth) {
-  if (count == 1) {
-    nodes_[nodeIndex] = {rounded(items[0].bounds), items[0].light, 1};
-    trails_[lights_[items[0].light]->index] = trail;
-    return items[0].bounds;
+BvhLightSampler::BuildBounds BvhLightSampler::build(BuildItem* items, std::uint32_t count,
+                                                    std::uint32_t nodeIndex, std::uint64_t trail,
+                                                    int depth,
+                                                    std::atomic<std::uint32_t>& nodesUsed) {
+  // Up to kWidth children: binary splits of the part with the most lights until there are
+  // kWidth parts or only single lights (a binary tree collapsed by expanding its largest
+  // children). Part k is items [begin[k], begin[k + 1]).
+  std::uint32_t begin[kWidth + 1] = {0, count};
+  int parts = 1;
+  while (parts < kWidth) {
+    int largest = 0;
+    for (int k = 1; k < parts; ++k)
+      if (begin[k + 1] - begin[k] > begin[largest + 1] - begin[largest]) largest = k;
+    const std::uint32_t size = begin[largest + 1] - begin[largest];
+    if (size < 2) break;
+    std::copy_backward(begin + largest + 1, begin + parts + 1, begin + parts + 2);
+    begin[largest + 1] = begin[largest] + split(items + begin[largest], size, depth);
+    ++parts;
   }
-  Bounds3f bounds, centroids;
-  for (std::uint32_t i = 0; i < count; ++i) {
-    bounds.extend(items[i].bounds.bounds);
-    centroids.extend(items[i].centroid);
-  }
-  // pbrt-v4's split: the cheapest of kBuckets − 1 planes along each axis (a surface area and
-  // orientation heuristic); median splits deep down or when every centroid coincides.
-  std::uint32_t mid = count / 2;
-  int bestDim = -1, bestSplit = 0;
-  const Vec3f extent = centroids.hi - centroids.lo;
-  if (depth < kMaxSahDepth) {
-    float bestCost = std::numeric_limits<float>::infinity();
-    for (int dim = 0; dim < 3; ++dim) {
-      if (!(extent[dim] > 0)) continue;
-      BuildBounds buckets[kBuckets];
-      for (std::uint32_t i = 0; i < count; ++i) {
-        const int b = std::min(
-            kBuckets - 1,
-            int(kBuckets * ((items[i].centroid[dim] - centroids.lo[dim]) / extent[dim])));
-        extend(buckets[b], items[i].bounds);
-      }
-      BuildBounds above[kBuckets];  // above[k]: union of buckets k..
-      above[kBuckets - 1] = buckets[kBuckets - 1];
-      for (int k = kBuckets - 2; k >= 0; --k) {
-        above[k] = buckets[k];
-        extend(above[k], above[k + 1]);
-      }
-      BuildBounds below;
-      for (int split = 1; split < kBuckets; ++split) {
-        extend(below, buckets[split - 1]);
-        if (!(below.phi > 0 && above[split].phi > 0)) continue;  // one side empty
-        const float cost = evaluateCost(below, bounds, dim) + evaluateCost(above[split], bounds, dim);
-        if (cost > 0 && cost < bestCost) bestCost = cost, bestDim = dim, bestSplit = split;
-      }
+  std::uint32_t child[kWidth] = {};
+  for (int k = 0; k < parts; ++k)
+    child[k] = begin[k + 1] - begin[k] == 1 ? kLeaf | items[begin[k]].light : nodesUsed++;
+  BuildBounds bounds[kWidth];
+  auto buildPart = [&](int k) {
+    const std::uint64_t slotTrail = trail | (std::uint64_t(k) << (depth * kLevelBits));
+    if (child[k] & kLeaf) {
+      bounds[k] = items[begin[k]].bounds;
+      trails_[lights_[items[begin[k]].light]->index] = slotTrail;
+    } else {
+      bounds[k] = build(items + begin[k], begin[k + 1] - begin[k], child[k], slotTrail, depth + 1,
+                        nodesUsed);
     }
-  }
-  if (bestDim >= 0) {
-    BuildItem* middle = std::partition(items, items + count, [&](const BuildItem& item) {
-      const int b = std::min(
-          kBuckets - 1, int(kBuckets * ((item.centroid[bestDim] - centroids.lo[bestDim]) /
-                                        extent[bestDim])));
-      return b < bestSplit;
-    });
-    mid = std::uint32_t(middle - items);
-  }
-  if (bestDim < 0 || mid == 0 || mid == count) {
-    mid = count / 2;
-    const int dim = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
-    std::nth_element(items, items + mid, items + count, [&](const BuildItem& a, const BuildItem& b) {
-      return a.centroid[dim] < b.centroid[dim];
-    });
-  }
-  // A subtree of m lights has 2m − 1 nodes, so the second child's index is known up front.
-  const std::uint32_t second = nodeIndex + 2 * mid;
-  BuildBounds left, right;
-  auto buildLeft = [&] { left = build(items, mid, nodeIndex + 1, trail, depth + 1); };
-  auto buildRight = [&] {
-    right = build(items + mid, count - mid, second, trail | (std::uint64_t(1) << depth), depth + 1);
   };
   if (count >= kParallelBuild)
-    tbb::parallel_invoke(buildLeft, buildRight);
+    tbb::parallel_for(0, parts, buildPart);
   else
-    buildLeft(), buildRight();
-  extend(left, right);
-  nodes_[nodeIndex] = {rounded(left), second, 0};
-  return left;
+    for (int k = 0; k < parts; ++k) buildPart(k);
+  BuildBounds all;
+  for (int k = 0; k < parts; ++k) {
+    setChild(nodes_[nodeIndex], k, bounds[k], child[k]);
+    extend(all, bounds[k]);
+  }
+  return all;
 }
 
-BvhLightSampler::NodeBounds BvhLightSampler::rounded(const BuildBounds& b) const {
+void BvhLightSampler::setChild(Node& node, int slot, const BuildBounds& b,
+                               std::uint32_t child) const {
   // pbrt-v4's node layout: 16-bit bounds relative to the root's, an octahedral axis and 15-bit
-  // cosines, all rounded outward so that a node's importance never drops below its lights'.
-  struct {
-    float phi = 0;
-    std::uint16_t w[2] = {0, 0};
-    std::uint16_t cosThetaO = 0, cosThetaE = 0;  // top bit of cosThetaO: two-sided
-    std::uint16_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  } c;
-  c.phi = b.phi;
-  encodeOctahedral(b.w, c.w);
+  // cosines, all rounded outward so that a child's importance never drops below its lights'.
+  std::uint16_t w[2];
+  encodeOctahedral(b.w, w);
+  const Vec3f axis = decodeOctahedral(w);
   // Widen the normal cone by the angle the axis moved in quantization.
-  const float thetaO = b.thetaO + angleBetween(b.w, decodeOctahedral(c.w)) + kConeMargin;
-  c.cosThetaO = std::uint16_t(quantizeCosDown(thetaO >= kPi ? -1.f : std::cos(thetaO)) |
-                              (b.twoSided ? 0x8000 : 0));
-  c.cosThetaE = quantizeCosDown(b.thetaE >= kPi ? -1.f : std::cos(b.thetaE));
-  for (int i = 0; i < 3; ++i) {
-    const float extent = allBounds_.hi[i] - allBounds_.lo[i];
-    if (!(extent > 0)) continue;  // every coordinate is lo = hi
-    const float lo = (b.bounds.lo[i] - allBounds_.lo[i]) / extent * 65535;
-    const float hi = (b.bounds.hi[i] - allBounds_.lo[i]) / extent * 65535;
-    c.lo[i] = std::uint16_t(std::clamp(std::floor(lo) - 1, 0.f, 65535.f));
-    c.hi[i] = std::uint16_t(std::clamp(std::ceil(hi) + 1, 0.f, 65535.f));
-  }
+  const float thetaO = b.thetaO + angleBetween(b.w, axis) + kConeMargin;
+  const float cosThetaO = dequantizeCos(quantizeCosDown(thetaO >= kPi ? -1.f : std::cos(thetaO)));
   Bounds3f box;
   for (int i = 0; i < 3; ++i) {
-    box.lo[i] = dequantizeBound(c.lo[i], allBounds_.lo[i], allBounds_.hi[i]);
-    box.hi[i] = dequantizeBound(c.hi[i], allBounds_.lo[i], allBounds_.hi[i]);
+    const float extent = allBounds_.hi[i] - allBounds_.lo[i];
+    if (!(extent > 0)) {  // every coordinate is lo = hi
+      box.lo[i] = box.hi[i] = allBounds_.lo[i];
+      continue;
+    }
+    const float lo = (b.bounds.lo[i] - allBounds_.lo[i]) / extent * 65535;
+    const float hi = (b.bounds.hi[i] - allBounds_.lo[i]) / extent * 65535;
+    box.lo[i] = dequantizeBound(std::uint16_t(std::clamp(std::floor(lo) - 1, 0.f, 65535.f)),
+                                allBounds_.lo[i], allBounds_.hi[i]);
+    box.hi[i] = dequantizeBound(std::uint16_t(std::clamp(std::ceil(hi) + 1, 0.f, 65535.f)),
+                                allBounds_.lo[i], allBounds_.hi[i]);
   }
-  NodeBounds n;
-  n.center = (box.lo + box.hi) * 0.5f;
-  n.radius2 = lengthSquared(box.hi - box.lo) / 4;
-  n.w = decodeOctahedral(c.w);
-  n.phi = c.phi;
-  n.cosThetaO = dequantizeCos(c.cosThetaO & 0x7fff);
-  n.sinThetaO = safeSqrt(1 - sqr(n.cosThetaO));
-  n.cosThetaE = dequantizeCos(c.cosThetaE);
-  n.twoSided = (c.cosThetaO & 0x8000) != 0;
-  return n;
-}
-
-float BvhLightSampler::importance(const Node& node, const LightSampleContext& ctx) const {
-  return node.bounds.importance(ctx.p, ctx.n);
-}
-
-float BvhLightSampler::firstChildProbability(std::uint32_t node,
-                                             const LightSampleContext& ctx) const {
-  const double i0 = importance(nodes_[node + 1], ctx);
-  const double i1 = importance(nodes_[nodes_[node].childOrLight], ctx);
-  return i0 + i1 > 0 ? float(i0 / (i0 + i1)) : -1.f;  // −1: neither child reaches ctx
+  const Vec3f center = (box.lo + box.hi) * 0.5f;
+  node.centerX[slot] = center.x, node.centerY[slot] = center.y, node.centerZ[slot] = center.z;
+  node.radius[slot] = length(box.hi - box.lo) / 2;
+  node.wX[slot] = axis.x, node.wY[slot] = axis.y, node.wZ[slot] = axis.z;
+  node.phi[slot] = b.twoSided ? -b.phi : b.phi;
+  node.cosThetaO[slot] = cosThetaO;
+  node.sinThetaO[slot] = safeSqrt(1 - sqr(cosThetaO));
+  node.cosThetaE[slot] =
+      dequantizeCos(quantizeCosDown(b.thetaE >= kPi ? -1.f : std::cos(b.thetaE)));
+  node.child[slot] = child;
 }
 
 float BvhLightSampler::pInfinite() const {
@@ -345,26 +408,31 @@ std::optional<SampledLight> BvhLightSampler::sample(const LightSampleContext& ct
     return SampledLight{infinite_[i], pInf / float(infinite_.size())};
   }
   if (nodes_.empty()) return std::nullopt;
-  u = std::min((u - pInf) / (1 - pInf), kOneMinusEpsilon);
+  constexpr double kBelowOne = 0x1.fffffffffffffp-1;
+  double v = std::min(double(u - pInf) / (1 - pInf), kBelowOne);  // remapped at every level
   float pmf = 1 - pInf;
   std::uint32_t node = 0;
-  if (nodes_[0].isLeaf) {
-    if (!(importance(nodes_[0], ctx) > 0)) return std::nullopt;
-  }
-  while (!nodes_[node].isLeaf) {
-    const float p0 = firstChildProbability(node, ctx);
-    if (p0 < 0) return std::nullopt;
-    if (u < p0) {
-      u = std::min(u / p0, kOneMinusEpsilon);
-      pmf *= p0;
-      node = node + 1;
-    } else {
-      u = std::min((u - p0) / (1 - p0), kOneMinusEpsilon);
-      pmf *= 1 - p0;
-      node = nodes_[node].childOrLight;
+  for (;;) {
+    alignas(64) float importance[kWidth];
+    const double total = childImportances(nodes_[node], ctx, importance);
+    if (!(total > 0)) return std::nullopt;  // no light below reaches ctx
+    // The child whose share of [0, total) holds v·total (the last reachable one if rounding
+    // puts v·total past them all).
+    const double target = v * total;
+    double below = 0;
+    int chosen = 0;
+    for (int k = 0; k < kWidth; ++k) {
+      if (!(importance[k] > 0)) continue;
+      chosen = k;
+      if (target < below + importance[k]) break;
+      below += importance[k];
     }
+    pmf *= share(importance, chosen, total);
+    const std::uint32_t child = nodes_[node].child[chosen];
+    if (child & kLeaf) return SampledLight{lights_[child & ~kLeaf], pmf};
+    v = std::clamp((target - below) / importance[chosen], 0.0, kBelowOne);
+    node = child;
   }
-  return SampledLight{lights_[nodes_[node].childOrLight], pmf};
 }
 
 float BvhLightSampler::pmf(const LightSampleContext& ctx, const Light& light) const {
@@ -374,20 +442,17 @@ float BvhLightSampler::pmf(const LightSampleContext& ctx, const Light& light) co
   if (trail == kNotSampled) return 0;
   float pmf = 1 - pInfinite();
   std::uint32_t node = 0;
-  if (nodes_[0].isLeaf) return importance(nodes_[0], ctx) > 0 ? pmf : 0;
-  while (!nodes_[node].isLeaf) {
-    const float p0 = firstChildProbability(node, ctx);
-    if (p0 < 0) return 0;
-    if ((trail & 1) == 0) {
-      pmf *= p0;
-      node = node + 1;
-    } else {
-      pmf *= 1 - p0;
-      node = nodes_[node].childOrLight;
-    }
-    trail >>= 1;
+  for (;;) {
+    alignas(64) float importance[kWidth];
+    const double total = childImportances(nodes_[node], ctx, importance);
+    const int k = int(trail & (kWidth - 1));
+    if (!(importance[k] > 0)) return 0;
+    pmf *= share(importance, k, total);
+    const std::uint32_t child = nodes_[node].child[k];
+    if (child & kLeaf) return pmf;
+    node = child;
+    trail >>= kLevelBits;
   }
-  return pmf;
 }
 
 std::size_t BvhLightSampler::memoryBytes() const {
