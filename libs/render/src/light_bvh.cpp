@@ -307,7 +307,9 @@ BvhLightSampler::BvhLightSampler(std::vector<const Light*> lights) {
     }
   }
   if (items.empty()) return;
-  // Every node has at least two children, except a root over a single light.
+  // Every node has at least two children, except a root over a single light. Node indices come
+  // from a shared counter, so their order depends on the parallel build's scheduling; the tree,
+  // and so every probability, does not.
   nodes_.resize(std::max<std::size_t>(1, items.size() - 1));
   std::atomic<std::uint32_t> nodesUsed = 1;
   build(items.data(), std::uint32_t(items.size()), 0, 0, 0, nodesUsed);
