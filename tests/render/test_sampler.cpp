@@ -137,22 +137,27 @@ TEST(Sampler, SmoothIntegralsConvergeFasterThanIndependentSampling) {
 
 TEST(Sampler, SobolMatricesAreJoeKuos) {
   // Dimension 0 is van der Corput's sequence; dimension 1 has primitive polynomial x + 1.
-  // (The samplers evaluate these two from their recurrences, not from the matrices.)
+  // (The samplers evaluate these two without the matrices: the reversed index, and
+  // sobol1Reversed, checked below against the matrix on 64-bit indices.)
   std::uint32_t d = 1u << 31;
   for (int k = 0; k < 64; ++k) {
     EXPECT_EQ(sobolMatrix(0)[k], k < 32 ? 1u << (31 - k) : 0u) << k;
     EXPECT_EQ(sobolMatrix(1)[k], d) << k;
     d ^= d >> 1;
   }
-  // Every dimension's first 2^10 points fall one in each interval of length 2^-10, and
-  // dimensions 0 and 1 form a (0,2)-sequence: one point in each elementary interval of area
-  // 2^-10 of every shape.
-  auto point = [](std::uint32_t index, int dimension) {
+  auto point = [](std::uint64_t index, int dimension) {
     std::uint32_t v = 0;
     for (int k = 0; index; index >>= 1, ++k)
       if (index & 1) v ^= sobolMatrix(dimension)[k];
     return v;
   };
+  for (std::uint64_t i = 0; i < 4096; ++i) {
+    const std::uint64_t index = i < 64 ? std::uint64_t(1) << i : mixBits(i) >> (i % 64);
+    ASSERT_EQ(reverseBits32(sobol1Reversed(index)), point(index, 1)) << std::hex << index;
+  }
+  // Every dimension's first 2^10 points fall one in each interval of length 2^-10, and
+  // dimensions 0 and 1 form a (0,2)-sequence: one point in each elementary interval of area
+  // 2^-10 of every shape.
   for (int dimension = 0; dimension < kSobolDimensions; ++dimension) {
     std::set<std::uint32_t> intervals;
     for (std::uint32_t i = 0; i < 1024; ++i) intervals.insert(point(i, dimension) >> 22);

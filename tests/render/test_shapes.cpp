@@ -1,8 +1,11 @@
 // pbrt-v4's disk, cylinder and loopsubdiv shapes against closed forms: areas, ray hits,
-// orientation, a disk light's power and irradiance, and Loop subdivision's limit surface.
+// orientation, a disk light's power and irradiance, and Loop subdivision's limit surface; the
+// ray origins' one-float steps against std::nextafter.
 
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <cfloat>
 #include <cmath>
 #include <random>
 
@@ -51,6 +54,29 @@ const double kAreaShortfall = std::pow(2 * M_PI / 512, 2) / 6;
 const double kRadialDeviation = 1 - std::cos(M_PI / 512);
 
 }  // namespace
+
+TEST(Shapes, RayOffsetsStepOneFloatAsNextafterDoes) {
+  // The ray origin's offset steps by bits; it must agree with std::nextafter everywhere,
+  // across zero, denormals, the largest float and the infinities.
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> values = {0.f, -0.f, inf, -inf, FLT_MAX, -FLT_MAX, FLT_MIN, -FLT_MIN,
+                               std::numeric_limits<float>::denorm_min(), 1.f, -1.f, 1e-38f};
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::uint32_t> bits;
+  for (int i = 0; i < 10000; ++i) values.push_back(std::bit_cast<float>(bits(rng)));
+  for (float v : values) {
+    if (std::isnan(v)) {
+      EXPECT_TRUE(std::isnan(nextFloatUp(v)) && std::isnan(nextFloatDown(v)));
+      continue;
+    }
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(nextFloatUp(v)),
+              std::bit_cast<std::uint32_t>(std::nextafter(v, inf)))
+        << v;
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(nextFloatDown(v)),
+              std::bit_cast<std::uint32_t>(std::nextafter(v, -inf)))
+        << v;
+  }
+}
 
 TEST(Shapes, DiskAndCylinderAreasMatchClosedForms) {
   const Scene scene = sceneOf(

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -40,12 +41,15 @@ constexpr float gamma(int n) {
   return (n * e) / (1 - n * e);
 }
 
+// std::nextafter toward +inf and -inf, on the bits: every ray spawn takes up to three, and the
+// library call cost more than the rest of the offset.
 inline float nextFloatUp(float v) {
-  return std::nextafter(v, std::numeric_limits<float>::infinity());
+  if (std::isnan(v) || v == std::numeric_limits<float>::infinity()) return v;
+  if (v == 0) return std::numeric_limits<float>::denorm_min();  // from -0 too
+  const std::uint32_t bits = std::bit_cast<std::uint32_t>(v);
+  return std::bit_cast<float>(v > 0 ? bits + 1 : bits - 1);
 }
-inline float nextFloatDown(float v) {
-  return std::nextafter(v, -std::numeric_limits<float>::infinity());
-}
+inline float nextFloatDown(float v) { return -nextFloatUp(-v); }
 
 // Moves a surface point off its surface along the geometric normal, past the point's rounding
 // error, to the side that `w` points to, so a ray spawned there cannot re-hit the same surface.

@@ -11,6 +11,9 @@ namespace {
 
 int ceilLog2(std::uint32_t n) { return n <= 1 ? 0 : 32 - std::countl_zero(n - 1); }
 
+// zsobol's scramble seeds are tabulated for the dimensions of paths up to about 30 bounces.
+constexpr std::uint64_t kZSobolTabulatedDimensions = 256;
+
 // The first kHaltonDimensions primes: Halton dimension d is the radical inverse in base prime d.
 // Dimensions past them wrap around to dimension 2 (as pbrt-v4 does past its 1000 primes).
 constexpr int kHaltonDimensions = 256;
@@ -71,30 +74,9 @@ std::uint32_t scramble(std::uint32_t v, std::uint32_t seed, Randomization r) {
   return v;
 }
 
-// Sobol' dimension 1 (primitive polynomial x + 1) byte by byte: kSobol1Bytes[b][v] is the XOR
-// of the direction numbers of the set bits of byte value v at byte b of the index.
-constexpr std::array<std::array<std::uint32_t, 256>, 8> kSobol1Bytes = [] {
-  std::array<std::uint32_t, 64> direction{};
-  std::uint32_t d = 1u << 31;
-  for (auto& v : direction) {
-    v = d;
-    d ^= d >> 1;
-  }
-  std::array<std::array<std::uint32_t, 256>, 8> table{};
-  for (std::size_t b = 0; b < 8; ++b)
-    for (std::size_t v = 0; v < 256; ++v)
-      for (std::size_t k = 0; k < 8; ++k)
-        if (v >> k & 1) table[b][v] ^= direction[8 * b + k];
-  return table;
-}();
-
 std::uint32_t sobolBits(std::uint64_t index, int dimension) {
   if (dimension == 0) return reverseBits32(std::uint32_t(index));
-  if (dimension == 1) {
-    std::uint32_t v = 0;
-    for (std::size_t b = 0; index; ++b, index >>= 8) v ^= kSobol1Bytes[b][index & 0xff];
-    return v;
-  }
+  if (dimension == 1) return reverseBits32(sobol1Reversed(index));
   const std::uint32_t* matrix = sobolMatrix(dimension);
   std::uint32_t v = 0;
   for (int k = 0; index; index >>= 1, ++k)
@@ -221,6 +203,17 @@ SamplerSetup::SamplerSetup(const SamplerSettings& settings, std::uint32_t sample
       log2Spp_ = ceilLog2(spp_);
       mortonBits_ = 2 * ceilLog2(resolution) + log2Spp_;
       seedHash_ = mixBits(seed_ ^ 0x2545f4914f6cdd1dull);
+      {
+        // Filled from the functions that read them, which compute what is not yet tabulated.
+        std::vector<std::uint32_t> indexSeeds;
+        std::vector<std::uint64_t> valueBits;
+        for (std::uint64_t d = 0; d < kZSobolTabulatedDimensions; ++d) {
+          indexSeeds.push_back(zSobolIndexSeed(d));
+          valueBits.push_back(zSobolValueBits(d));
+        }
+        zSobolIndexSeeds_ = std::move(indexSeeds);
+        zSobolValueBits_ = std::move(valueBits);
+      }
       break;
     case SamplerKind::Sobol:
       log2Scale_ = std::min(ceilLog2(resolution), kMaxLog2Scale);  // larger films repeat it
@@ -253,16 +246,29 @@ SamplerSetup::SamplerSetup(const SamplerSettings& settings, std::uint32_t sample
   }
 }
 
+std::uint32_t SamplerSetup::zSobolIndexSeed(std::uint64_t dimension) const {
+  return dimension < zSobolIndexSeeds_.size()
+             ? zSobolIndexSeeds_[dimension]
+             : std::uint32_t(mixBits(seedHash_ ^ (dimension << 32)));
+}
+
+std::uint64_t SamplerSetup::zSobolValueBits(std::uint64_t dimension) const {
+  return dimension < zSobolValueBits_.size() ? zSobolValueBits_[dimension]
+                                             : mixBits(seedHash_ ^ dimension);
+}
+
 void PixelSampler::startPixelSample(int x, int y, std::uint32_t sampleIndex) {
-  pixelHash_ = hashValues(std::uint32_t(x), std::uint32_t(y), setup_.seed_, 0);
-  indexHash_ = mixBits(sampleIndex + 0x632be59bd9b4e019ull);
   index_ = sampleIndex;
   dimension_ = 0;
   switch (setup_.kind_) {
-    case SamplerKind::ZSobol:
+    case SamplerKind::ZSobol: {
       globalIndex_ =
           (mortonCode(std::uint32_t(x), std::uint32_t(y)) << setup_.log2Spp_) | sampleIndex;
+      const int bits = setup_.mortonBits_;
+      reversedIndex_ =
+          bits > 0 && bits <= 32 ? reverseBits32(std::uint32_t(globalIndex_ << (32 - bits))) : 0;
       break;
+    }
     case SamplerKind::Sobol:
       globalIndex_ = sobolPixelIndex(setup_.log2Scale_, sampleIndex,
                                      std::uint32_t(x) & ((1u << setup_.log2Scale_) - 1),
@@ -279,7 +285,9 @@ void PixelSampler::startPixelSample(int x, int y, std::uint32_t sampleIndex) {
                      std::uint64_t(sampleIndex) * stride;
       break;
     }
-    default:
+    default:  // the samplers that hash the pixel and the sample index
+      pixelHash_ = hashValues(std::uint32_t(x), std::uint32_t(y), setup_.seed_, 0);
+      indexHash_ = mixBits(sampleIndex + 0x632be59bd9b4e019ull);
       break;
   }
 }
@@ -298,13 +306,17 @@ std::uint32_t PixelSampler::paddedIndex(std::uint64_t hash) const {
 // and their errors are spread as blue noise (Ahmed and Wonka 2020, pbrt-v4's ZSobolSampler,
 // which permutes base-4 digits where molten flips bits: measured equal, at a fifth of the cost).
 std::uint64_t PixelSampler::zSobolIndex(std::uint64_t dimension) const {
-  return nestedUniformScramble(globalIndex_, setup_.mortonBits_,
-                               std::uint32_t(mixBits(setup_.seedHash_ ^ (dimension << 32))));
+  const int bits = setup_.mortonBits_;
+  const std::uint32_t seed = setup_.zSobolIndexSeed(dimension);
+  // nestedUniformScramble, its first bit reversal done once a pixel sample.
+  if (bits > 0 && bits <= 32)
+    return reverseBits32(laineKarrasPermutation(reversedIndex_, seed)) >> (32 - bits);
+  return nestedUniformScramble(globalIndex_, bits, seed);
 }
 
 float PixelSampler::sobolDimension(std::uint64_t index, int dimension, std::uint32_t seed) const {
-  if (dimension == 0 && setup_.randomization_ == Randomization::FastOwen)
-    return bitsToFloat(scrambledSobol0(std::uint32_t(index), seed));
+  if (dimension <= 1 && setup_.randomization_ == Randomization::FastOwen)
+    return bitsToFloat(scrambledSobol01(index, dimension, seed));
   return bitsToFloat(scramble(sobolBits(index, dimension), seed, setup_.randomization_));
 }
 
@@ -384,7 +396,7 @@ float PixelSampler::get1D() {
     case SamplerKind::ZSobol: {
       const std::uint64_t index = zSobolIndex(dimension_);
       ++dimension_;
-      return sobolDimension(index, 0, std::uint32_t(mixBits(setup_.seedHash_ ^ dimension_)));
+      return sobolDimension(index, 0, std::uint32_t(setup_.zSobolValueBits(dimension_)));
     }
     case SamplerKind::Sobol: {
       const int d = wrappedDimension(1);
@@ -423,7 +435,7 @@ Vec2f PixelSampler::get2D() {
     case SamplerKind::ZSobol: {
       const std::uint64_t index = zSobolIndex(dimension_);
       dimension_ += 2;
-      const std::uint64_t bits = mixBits(setup_.seedHash_ ^ dimension_);
+      const std::uint64_t bits = setup_.zSobolValueBits(dimension_);
       return {sobolDimension(index, 0, std::uint32_t(bits)),
               sobolDimension(index, 1, std::uint32_t(bits >> 32))};
     }

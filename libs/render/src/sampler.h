@@ -103,10 +103,26 @@ inline std::uint64_t nestedUniformScramble(std::uint64_t v, int bits, std::uint3
                                std::uint32_t(mixBits(high ^ (std::uint64_t(seed) << 32))));
 }
 
-// Owen-scrambled first two Sobol' dimensions. Dimension 0 is the van der Corput sequence (the
-// bit-reversed index), so its scramble skips the two bit reversals of fastOwenScramble.
-inline std::uint32_t scrambledSobol0(std::uint32_t index, std::uint32_t seed) {
-  return reverseBits32(laineKarrasPermutation(index, seed));
+// Sobol' dimension 1 with its 32 bits in reverse order. Its generator matrix is Pascal's
+// triangle mod 2 (primitive polynomial x + 1): index bit k adds to bit i of the reversed value
+// exactly when the binary digits of i are a subset of those of k (Lucas' theorem), so the
+// reversed value is the GF(2) superset sum of the index bits, one masked shift per bit of k.
+inline std::uint32_t sobol1Reversed(std::uint64_t index) {
+  index ^= (index & 0xaaaaaaaaaaaaaaaaull) >> 1;
+  index ^= (index & 0xccccccccccccccccull) >> 2;
+  index ^= (index & 0xf0f0f0f0f0f0f0f0ull) >> 4;
+  index ^= (index & 0xff00ff00ff00ff00ull) >> 8;
+  index ^= (index & 0xffff0000ffff0000ull) >> 16;
+  index ^= index >> 32;
+  return std::uint32_t(index);
+}
+
+// Owen-scrambled (fastOwenScramble) first two Sobol' dimensions. Both are evaluated bit-reversed
+// (dimension 0, the van der Corput sequence, is the reversed index itself), which saves the
+// scramble's first bit reversal and the evaluation's last one.
+inline std::uint32_t scrambledSobol01(std::uint64_t index, int dimension, std::uint32_t seed) {
+  const std::uint32_t reversed = dimension == 0 ? std::uint32_t(index) : sobol1Reversed(index);
+  return reverseBits32(laineKarrasPermutation(reversed, seed));
 }
 
 enum class SamplerKind { Independent, PaddedSobol, ZSobol, Halton, Sobol, Stratified, PMJ02BN };
@@ -143,6 +159,12 @@ class SamplerSetup {
   int log2Spp_ = 0;       // zsobol: the sample index's bits in the Morton index (rounded up)
   int mortonBits_ = 0;    // zsobol: the bits of the Morton index of (pixel, sample index)
   std::uint64_t seedHash_ = 0;  // zsobol: the seed, hashed once
+  // zsobol: the hashes of the dimension that seed the scrambles of the Morton index and of the
+  // Sobol' values, tabulated for the first dimensions (beyond them computed on each call).
+  std::uint32_t zSobolIndexSeed(std::uint64_t dimension) const;
+  std::uint64_t zSobolValueBits(std::uint64_t dimension) const;
+  std::vector<std::uint32_t> zSobolIndexSeeds_;
+  std::vector<std::uint64_t> zSobolValueBits_;
   int log2Scale_ = 0;     // sobol: the image is covered by 2^log2Scale_ pixels on a side
   // halton: pixel (x mod 128, y mod 128) owns the sequence's points whose first two
   // coordinates fall in it; the sequence index of its n-th point is computed by the Chinese
@@ -185,6 +207,7 @@ class PixelSampler {
   std::uint64_t pixelHash_ = 0, indexHash_ = 0;
   std::uint32_t index_ = 0;
   std::uint64_t globalIndex_ = 0;  // zsobol: Morton index; halton, sobol: index in the sequence
+  std::uint32_t reversedIndex_ = 0;  // zsobol: the Morton index's bits reversed (<= 32 bits)
   std::uint64_t dimension_ = 0;
 };
 
