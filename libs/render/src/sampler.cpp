@@ -84,6 +84,13 @@ std::uint32_t sobolBits(std::uint64_t index, int dimension) {
   return v;
 }
 
+// A scrambled Sobol' coordinate; out of line, so that sobolDimension's common case (Owen-scrambled
+// dimensions 0 and 1) inlines into get1D and get2D.
+[[gnu::noinline]] float scrambledSobol(std::uint64_t index, int dimension, std::uint32_t seed,
+                                       Randomization r) {
+  return bitsToFloat(scramble(sobolBits(index, dimension), seed, r));
+}
+
 // Inverse of the linear map from the low 2m bits of a Sobol' index to the top m bits of its
 // first two coordinates (x bits above y bits). It is invertible because those coordinates form a
 // (0,2)-sequence: every 4^m consecutive points put one point in each of the 2^m x 2^m cells.
@@ -246,13 +253,13 @@ SamplerSetup::SamplerSetup(const SamplerSettings& settings, std::uint32_t sample
   }
 }
 
-std::uint32_t SamplerSetup::zSobolIndexSeed(std::uint64_t dimension) const {
+inline std::uint32_t SamplerSetup::zSobolIndexSeed(std::uint64_t dimension) const {
   return dimension < zSobolIndexSeeds_.size()
              ? zSobolIndexSeeds_[dimension]
              : std::uint32_t(mixBits(seedHash_ ^ (dimension << 32)));
 }
 
-std::uint64_t SamplerSetup::zSobolValueBits(std::uint64_t dimension) const {
+inline std::uint64_t SamplerSetup::zSobolValueBits(std::uint64_t dimension) const {
   return dimension < zSobolValueBits_.size() ? zSobolValueBits_[dimension]
                                              : mixBits(seedHash_ ^ dimension);
 }
@@ -305,7 +312,7 @@ std::uint32_t PixelSampler::paddedIndex(std::uint64_t hash) const {
 // dimension, so that the pixels of each 2^k x 2^k block share one (0,2)-point set per dimension
 // and their errors are spread as blue noise (Ahmed and Wonka 2020, pbrt-v4's ZSobolSampler,
 // which permutes base-4 digits where molten flips bits: measured equal, at a fifth of the cost).
-std::uint64_t PixelSampler::zSobolIndex(std::uint64_t dimension) const {
+inline std::uint64_t PixelSampler::zSobolIndex(std::uint64_t dimension) const {
   const int bits = setup_.mortonBits_;
   const std::uint32_t seed = setup_.zSobolIndexSeed(dimension);
   // nestedUniformScramble, its first bit reversal done once a pixel sample.
@@ -314,10 +321,11 @@ std::uint64_t PixelSampler::zSobolIndex(std::uint64_t dimension) const {
   return nestedUniformScramble(globalIndex_, bits, seed);
 }
 
-float PixelSampler::sobolDimension(std::uint64_t index, int dimension, std::uint32_t seed) const {
+inline float PixelSampler::sobolDimension(std::uint64_t index, int dimension,
+                                          std::uint32_t seed) const {
   if (dimension <= 1 && setup_.randomization_ == Randomization::FastOwen)
     return bitsToFloat(scrambledSobol01(index, dimension, seed));
-  return bitsToFloat(scramble(sobolBits(index, dimension), seed, setup_.randomization_));
+  return scrambledSobol(index, dimension, seed, setup_.randomization_);
 }
 
 // Radical inverse of the sequence index in base prime(dimension), its digits randomized.
