@@ -3,7 +3,7 @@ find_package(embree 3 REQUIRED)
 molten_library(render
   SOURCES
     src/geometry.cpp src/tokenizer.cpp src/params.cpp src/parser.cpp src/scene_setup.cpp src/scene.cpp
-    src/shapes.cpp src/loop_subdivision.cpp src/ply.cpp src/materials.cpp src/spectrum.cpp src/bxdf.cpp
+    src/shapes.cpp src/surface_maps.cpp src/loop_subdivision.cpp src/ply.cpp src/materials.cpp src/spectrum.cpp src/bxdf.cpp
     src/lights.cpp
     src/environment_light.cpp src/light_sampler.cpp src/light_bvh.cpp src/volume_light.cpp src/light_cache.cpp src/accel.cpp src/camera.cpp src/path_integrator.cpp src/sampler.cpp
     src/renderer.cpp src/memory_budget.cpp

@@ -27,3 +27,4 @@ molten_test(test_textures SOURCES test_textures.cpp test_spectrum.cpp DEPS molte
 # The shared real pbrt-v4 scenes against pbrt-v4's own images (a 64-spp render, ~15 s of CPU).
 molten_test(test_pbrt_v4_scenes SOURCES test_pbrt_v4_scenes.cpp DEPS molten::render molten::grid
             LABELS pbrt_v4)
+molten_test(test_surface_maps SOURCES test_surface_maps.cpp DEPS molten::render_internals)

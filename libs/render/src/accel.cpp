@@ -4,20 +4,56 @@
 
 #include <cmath>
 
+#include "materials.h"
 #include "molten/core/interrupt.h"
+#include "sampler.h"
 
 namespace molten::render {
 namespace {
 
+// pbrt-v4's alpha test of a hit at `uv` on primitive `prim` of a shape with an alpha texture,
+// decided by a hash of the ray (so that a ray always decides the same). pbrt-v4 hashes the ray
+// that it spawns again past each rejected hit; Embree tests the candidate hits of one ray, so
+// the primitive goes into the hash to keep the decisions of different surfaces apart.
+bool alphaKeepsHit(const Shape& shape, Vec2f uv, const Vec3f& o, const Vec3f& d, unsigned prim) {
+  return alphaKeeps(
+      shape.alpha->evaluate(uv),
+      hashValues(floatPairBits(o.x, o.y), floatPairBits(o.z, d.x), floatPairBits(d.y, d.z), prim));
+}
+
+Vec3f rayOrigin(RTCRayN* ray, unsigned N, unsigned i) {
+  return {RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i)};
+}
+Vec3f rayDirection(RTCRayN* ray, unsigned N, unsigned i) {
+  return {RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i)};
+}
+
+// Embree's filter for the candidate hits on a triangle mesh with alpha (camera, bounce and
+// shadow rays alike).
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+  const auto& shape = *static_cast<const Shape*>(args->geometryUserPtr);
+  const auto& mesh = std::get<TriangleMesh>(shape.geometry);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    const Vec2f uv =
+        mesh.uvAt(prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i));
+    if (!alphaKeepsHit(shape, uv, rayOrigin(args->ray, args->N, i),
+                       rayDirection(args->ray, args->N, i), prim))
+      args->valid[i] = 0;
+  }
+}
+
 // Exact ray-sphere intersection in double precision (a user geometry in Embree).
 struct SphereUserData {
-  const Sphere* sphere;
-  bool occludes;  // false for "interface" spheres, which shadow rays pass through
+  const Shape* shape;
+  const Sphere& sphere() const { return std::get<Sphere>(shape->geometry); }
+  bool occludes() const { return shape->material != nullptr; }  // "interface": shadows pass
 };
 
 void sphereBounds(const RTCBoundsFunctionArguments* args) {
   const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
-  const Sphere& s = *data->sphere;
+  const Sphere& s = data->sphere();
   RTCBounds* b = args->bounds_o;
   const float r = s.radius * (1 + 1e-6f);
   b->lower_x = s.center.x - r;
@@ -48,11 +84,22 @@ double sphereHit(const Sphere& s, double ox, double oy, double oz, double dx, do
   return -1;
 }
 
-// The nearest hit of ray i of an Embree ray packet with the sphere, or a negative value.
-double sphereHitN(const Sphere& s, RTCRayN* ray, unsigned N, unsigned i) {
-  return sphereHit(s, RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i),
-                   RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i),
-                   RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+// The nearest hit of ray i of an Embree ray packet with the sphere that its alpha keeps, or a
+// negative value.
+double sphereHitN(const SphereUserData& data, RTCRayN* ray, unsigned N, unsigned i) {
+  const Vec3f o = rayOrigin(ray, N, i), d = rayDirection(ray, N, i);
+  const Sphere& s = data.sphere();
+  double tNear = RTCRayN_tnear(ray, N, i);
+  for (int root = 0; root < 2; ++root) {
+    const double t = sphereHit(s, o.x, o.y, o.z, d.x, d.y, d.z, tNear, RTCRayN_tfar(ray, N, i));
+    if (t < 0 || !data.shape->alpha) return t;
+    const Vec3f p = o + d * float(t);
+    // Each root decides apart, as the far side of a sphere does for pbrt-v4's spawned ray.
+    if (alphaKeepsHit(*data.shape, Sphere::uvAt(normalize(p - s.center)), o, d, unsigned(root)))
+      return t;
+    tNear = t;
+  }
+  return -1;
 }
 
 void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
@@ -61,7 +108,7 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
     if (!args->valid[i]) continue;
-    const double t = sphereHitN(*data->sphere, ray, args->N, i);
+    const double t = sphereHitN(*data, ray, args->N, i);
     if (t < 0) continue;
     RTCRayN_tfar(ray, args->N, i) = float(t);
     RTCHitN_u(hit, args->N, i) = 0;
@@ -74,9 +121,9 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
 
 void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const SphereUserData*>(args->geometryUserPtr);
-  if (!data->occludes) return;
+  if (!data->occludes()) return;
   for (unsigned i = 0; i < args->N; ++i)
-    if (args->valid[i] && sphereHitN(*data->sphere, args->ray, args->N, i) >= 0)
+    if (args->valid[i] && sphereHitN(*data, args->ray, args->N, i) >= 0)
       RTCRayN_tfar(args->ray, args->N, i) = -std::numeric_limits<float>::infinity();
 }
 
@@ -128,9 +175,16 @@ Accel::Accel(const std::deque<Shape>& shapes, const std::function<bool()>& stopR
           rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
                                   3 * sizeof(std::uint32_t), mesh->triangleCount()));
       std::copy(mesh->indices.begin(), mesh->indices.end(), idx);
-      if (!shape.material) rtcSetGeometryOccludedFilterFunction(geom, ignoreForShadows);
+      if (shape.alpha) {
+        rtcSetGeometryUserData(geom, const_cast<Shape*>(&shape));
+        rtcSetGeometryIntersectFilterFunction(geom, alphaFilter);
+      }
+      if (!shape.material)
+        rtcSetGeometryOccludedFilterFunction(geom, ignoreForShadows);
+      else if (shape.alpha)
+        rtcSetGeometryOccludedFilterFunction(geom, alphaFilter);
     } else {
-      impl_->sphereData.push_back({&std::get<Sphere>(shape.geometry), shape.material != nullptr});
+      impl_->sphereData.push_back({&shape});
       geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_USER);
       rtcSetGeometryUserPrimitiveCount(geom, 1);
       rtcSetGeometryUserData(geom, &impl_->sphereData.back());

@@ -27,8 +27,10 @@ class Accel {
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
 
+  // The nearest hit that the shape's alpha keeps (pbrt-v4's stochastic alpha test, accel.cpp).
   bool intersect(const Vec3f& o, const Vec3f& d, float tMax, RayHit* hit) const;
-  // True when something other than an "interface" surface lies on the segment o + t d, t < tMax.
+  // True when a surface other than an "interface" lies on the segment o + t d, t < tMax, and
+  // its alpha keeps the hit.
   bool occluded(const Vec3f& o, const Vec3f& d, float tMax) const;
   const Bounds3f& bounds() const { return bounds_; }
   // The shape a hit's `shape` index names.

@@ -24,12 +24,8 @@ bool emitsToward(const Emission& e, const SurfaceInteraction& si, const Vec3f& w
 template <class Emission>
 class TriangleLight final : public Light {
  public:
-  TriangleLight(const Shape& shape, std::uint32_t tri, Emission emission)
-      : Light(LightType::Area),
-        shape_(&shape),
-        tri_(tri),
-        area_(mesh().area(tri)),
-        emission_(emission) {}
+  TriangleLight(const Shape& shape, std::uint32_t tri, Emission emission, LightType type)
+      : Light(type), shape_(&shape), tri_(tri), area_(mesh().area(tri)), emission_(emission) {}
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const override {
     const auto b = sampleUniformTriangle(u);
     const std::uint32_t* idx = &mesh().indices[3 * tri_];
@@ -92,8 +88,8 @@ class TriangleLight final : public Light {
 template <class Emission>
 class SphereLight final : public Light {
  public:
-  SphereLight(const Shape& shape, Emission emission)
-      : Light(LightType::Area), shape_(&shape), emission_(emission) {}
+  SphereLight(const Shape& shape, Emission emission, LightType type)
+      : Light(type), shape_(&shape), emission_(emission) {}
   std::optional<LightLiSample> sampleLi(const LightSampleContext& ctx, Vec2f u) const override {
     const Sphere& sphere = std::get<Sphere>(shape_->geometry);
     const Vec3f c = sphere.center;
@@ -105,7 +101,7 @@ class SphereLight final : public Light {
       const float d2 = lengthSquared(d);
       if (d2 == 0) return std::nullopt;
       const Vec3f wi = d / std::sqrt(d2);
-      const SurfaceInteraction si = shape_->interaction(0, 0, 0, p, {}, 0, false);
+      const SurfaceInteraction si = shape_->interaction(0, 0, 0, p, {}, 0, withUv());
       const float cosLight = absDot(si.n, wi);
       if (cosLight == 0 || !emitsToward(emission_, si, -wi)) return std::nullopt;
       return LightLiSample{{}, wi, d2 / (cosLight * sphere.area()), si.p, si};
@@ -126,8 +122,8 @@ class SphereLight final : public Light {
     const float sinAlpha = safeSqrt(1 - cosAlpha * cosAlpha);
     const Vec3f w = sphericalDirection(sinAlpha, cosAlpha, 2 * kPi * u.y);
     const Frame frame = Frame::fromZ((c - ctx.p) / dc);
-    const SurfaceInteraction si = shape_->interaction(0, 0, 0, c + frame.fromLocal(-w) * r, {}, 0,
-                                                      false);
+    const SurfaceInteraction si =
+        shape_->interaction(0, 0, 0, c + frame.fromLocal(-w) * r, {}, 0, withUv());
     const Vec3f wi = normalize(si.p - ctx.p);
     if (!emitsToward(emission_, si, -wi)) return std::nullopt;
     return LightLiSample{{}, wi, 1 / (2 * kPi * oneMinusCosThetaMax), si.p, si};
@@ -162,20 +158,23 @@ class SphereLight final : public Light {
   }
 
  private:
+  bool withUv() const { return shape_->alpha != nullptr; }  // the emission's alpha reads uv
   const Shape* shape_;
   float phi_ = 0;
   Emission emission_;
 };
 
-// Creates the lights of every primitive of `shape` with one emission policy.
+// Creates the lights of every primitive of `shape` with one emission policy; `type` is Area,
+// or DeltaPosition for a light that rays cannot hit (sampled without MIS).
 template <class Emission>
-std::vector<std::unique_ptr<Light>> createShapeLights(const Shape& shape, const Emission& e) {
+std::vector<std::unique_ptr<Light>> createShapeLights(const Shape& shape, const Emission& e,
+                                                      LightType type = LightType::Area) {
   std::vector<std::unique_ptr<Light>> lights;
   if (std::holds_alternative<TriangleMesh>(shape.geometry)) {
     for (std::uint32_t t = 0; t < shape.primitiveCount(); ++t)
-      lights.push_back(std::make_unique<TriangleLight<Emission>>(shape, t, e));
+      lights.push_back(std::make_unique<TriangleLight<Emission>>(shape, t, e, type));
   } else {
-    lights.push_back(std::make_unique<SphereLight<Emission>>(shape, e));
+    lights.push_back(std::make_unique<SphereLight<Emission>>(shape, e, type));
   }
   return lights;
 }

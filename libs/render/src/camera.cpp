@@ -1,5 +1,7 @@
 #include "camera.h"
 
+#include <limits>
+
 namespace molten::render {
 
 PerspectiveCamera::PerspectiveCamera(const CameraSettings& s, int xResolution, int yResolution)
@@ -36,6 +38,43 @@ void PerspectiveCamera::generateRay(Vec2f pFilm, Vec2f uLens, Vec3f* origin,
   }
   *origin = worldFromCamera_.point(o);
   *direction = normalize(worldFromCamera_.vector(d));
+}
+
+PixelFootprint::PixelFootprint(const PerspectiveCamera& camera, int samplesPerPixel)
+    : scale_(std::max(0.125f, 1 / std::sqrt(float(samplesPerPixel)))) {
+  const Vec2f lensCentre{0.5f, 0.5f};
+  Vec3f d;
+  camera.generateRay({0, 0}, lensCentre, &origin_, &d);
+  // Along the film's diagonal, as pbrt-v4 searches it.
+  constexpr int kSteps = 512;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  turn_.fill(Vec3f(kInf, kInf, kInf));
+  for (int i = 0; i < kSteps; ++i) {
+    const float f = float(i) / float(kSteps - 1);
+    const Vec2f pFilm{f * camera.xResolution(), f * camera.yResolution()};
+    Vec3f o;
+    camera.generateRay(pFilm, lensCentre, &o, &d);
+    const Frame frame = Frame::fromZ(d);
+    const Vec2f neighbours[2] = {{pFilm.x + 1, pFilm.y}, {pFilm.x, pFilm.y + 1}};
+    for (int axis = 0; axis < 2; ++axis) {
+      Vec3f dNext;
+      camera.generateRay(neighbours[axis], lensCentre, &o, &dNext);
+      const Vec3f turn = normalize(frame.toLocal(dNext)) - Vec3f(0, 0, 1);
+      if (length(turn) < length(turn_[std::size_t(axis)])) turn_[std::size_t(axis)] = turn;
+    }
+  }
+}
+
+std::array<Vec3f, 2> PixelFootprint::dpdxy(const Vec3f& p, const Vec3f& n) const {
+  const Vec3f toP = p - origin_;
+  const Frame frame = Frame::fromZ(normalize(toP));
+  std::array<Vec3f, 2> dp;
+  for (std::size_t axis = 0; axis < 2; ++axis) {
+    const Vec3f dir = frame.fromLocal(turn_[axis] + Vec3f(0, 0, 1));
+    const float t = dot(n, toP) / dot(n, dir);
+    dp[axis] = std::isfinite(t) ? (origin_ + dir * t - p) * scale_ : Vec3f(0, 0, 0);
+  }
+  return dp;
 }
 
 FilterSampler::FilterSampler(const FilterSettings& s)

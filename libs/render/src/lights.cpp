@@ -2,6 +2,8 @@
 
 #include "area_lights.h"
 #include "environment_light.h"
+#include "materials.h"
+#include "sampler.h"
 
 namespace molten::render {
 
@@ -18,11 +20,16 @@ Rgb readEmission(const ParamList& params, const char* name) {
   return L * params.getFloat("scale", 1);
 }
 
-// pbrt-v4's DiffuseAreaLight: the same radiance everywhere, one-sided unless twoSided.
+// pbrt-v4's DiffuseAreaLight: the same radiance everywhere, one-sided unless twoSided; none
+// where the shape's alpha masks it (below 1: at a point whose hash exceeds the alpha).
 struct DiffuseEmission {
   Rgb Le;
   bool twoSided = false;
+  const FloatTexture* alpha = nullptr;
   Rgb L(const SurfaceInteraction& si, const Vec3f& w, float) const {
+    if (alpha && !alphaKeeps(alpha->evaluate(si.uv), hashValues(floatPairBits(si.p.x, si.p.y),
+                                                                floatPairBits(si.p.z, 0), 0, 0)))
+      return {};
     return twoSided || dot(si.n, w) > 0 ? Le : Rgb();
   }
   float phi(const Shape& shape, std::uint32_t prim) const {
@@ -201,8 +208,15 @@ std::vector<std::unique_ptr<Light>> createAreaLights(const AreaLightSpec& spec,
   if (spec.type != "diffuse")
     throw InputError(spec.where, "unsupported area light type; supported: diffuse, volume",
                      spec.type);
-  return createShapeLights(shape, DiffuseEmission{readEmission(spec.params, "L"),
-                                                  spec.params.getBool("twosided", false)});
+  // As in pbrt-v4, a shape of constant alpha 0 is an invisible light: rays never hit it, so it
+  // is sampled as a delta light (without MIS) and emits everywhere.
+  const FloatTexture* alpha = shape.alpha.get();
+  const bool invisible = alpha && alpha->isConstant() && alpha->evaluate({}) == 0;
+  return createShapeLights(
+      shape,
+      DiffuseEmission{readEmission(spec.params, "L"), spec.params.getBool("twosided", false),
+                      invisible ? nullptr : alpha},
+      invisible ? LightType::DeltaPosition : LightType::Area);
 }
 
 }  // namespace molten::render

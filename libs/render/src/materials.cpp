@@ -289,9 +289,9 @@ class DiffuseMaterial final : public Material {
   Bxdf bxdf(const MaterialContext& ctx) const override {
     return DiffuseBxdf{clamp01(reflectance_->evaluate(ctx.uv))};
   }
-  bool usesUv() const override { return !reflectance_->isConstant(); }
 
  private:
+  bool bxdfUsesUv() const override { return !reflectance_->isConstant(); }
   std::shared_ptr<const RgbTexture> reflectance_;
 };
 
@@ -307,11 +307,11 @@ class DiffuseTransmissionMaterial final : public Material {
     return DiffuseTransmissionBxdf{clamp01(reflectance_->evaluate(ctx.uv) * scale_),
                                    clamp01(transmittance_->evaluate(ctx.uv) * scale_)};
   }
-  bool usesUv() const override {
-    return !reflectance_->isConstant() || !transmittance_->isConstant();
-  }
 
  private:
+  bool bxdfUsesUv() const override {
+    return !reflectance_->isConstant() || !transmittance_->isConstant();
+  }
   std::shared_ptr<const RgbTexture> reflectance_, transmittance_;
   float scale_;
 };
@@ -326,9 +326,9 @@ class CoatedDiffuseMaterial final : public Material {
     b.bottom.R = clamp01(reflectance_->evaluate(ctx.uv));
     return b;
   }
-  bool usesUv() const override { return !reflectance_->isConstant(); }
 
  private:
+  bool bxdfUsesUv() const override { return !reflectance_->isConstant(); }
   std::shared_ptr<const RgbTexture> reflectance_;
   CoatedDiffuseBxdf bxdf_;
 };
@@ -352,21 +352,21 @@ class MixMaterial final : public Material {
   MixMaterial(const Material* first, const Material* second,
               std::shared_ptr<const FloatTexture> amount, std::uint64_t seed)
       : first_(first), second_(second), amount_(std::move(amount)), seed_(seed) {}
-  Bxdf bxdf(const MaterialContext& ctx) const override { return choose(ctx).bxdf(ctx); }
-  bool usesUv() const override {
-    return first_->usesUv() || second_->usesUv() || !amount_->isConstant();
-  }
-
- private:
-  const Material& choose(const MaterialContext& ctx) const {
+  Bxdf bxdf(const MaterialContext& ctx) const override { return resolve(ctx).bxdf(ctx); }
+  const Material& resolve(const MaterialContext& ctx) const override {
     const float amount = amount_->evaluate(ctx.uv);
-    if (amount <= 0) return *first_;
-    if (amount >= 1) return *second_;
+    if (amount <= 0) return first_->resolve(ctx);
+    if (amount >= 1) return second_->resolve(ctx);
     const std::uint64_t h =
         hashValues(floatPairBits(ctx.p.x, ctx.p.y), floatPairBits(ctx.p.z, ctx.wo.x),
                    floatPairBits(ctx.wo.y, ctx.wo.z), seed_);
     const float u = float(h >> 40) * 0x1p-24f;
-    return amount < u ? *first_ : *second_;
+    return (amount < u ? *first_ : *second_).resolve(ctx);  // a mix of mixes resolves on
+  }
+
+ private:
+  bool bxdfUsesUv() const override {
+    return first_->usesUv() || second_->usesUv() || !amount_->isConstant();
   }
   const Material *first_, *second_;
   std::shared_ptr<const FloatTexture> amount_;
@@ -502,9 +502,11 @@ void addTexture(TextureMap& textures, const std::string& name, const std::string
     throw InputError(kindWhere, "unsupported texture type; supported: spectrum, float", kind);
 }
 
-std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
-                                         const FileLocation& where, const TextureMap& textures,
-                                         const NamedMaterialMap& namedMaterials) {
+namespace {
+
+std::unique_ptr<Material> createScattering(const std::string& type, const ParamList& params,
+                                           const FileLocation& where, const TextureMap& textures,
+                                           const NamedMaterialMap& namedMaterials) {
   if (type == "diffuse")
     return std::make_unique<DiffuseMaterial>(
         valueOrTexture(params, "reflectance", Rgb(0.5f), textures));
@@ -556,6 +558,38 @@ std::unique_ptr<Material> createMaterial(const std::string& type, const ParamLis
                    "unsupported material type; supported: diffuse, diffusetransmission, "
                    "coateddiffuse, dielectric, thindielectric, conductor, mix, interface",
                    type);
+}
+
+// pbrt-v4 reads a normal map as linear RGB, bilinearly filtered and repeated, v = 0 at the
+// image's bottom row (as an "imagemap" texture with the default settings).
+std::shared_ptr<const RgbTexture> readNormalMap(const ParamList& params) {
+  const std::string name = params.getString("normalmap", "");
+  if (name.empty()) return nullptr;
+  const Param* p = params.find("normalmap");
+  auto image = std::make_shared<const Image>(
+      readLinearRgb(sceneFilePath(name, p->dir), p->where, /*srgb=*/false));
+  return std::make_shared<ImageTexture<Rgb>>(std::move(image), ImageTexture<Rgb>::Wrap::Repeat, 1.f,
+                                             false, UvMapping{});
+}
+
+}  // namespace
+
+std::shared_ptr<const FloatTexture> floatTextureParameter(const ParamList& params,
+                                                          const std::string& name, float fallback,
+                                                          const TextureMap& textures) {
+  return valueOrTexture(params, name, fallback, textures);
+}
+
+std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
+                                         const FileLocation& where, const TextureMap& textures,
+                                         const NamedMaterialMap& namedMaterials) {
+  std::unique_ptr<Material> m = createScattering(type, params, where, textures, namedMaterials);
+  // pbrt-v4's "mix" takes neither map: the material it chooses brings its own.
+  if (!m || type == "mix") return m;
+  if (params.find("displacement"))
+    m->displacement = valueOrTexture(params, "displacement", 0.f, textures);
+  m->normalMap = readNormalMap(params);
+  return m;
 }
 
 }  // namespace molten::render

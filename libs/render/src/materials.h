@@ -46,16 +46,34 @@ class Material {
  public:
   virtual ~Material() = default;
   virtual Bxdf bxdf(const MaterialContext& ctx) const = 0;
-  // Whether bxdf() depends on uv (so that hits can skip computing it).
-  virtual bool usesUv() const { return false; }
+  // The material that shades a point: "mix" chooses one of its two, the others are themselves.
+  virtual const Material& resolve(const MaterialContext&) const { return *this; }
+  // Whether shading depends on uv (so that hits can skip computing it).
+  bool usesUv() const { return mapsNormals() || bxdfUsesUv(); }
+  bool mapsNormals() const { return displacement || normalMap; }
+
   FileLocation where;  // of the Material or MakeNamedMaterial directive
+  // pbrt-v4's "float displacement" (bump mapping) and "string normalmap" (a tangent-space RGB
+  // image, read as a repeating linear texture), which takes precedence; surface_maps.h.
+  std::shared_ptr<const FloatTexture> displacement;
+  std::shared_ptr<const RgbTexture> normalMap;
+
+ protected:
+  virtual bool bxdfUsesUv() const { return false; }
 };
+
+// A float parameter of a shape or material that may name a float texture (like pbrt-v4's
+// "alpha"): the texture, or a constant one of its value or `fallback`.
+std::shared_ptr<const FloatTexture> floatTextureParameter(const ParamList& params,
+                                                          const std::string& name, float fallback,
+                                                          const TextureMap& textures);
 
 // Named materials by name (nullptr for an "interface" one).
 using NamedMaterialMap = std::map<std::string, const Material*>;
 
 // Creates a material; returns nullptr for "interface" (a boundary without scattering). "mix"
-// refers to `namedMaterials`, which must outlive it.
+// refers to `namedMaterials`, which must outlive it. Every other material takes
+// "displacement" and "normalmap" (relative to the scene file naming it).
 std::unique_ptr<Material> createMaterial(const std::string& type, const ParamList& params,
                                          const FileLocation& where, const TextureMap& textures,
                                          const NamedMaterialMap& namedMaterials = {});

@@ -523,6 +523,8 @@ class Parser {
     }
     std::unique_ptr<Material> m = createMaterial(type, params, where, textures_, namedMaterials_);
     check(params, "Material \"" + type + "\"");
+    if (const Param* normalMap = params.find("normalmap"))
+      noteInputFile(params, normalMap->dir, "normalmap");
     if (!m) return nullptr;  // interface
     m->where = where;
     scene_.materials.push_back(std::move(m));
@@ -531,8 +533,9 @@ class Parser {
 
   // A directive's "string filename" (a PLY mesh, an image, an emission grid) is an input of
   // the image: its content goes into the scene hash that --resume checks.
-  void noteInputFile(const ParamList& params, const std::filesystem::path& dir) {
-    const Param* file = params.find("filename");
+  void noteInputFile(const ParamList& params, const std::filesystem::path& dir,
+                     const std::string& name = "filename") {
+    const Param* file = params.find(name);
     if (file && file->type == "string" && file->strings.size() == 1)
       scene_.inputFiles.push_back(sceneFilePath(file->strings[0], dir));
   }
@@ -553,6 +556,7 @@ class Parser {
     }
     Shape s = createShape(type, params, t.where, state_.ctm, state_.reverseOrientation, dir,
                           &scene_.memory);
+    s.alpha = alphaTexture(params);
     check(params, "Shape \"" + type + "\"");
     noteInputFile(params, dir);
     s.material = state_.material;
@@ -567,6 +571,9 @@ class Parser {
     if (!state_.areaLight) return;
     std::vector<std::unique_ptr<Light>> lights;
     if (state_.areaLight->type == "volume") {
+      if (stored.alpha)
+        throw InputError(params.find("alpha")->where,
+                         "AreaLightSource \"volume\" does not support \"alpha\" on its shape");
       const auto gridStart = std::chrono::steady_clock::now();
       scene_.volumes.push_back(volumeEmitter(*state_.areaLight, stored));
       scene_.gridLoadSeconds +=
@@ -581,6 +588,13 @@ class Parser {
     if (lights.empty()) return;
     stored.firstLight = std::int64_t(scene_.lights.size());
     for (auto& light : lights) addLight(std::move(light));
+  }
+
+  // pbrt-v4's "alpha" of a shape: a float texture, or a constant below 1 (nullptr: opaque).
+  std::shared_ptr<const FloatTexture> alphaTexture(const ParamList& params) const {
+    auto alpha = floatTextureParameter(params, "alpha", 1, textures_);
+    if (alpha->isConstant() && alpha->evaluate({}) >= 1) return nullptr;
+    return alpha;
   }
 
   // The grid readers' errors name the .vdb file but not the scene line that asked for it.

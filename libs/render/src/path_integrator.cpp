@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "surface_maps.h"
+
 namespace molten::render {
 namespace {
 constexpr float kShadowEpsilon = 1e-4f;  // pbrt-v4's ShadowEpsilon
@@ -22,10 +24,12 @@ bool absorbingInterfaces(const SceneData& scene) {
 }
 }  // namespace
 
-PathIntegrator::PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy)
+PathIntegrator::PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy,
+                               const PixelFootprint& footprint)
     : scene_(scene),
       maxDepth_(maxDepth),
       strategy_(strategy),
+      footprint_(footprint),
       absorbingInterfaces_(absorbingInterfaces(scene)) {}
 
 Rgb PathIntegrator::shadowTransmittance(const Vec3f& origin, const Vec3f& target,
@@ -152,7 +156,12 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       continue;
     }
     if (depth++ == maxDepth_) break;
-    const Bxdf bxdf = shape.material->bxdf({si.uv, si.p, wo});
+    const MaterialContext context{si.uv, si.p, wo};
+    const Material& material = shape.material->resolve(context);
+    if (material.mapsNormals())
+      si.ns = mappedShadingNormal(material, si, shape.partials(hit.prim, si),
+                                  footprint_.dpdxy(si.p, si.n));
+    const Bxdf bxdf = material.bxdf(context);
     const Bsdf bsdf(bxdf, si.ns);
     if (first && !first->valid) *first = {albedoOf(bxdf), si.ns, distance, true};
 

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "camera.h"
 #include "molten/render/renderer.h"
 #include "sampler.h"
 #include "scene_data.h"
@@ -24,7 +25,10 @@ struct FirstHit {
 
 class PathIntegrator {
  public:
-  PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy);
+  // `footprint` sets the finite-difference steps of bump maps (without one, pbrt-v4's fixed
+  // step).
+  PathIntegrator(const SceneData& scene, int maxDepth, LightStrategy strategy,
+                 const PixelFootprint& footprint = {});
 
   // Radiance arriving at `origin` from direction -`dir` (dir is a unit vector).
   Rgb Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounters& rays, FirstHit* first) const;
@@ -38,6 +42,7 @@ class PathIntegrator {
   const SceneData& scene_;
   int maxDepth_;
   LightStrategy strategy_;
+  PixelFootprint footprint_;
   bool absorbingInterfaces_;  // whether any "interface" shape attenuates (else one occlusion ray)
 };
 

@@ -250,7 +250,7 @@ struct SampleTools {
       : camera(data.camera, f.xRes, f.yRes),
         filter(data.filter),
         samplerSetup(data.sampler, std::uint32_t(f.spp), f.seed, f.xRes, f.yRes),
-        integrator(data, f.maxDepth, options.strategy),
+        integrator(data, f.maxDepth, options.strategy, PixelFootprint(camera, f.spp)),
         aovs(options.aovs) {}
   const PerspectiveCamera camera;
   const FilterSampler filter;

@@ -21,6 +21,20 @@ Vec3f TriangleMesh::normal(std::uint32_t tri) const {
   return flipNormals ? -n : n;
 }
 
+Vec2f TriangleMesh::uvAt(std::uint32_t tri, float b1, float b2) const {
+  if (uv.empty()) return {b1 + b2, b2};
+  const float b0 = 1 - b1 - b2;
+  const Vec2f &a = uv[indices[3 * tri]], &b = uv[indices[3 * tri + 1]],
+              &c = uv[indices[3 * tri + 2]];
+  return {a.x * b0 + b.x * b1 + c.x * b2, a.y * b0 + b.y * b1 + c.y * b2};
+}
+
+Vec2f Sphere::uvAt(const Vec3f& d) {
+  float phi = std::atan2(d.y, d.x);
+  if (phi < 0) phi += 2 * kPi;
+  return {phi / (2 * kPi), 1 - std::acos(std::clamp(d.z, -1.f, 1.f)) / kPi};
+}
+
 std::size_t Shape::primitiveCount() const {
   if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) return mesh->triangleCount();
   return 1;
@@ -65,12 +79,7 @@ SurfaceInteraction Shape::interaction(std::uint32_t prim, float u, float v, cons
     } else {
       si.n = si.ns = mesh->flipNormals ? -n : n;
     }
-    if (!mesh->uv.empty()) {
-      const Vec2f &a = mesh->uv[i0], &b = mesh->uv[i1], &c = mesh->uv[i2];
-      si.uv = {a.x * b0 + b.x * b1 + c.x * b2, a.y * b0 + b.y * b1 + c.y * b2};
-    } else {
-      si.uv = {b1 + b2, b2};  // pbrt-v4's default (0,0), (1,0), (1,1)
-    }
+    si.uv = mesh->uvAt(prim, b1, b2);
   } else {
     const auto& s = std::get<Sphere>(geometry);
     // Re-project the hit onto the sphere: the error is then a few ulps of the coordinates.
@@ -78,12 +87,86 @@ SurfaceInteraction Shape::interaction(std::uint32_t prim, float u, float v, cons
     si.p = s.center + d * s.radius;
     si.pError = (abs(d * s.radius) + abs(s.center)) * gamma(6);
     si.n = si.ns = s.reverseOrientation ? -d : d;
-    if (!withUv) return si;
-    float phi = std::atan2(d.y, d.x);
-    if (phi < 0) phi += 2 * kPi;
-    si.uv = {phi / (2 * kPi), 1 - std::acos(std::clamp(d.z, -1.f, 1.f)) / kPi};
+    if (withUv) si.uv = Sphere::uvAt(d);
   }
   return si;
+}
+
+namespace {
+
+// The derivatives along u and v of a quantity that changes linearly over a triangle, by e02
+// from vertex 2 to vertex 0 and by e12 from vertex 2 to vertex 1; false where the triangle's uv
+// do not span it.
+bool uvDerivatives(const TriangleMesh& mesh, std::uint32_t tri, const Vec3f& e02, const Vec3f& e12,
+                   Vec3f* ddu, Vec3f* ddv) {
+  const Vec2f uv0 = mesh.uvAt(tri, 0, 0), uv1 = mesh.uvAt(tri, 1, 0), uv2 = mesh.uvAt(tri, 0, 1);
+  const float du02 = uv0.x - uv2.x, dv02 = uv0.y - uv2.y;
+  const float du12 = uv1.x - uv2.x, dv12 = uv1.y - uv2.y;
+  const float det = du02 * dv12 - dv02 * du12;
+  if (!(std::fabs(det) >= 1e-9f)) return false;
+  *ddu = (e02 * dv12 - e12 * dv02) / det;
+  *ddv = (e12 * du02 - e02 * du12) / det;
+  return true;
+}
+
+// A triangle's dp/du and dp/dv, or, where its uv do not span it, a frame of its plane (as
+// pbrt-v4 does); and the derivatives of its interpolated vertex normal, if it has them.
+void trianglePartials(const TriangleMesh& mesh, std::uint32_t tri, SurfacePartials& d) {
+  const std::uint32_t* idx = &mesh.indices[3 * tri];
+  const Vec3f dp02 = mesh.p[idx[0]] - mesh.p[idx[2]], dp12 = mesh.p[idx[1]] - mesh.p[idx[2]];
+  if (!uvDerivatives(mesh, tri, dp02, dp12, &d.dpdu, &d.dpdv) ||
+      lengthSquared(cross(d.dpdu, d.dpdv)) == 0) {
+    const Frame frame = Frame::fromZ(normalize(cross(-dp02, dp12 - dp02)));
+    d.dpdu = frame.x;
+    d.dpdv = frame.y;
+  }
+  if (mesh.n.empty()) return;
+  const Vec3f dn02 = mesh.n[idx[0]] - mesh.n[idx[2]], dn12 = mesh.n[idx[1]] - mesh.n[idx[2]];
+  if (uvDerivatives(mesh, tri, dn02, dn12, &d.dndus, &d.dndvs)) return;
+  // Without a uv parametrisation, along an arbitrary frame, as dp/du and dp/dv are.
+  const Vec3f dn = cross(-dn02, dn12 - dn02);
+  if (lengthSquared(dn) == 0) return;
+  const Frame frame = Frame::fromZ(normalize(dn));
+  d.dndus = frame.x;
+  d.dndvs = frame.y;
+}
+
+}  // namespace
+
+SurfacePartials Shape::partials(std::uint32_t prim, const SurfaceInteraction& si) const {
+  SurfacePartials d;
+  if (const auto* mesh = std::get_if<TriangleMesh>(&geometry)) {
+    trianglePartials(*mesh, prim, d);
+    d.dpdus = d.dpdu;
+    d.dpdvs = d.dpdv;
+    if (mesh->n.empty()) return d;
+    // The shading frame: dp/du projected into the shading normal's tangent plane.
+    const Vec3f ts = cross(si.ns, d.dpdu);
+    if (lengthSquared(ts) > 0) {
+      d.dpdus = cross(ts, si.ns);
+      d.dpdvs = ts;
+    } else {
+      const Frame frame = Frame::fromZ(si.ns);
+      d.dpdus = frame.x;
+      d.dpdvs = frame.y;
+    }
+    return d;
+  }
+  // pbrt-v4's full sphere: u = phi / 2pi, v = 1 - theta / pi; its outward normal changes as
+  // dp/du / r and dp/dv / r (the Weingarten equations of a sphere), whatever its orientation.
+  const auto& s = std::get<Sphere>(geometry);
+  Vec3f p = si.p - s.center;
+  if (p.x == 0 && p.y == 0) p.x = 1e-5f * s.radius;  // at a pole, as pbrt-v4 moves it
+  const float zRadius = std::sqrt(p.x * p.x + p.y * p.y);
+  const float cosPhi = p.x / zRadius, sinPhi = p.y / zRadius;
+  const float sinTheta = safeSqrt(1 - sqr(std::clamp(p.z / s.radius, -1.f, 1.f)));
+  d.dpdu = Vec3f(-p.y, p.x, 0) * (2 * kPi);
+  d.dpdv = Vec3f(p.z * cosPhi, p.z * sinPhi, -s.radius * sinTheta) * -kPi;
+  d.dpdus = d.dpdu;
+  d.dpdvs = d.dpdv;
+  d.dndus = d.dpdu / s.radius;
+  d.dndvs = d.dpdv / s.radius;
+  return d;
 }
 
 namespace {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <variant>
 #include <vector>
 
@@ -16,6 +17,8 @@ namespace molten::render {
 
 class Material;
 class VolumeEmitter;
+template <class T>
+class Texture;
 
 struct TriangleMesh {
   std::vector<Vec3f> p;
@@ -26,6 +29,9 @@ struct TriangleMesh {
 
   std::size_t triangleCount() const { return indices.size() / 3; }
   float area(std::uint32_t tri) const;
+  // Texture coordinates at barycentrics (b1, b2) of a triangle (pbrt-v4's default (0,0), (1,0),
+  // (1,1) without "uv").
+  Vec2f uvAt(std::uint32_t tri, float b1, float b2) const;
   // Geometric normal of a triangle, oriented as pbrt-v4 orients it.
   Vec3f normal(std::uint32_t tri) const;
 };
@@ -35,6 +41,8 @@ struct Sphere {
   float radius = 1;
   bool reverseOrientation = false;
   float area() const { return 4 * kPi * radius * radius; }
+  // pbrt-v4's sphere uv at the point in unit direction `d` from the centre.
+  static Vec2f uvAt(const Vec3f& d);
 };
 
 // A surface point: position with its rounding-error bound, geometric and shading normals.
@@ -45,9 +53,29 @@ struct SurfaceInteraction {
   Vec3f spawnOrigin(const Vec3f& w) const { return offsetRayOrigin(p, pError, n, w); }
 };
 
+// The partial derivatives at a surface point that bump and normal mapping need, as pbrt-v4
+// defines them: of the (u, v) parametrisation, and of the shading geometry (for meshes with
+// vertex normals the shading dp/du lies in the shading normal's tangent plane and dp/dv is
+// their cross product, so their lengths are both |dp/du| sin θ).
+struct SurfacePartials {
+  Vec3f dpdu, dpdv;
+  Vec3f dpdus, dpdvs, dndus, dndvs;
+};
+
+// pbrt-v4's stochastic alpha test: whether a surface point of alpha `a` is there, for a random
+// decision `hash` (its top 24 bits a uniform number u: there when u <= a).
+inline bool alphaKeeps(float a, std::uint64_t hash) {
+  if (a >= 1) return true;
+  if (a <= 0) return false;
+  return float(hash >> 40) * 0x1p-24f <= a;
+}
+
 struct Shape {
   std::variant<TriangleMesh, Sphere> geometry;
   const Material* material = nullptr;     // nullptr: "interface", no surface scattering
+  // pbrt-v4's "alpha": where it is below 1 rays pass through (stochastically, see Accel);
+  // nullptr when the shape is opaque.
+  std::shared_ptr<const Texture<float>> alpha;
   std::int64_t firstLight = -1;           // index of the light of primitive 0, if emissive
   const VolumeEmitter* volume = nullptr;  // the emission inside, for AreaLightSource "volume"
   FileLocation where;
@@ -58,6 +86,8 @@ struct Shape {
   // The hit point; texture coordinates only when `withUv` (a sphere's cost two arc functions).
   SurfaceInteraction interaction(std::uint32_t prim, float u, float v, const Vec3f& rayOrigin,
                                  const Vec3f& rayDir, float t, bool withUv = true) const;
+  // The partial derivatives at `si`, a point on primitive `prim` (from interaction()).
+  SurfacePartials partials(std::uint32_t prim, const SurfaceInteraction& si) const;
 };
 
 // Builds a shape from a Shape directive; `transform` maps object to world space and

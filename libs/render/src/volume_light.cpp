@@ -326,6 +326,14 @@ float volumeLightEta(const AreaLightSpec& spec, const Shape& shape) {
                      "dielectric (Material at " + shape.material->where.str() +
                          ") is rough: the VolumeLight refracts through smooth glass only; "
                          "remove its \"float roughness\" (or uroughness, vroughness)");
+  // Le_s refracts with the interpolated normals; a bump or normal map would bend the camera's
+  // rays one way and the light's chain another.
+  if (shape.material->mapsNormals())
+    throw InputError(spec.where,
+                     "AreaLightSource \"volume\" does not support a bump or normal "
+                     "map on its glass (\"displacement\" or \"normalmap\" of the "
+                     "Material at " +
+                         shape.material->where.str() + ")");
   return dielectric->eta;
 }
 
