@@ -97,18 +97,26 @@ TEST(PbrtV4Scenes, KillerooGoldMatchesPbrtV4) {
   }
 }
 
-// pbrt-v4's own relMSE at 64 spp against its 1024-spp image, from README.md beside the scenes.
+// pbrt-v4's own relMSE at 64 spp against its 1024-spp image: README.md beside the scenes.
 TEST(PbrtV4Scenes, AlphaCutOutsMatchPbrtV4) {
-  EXPECT_TRUE(renderAndCheck(kMapScenes / "maps-alpha.pbrt", kMapScenes / "maps-alpha-1024.exr",
-                             PBRT_RELMSE_ALPHA));
+  const auto images = renderAndCheck(kMapScenes / "maps-alpha.pbrt",
+                                     kMapScenes / "maps-alpha-1024.exr", 0.00171);
+  ASSERT_TRUE(images);
+  // The square of constant alpha 0.5 (with alpha 0.4 the means there are 7% higher, which the
+  // whole image's relMSE does not show).
+  const std::array<int, 4> half{2, 18, 70, 110};
+  const auto m = channelMeans(images->first, half), r = channelMeans(images->second, half);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(m[c] / r[c], 1, 0.02) << c;
 }
 
 TEST(PbrtV4Scenes, NormalMapsMatchPbrtV4) {
-  EXPECT_TRUE(renderAndCheck(kMapScenes / "maps-normal.pbrt", kMapScenes / "maps-normal-1024.exr",
-                             PBRT_RELMSE_NORMAL));
+  // Without the map the relMSE is 0.14, with its green channel flipped 0.12.
+  EXPECT_TRUE(renderAndCheck(kMapScenes / "maps-normal.pbrt",
+                             kMapScenes / "maps-normal-1024.exr", 0.00134));
 }
 
 TEST(PbrtV4Scenes, BumpMapsMatchPbrtV4) {
+  // Without the displacement the relMSE is 0.14.
   EXPECT_TRUE(renderAndCheck(kMapScenes / "maps-bump.pbrt", kMapScenes / "maps-bump-1024.exr",
-                             PBRT_RELMSE_BUMP));
+                             0.00136));
 }

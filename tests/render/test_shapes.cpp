@@ -216,7 +216,7 @@ TEST(Shapes, QuadricParametersAreChecked) {
             "t.pbrt:3:18: Shape \"cylinder\": phimax must be > 0");
   EXPECT_EQ(errorOf("Shape \"disk\" \"float height\" 1 \"float zmin\" 0\n"),
             "t.pbrt:3:31: unsupported parameter \"float zmin\" for Shape \"disk\"; supported: "
-            "radius, innerradius, height, phimax");
+            "radius, innerradius, height, phimax, alpha");
 }
 
 namespace {

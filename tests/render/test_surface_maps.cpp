@@ -85,6 +85,13 @@ void writeFlatImage(const std::filesystem::path& file, Rgb c) {
   molten::writeExr(image, file);
 }
 
+// Reading the world text `world` is an error that names `where` and says `what`.
+void expectError(const std::string& world, const std::string& where, const std::string& what) {
+  const std::string error = test::loadError("Camera \"perspective\"\nWorldBegin\n" + world);
+  EXPECT_NE(error.find(where), std::string::npos) << error;
+  EXPECT_NE(error.find(what), std::string::npos) << error;
+}
+
 }  // namespace
 
 TEST(BumpMap, PlanarSineGivesTheClosedFormNormalWithinTheForwardDifferenceError) {
@@ -229,19 +236,15 @@ TEST(NormalMap, ATiltedColourTurnsTheNormalTowardDpDu) {
   const Shape& plane = scene->shapes[0];
   expectVecNear(mappedShadingNormal(*plane.material, si, plane.partials(hit.prim, si), {}),
                 Vec3f(std::sin(a), 0, std::cos(a)), 1e-6f);
-  // The normal map wins over a displacement, as in pbrt-v4; mix takes neither (pbrt-v4 too).
-  EXPECT_NE(test::loadError("Camera \"perspective\"\nWorldBegin\nMakeNamedMaterial \"a\" "
-                            "\"string type\" \"diffuse\"\nMaterial \"mix\" \"string materials\" "
-                            "[\"a\" \"a\"] \"float displacement\" 0.1\n"),
-            "(no error)");
+  // Mix takes neither map (pbrt-v4 neither: the material it chooses brings its own).
+  expectError("MakeNamedMaterial \"a\" \"string type\" \"diffuse\"\nMaterial \"mix\" "
+              "\"string materials\" [\"a\" \"a\"] \"float displacement\" 0.1\n",
+              "t.pbrt:4:45:", "unsupported parameter \"float displacement\" for Material \"mix\"");
 }
 
 TEST(NormalMap, AMissingFileIsAnErrorAtTheParameter) {
-  const std::string error = test::loadError(
-      "Camera \"perspective\"\nWorldBegin\nMaterial \"diffuse\" \"string normalmap\" "
-      "\"no-such-map.png\"\n");
-  EXPECT_NE(error.find("t.pbrt:3:"), std::string::npos) << error;
-  EXPECT_NE(error.find("no-such-map.png"), std::string::npos) << error;
+  expectError("Material \"diffuse\" \"string normalmap\" \"no-such-map.png\"\n", "t.pbrt:3:20:",
+              "no-such-map.png");
 }
 
 TEST(Alpha, TexturedAlphaCutsOutCameraAndShadowRays) {
@@ -382,13 +385,18 @@ TEST(Alpha, AZeroAlphaAreaLightIsUnseenButLightsTheScene) {
 }
 
 TEST(Alpha, IsRefusedOnAVolumeLightsShapeAndNamesAnUndefinedTexture) {
-  const std::string volume = test::loadError(
-      "Camera \"perspective\"\nWorldBegin\nMaterial \"dielectric\"\nAreaLightSource \"volume\" "
-      "\"string filename\" \"g.vdb\"\nShape \"sphere\" \"float alpha\" 0.5\n");
-  EXPECT_NE(volume.find("t.pbrt:5:"), std::string::npos) << volume;
-  EXPECT_NE(volume.find("alpha"), std::string::npos) << volume;
-  const std::string undefined = test::loadError(
-      "Camera \"perspective\"\nWorldBegin\nShape \"sphere\" \"texture alpha\" \"nothing\"\n");
-  EXPECT_NE(undefined.find("t.pbrt:3:"), std::string::npos) << undefined;
-  EXPECT_NE(undefined.find("nothing"), std::string::npos) << undefined;
+  expectError("Material \"dielectric\"\nAreaLightSource \"volume\" \"string filename\" \"g.vdb\"\n"
+              "Shape \"sphere\" \"float alpha\" 0.5\n",
+              "t.pbrt:5:16:", "does not support \"alpha\"");
+  expectError("Shape \"sphere\" \"texture alpha\" \"nothing\"\n", "t.pbrt:3:16:",
+              "undefined float texture (got 'nothing')");
+}
+
+TEST(BumpMap, IsRefusedOnAVolumeLightsGlass) {
+  // Before the grid is read: the VolumeLight's Le_s refracts with the unmapped normals.
+  expectError("Material \"dielectric\" \"float displacement\" 0.1\n"
+              "AreaLightSource \"volume\" \"string filename\" \"g.vdb\"\nShape \"sphere\"\n",
+              "t.pbrt:4:1: AreaLightSource \"volume\" does not support a bump or normal map on "
+              "its glass",
+              "of the Material at t.pbrt:3:1");
 }
