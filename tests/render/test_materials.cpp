@@ -1,6 +1,6 @@
-// pbrt-v4's diffusetransmission, thindielectric and mix materials: closed forms, sampling
-// against evaluation, reciprocity, and white furnaces (a non-absorbing material inside a
-// uniform environment renders the environment's radiance).
+// pbrt-v4's diffusetransmission, thindielectric, mix, coateddiffuse and coatedconductor
+// materials: closed forms, sampling against evaluation, reciprocity, and white furnaces (a
+// non-absorbing material inside a uniform environment renders the environment's radiance).
 
 #include <gtest/gtest.h>
 
@@ -13,6 +13,7 @@
 #include "molten/render/scene.h"
 #include "sample_moments.h"
 #include "scene_data.h"
+#include "scene_from_text.h"
 
 using namespace molten::render;
 using molten::Rgb;
@@ -175,8 +176,8 @@ CoatedDiffuseBxdf coated(float roughness, Rgb reflectance) {
 }
 
 // The directional albedo (green) from the walks that sample() takes: E[f cos / pdf].
-test::SampleMoments albedoBySampling(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n,
-                                     unsigned seed) {
+template <class Layered>
+test::SampleMoments albedoBySampling(const Layered& b, const Vec3f& wo, int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
   return test::momentsOf(n, [&](int) {
@@ -186,8 +187,8 @@ test::SampleMoments albedoBySampling(const CoatedDiffuseBxdf& b, const Vec3f& wo
 }
 
 // The same albedo from f() alone, with wi uniform on the hemisphere: E[f cos * 2 pi].
-test::SampleMoments albedoByEvaluation(const CoatedDiffuseBxdf& b, const Vec3f& wo, int n,
-                                       unsigned seed) {
+template <class Layered>
+test::SampleMoments albedoByEvaluation(const Layered& b, const Vec3f& wo, int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0, 1);
   return test::momentsOf(n, [&](int) {
@@ -271,4 +272,240 @@ TEST(Materials, CoatedDiffuseRendersTheWhiteFurnace) {
   EXPECT_NEAR(mean, 1, 4 * stderror + 2e-3);
   EXPECT_EQ(errorOf("Material \"coateddiffuse\" \"float g\" 1\n"),
             "t.pbrt:3:26: coateddiffuse: g must be in (-1, 1)");
+}
+
+namespace {
+
+// A smooth or rough coat of index 1.5 over a conductor of index eta + ik relative to it.
+CoatedConductorBxdf coatedConductor(float coatRoughness, float baseRoughness, Rgb eta, Rgb k) {
+  CoatedConductorBxdf b;
+  const float coatAlpha = TrowbridgeReitz::roughnessToAlpha(coatRoughness);
+  const float baseAlpha = TrowbridgeReitz::roughnessToAlpha(baseRoughness);
+  b.top.distribution = TrowbridgeReitz(coatAlpha, coatAlpha);
+  b.bottom.eta = eta;
+  b.bottom.k = k;
+  b.bottom.distribution = TrowbridgeReitz(baseAlpha, baseAlpha);
+  return b;
+}
+
+// A conductor that reflects everything: the Fresnel reflectance of k = 1e4 is 1 to 1e-4.
+CoatedConductorBxdf coatedMirror(float coatRoughness, float baseRoughness) {
+  return coatedConductor(coatRoughness, baseRoughness, Rgb(1), Rgb(1e4f));
+}
+
+const Rgb kGoldish{0.2f, 0.4f, 1.1f}, kGoldishK{2.4f, 1.8f, 1.4f};
+
+}  // namespace
+
+TEST(Materials, CoatedConductorWithSmoothLayersIsTheMirrorSeries) {
+  // Smooth coat, smooth base, clear slab: a pure mirror, every walk specular. What it reflects
+  // is the coat's R plus the light that enters, bounces between base (Rc) and coat (R from
+  // inside) through the slab (tau per round trip) and leaves: R + T^2 Rc tau / (1 - R Rc tau).
+  CoatedConductorBxdf b = coatedConductor(0, 0, kGoldish, kGoldishK);
+  b.thickness = 0.1f;
+  b.maxDepth = 100;
+  EXPECT_TRUE(b.isSpecular());
+  for (const Vec3f& wo : {normalize(Vec3f{0.3f, 0.1f, 0.9f}), normalize(Vec3f{0.8f, -0.2f, 0.3f}),
+                          normalize(Vec3f{0.2f, 0.4f, -0.6f})}) {
+    const float cosOut = std::fabs(wo.z);
+    const float cosIn = std::sqrt(1 - (1 - cosOut * cosOut) / (1.5f * 1.5f));
+    const float R = frDielectric(cosOut, 1.5f), T = 1 - R;
+    const float Rc = frConductor(cosIn, kGoldish.g, kGoldishK.g);
+    const float tau = std::exp(-2 * b.thickness / cosIn);
+    const double expected = R + T * T * Rc * tau / (1 - R * Rc * tau);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0, 1);
+    const test::SampleMoments a = test::momentsOf(20000, [&](int) {
+      const auto s = b.sample(wo, u(rng), {u(rng), u(rng)});
+      if (!s) return 0.0;
+      EXPECT_TRUE(s->specular);
+      EXPECT_NEAR(s->wi.x, -wo.x, 1e-5f);
+      EXPECT_NEAR(s->wi.z, wo.z, 1e-5f);
+      return double(s->f.g) * std::fabs(s->wi.z) / s->pdf;
+    });
+    EXPECT_NEAR(a.mean, expected, 4 * a.standardError + 1e-4) << wo.z;
+    EXPECT_EQ(b.f(wo, Vec3f(-wo.x, -wo.y, wo.z)), Rgb());  // a delta: f() has none of it
+  }
+}
+
+TEST(Materials, CoatedConductorOverAPerfectMirrorConservesEnergy) {
+  // No absorption anywhere (a perfect mirror base, a thin clear slab or a thick white-scattering
+  // one, walks long enough to end): all light comes back out.
+  const Vec3f wo = normalize(Vec3f{0.4f, 0.1f, 0.7f});
+  for (const Rgb& albedo : {Rgb(0), Rgb(1)}) {
+    CoatedConductorBxdf b = coatedMirror(0, 0);
+    b.thickness = albedo.isBlack() ? 1e-5f : 0.5f;
+    b.albedo = albedo;
+    b.g = 0.5f;
+    b.maxDepth = 500;
+    const test::SampleMoments a = albedoBySampling(b, wo, 20000, 3);
+    EXPECT_NEAR(a.mean, 1, 4 * a.standardError + 1e-3) << albedo.g;
+  }
+  // A rough base or coat loses what its single-scattering microfacets send below it, at every
+  // bounce of the light that total internal reflection keeps in the slab: the albedo stays
+  // below 1 (0.46 and 0.68 here; pbrt-v4 renders the same, see data/pbrt-v4/furnace.pbrt).
+  for (const auto& [coat, base] : {std::pair{0.f, 0.3f}, std::pair{0.2f, 0.f}}) {
+    CoatedConductorBxdf b = coatedMirror(coat, base);
+    b.thickness = 1e-5f;
+    b.maxDepth = 500;
+    const test::SampleMoments a = albedoBySampling(b, wo, 20000, 4);
+    EXPECT_LT(a.mean, 1 - 4 * a.standardError) << coat << " " << base;
+  }
+}
+
+TEST(Materials, CoatedConductorSamplingAndEvaluationAgreeOnTheAlbedo) {
+  // A smooth coat over a rough conductor, with a clear and with a scattering slab: f() (light
+  // sampling) and sample()'s walks (less the coat's mirror lobe) must give the same albedo.
+  for (const Rgb& albedo : {Rgb(0), Rgb(0.7f)}) {
+    CoatedConductorBxdf b = coatedConductor(0, 0.3f, kGoldish, kGoldishK);
+    b.albedo = albedo;
+    b.thickness = 0.2f;
+    b.g = 0.3f;
+    EXPECT_FALSE(b.isSpecular());
+    for (const Vec3f& wo :
+         {normalize(Vec3f{0.3f, 0.1f, 0.9f}), normalize(Vec3f{0.7f, 0.2f, -0.4f})}) {
+      const test::SampleMoments sampled = albedoBySampling(b, wo, 40000, 5);
+      const test::SampleMoments evaluated = albedoByEvaluation(b, wo, 40000, 6);
+      const float F = frDielectric(std::fabs(wo.z), 1.5f);
+      EXPECT_NEAR(sampled.mean - F, evaluated.mean,
+                  4 * std::hypot(sampled.standardError, evaluated.standardError))
+          << albedo.g << " " << wo.z;
+    }
+  }
+}
+
+TEST(Materials, CoatedConductorIsReciprocal) {
+  const CoatedConductorBxdf b = coatedConductor(0, 0.3f, kGoldish, kGoldishK);
+  const Vec3f a = normalize(Vec3f{0.6f, 0.1f, 0.5f}), c = normalize(Vec3f{-0.1f, 0.3f, 0.9f});
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> jitter(-1e-4f, 1e-4f);
+  auto jittered = [&](const Vec3f& w) {
+    return normalize(w + Vec3f{jitter(rng), jitter(rng), jitter(rng)});
+  };
+  const test::SampleMoments forward =
+      test::momentsOf(40000, [&](int) { return b.f(jittered(a), jittered(c)).g; });
+  const test::SampleMoments backward =
+      test::momentsOf(40000, [&](int) { return b.f(jittered(c), jittered(a)).g; });
+  EXPECT_NEAR(forward.mean, backward.mean,
+              4 * std::hypot(forward.standardError, backward.standardError));
+}
+
+TEST(Materials, CoatedConductorSamplesAreForMisThroughPdf) {
+  // The walks' densities are only proportional (pdfIsProportional), so MIS asks pdf(): it must
+  // be positive and finite wherever a walk leads, and repeat exactly for the same directions.
+  const CoatedConductorBxdf b = coatedConductor(0.2f, 0.3f, kGoldish, kGoldishK);
+  const Vec3f wo = normalize(Vec3f{0.3f, -0.2f, 0.8f});
+  std::mt19937 rng(10);
+  std::uniform_real_distribution<float> u(0, 1);
+  int samples = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const auto s = b.sample(wo, u(rng), {u(rng), u(rng)});
+    if (!s) continue;
+    ++samples;
+    EXPECT_TRUE(s->pdfIsProportional);
+    EXPECT_FALSE(s->specular);
+    const float pdf = b.pdf(wo, s->wi);
+    EXPECT_TRUE(std::isfinite(pdf) && pdf >= 0.1f / (4 * M_PI)) << pdf;
+    EXPECT_EQ(b.pdf(wo, s->wi), pdf);
+    EXPECT_TRUE(std::isfinite(b.f(wo, s->wi).g));
+  }
+  EXPECT_GT(samples, 500);  // the rest absorbed (Russian roulette) or lost below a microfacet
+}
+
+TEST(Materials, CoatedConductorLightSamplingBsdfSamplingAndMisAgree) {
+  // A smooth coat over a rough gold-like conductor under a small spherical light: the three
+  // strategies estimate the same image (f(), sample() and pdf() consistent with one another).
+  const std::string text =
+      "LookAt 0 0 -5  0 0 0  0 1 0\nCamera \"perspective\" \"float fov\" 30\n"
+      "Film \"rgb\" \"integer xresolution\" 16 \"integer yresolution\" 16\n"
+      "Sampler \"independent\" \"integer pixelsamples\" 16\nIntegrator \"path\"\nWorldBegin\n"
+      "AttributeBegin\nAreaLightSource \"diffuse\" \"rgb L\" [20 20 20]\nTranslate -2 2 -3\n"
+      "Shape \"sphere\" \"float radius\" 0.4\nAttributeEnd\n"
+      "Material \"coatedconductor\" \"float conductor.roughness\" 0.3 "
+      "\"rgb conductor.eta\" [0.3 0.6 1.6] \"rgb conductor.k\" [3.6 2.7 2.1]\n"
+      "Shape \"sphere\" \"float radius\" 1\n";
+  std::vector<test::SampleMoments> results;
+  for (LightStrategy strategy :
+       {LightStrategy::Mis, LightStrategy::LightSamplingOnly, LightStrategy::BsdfSamplingOnly}) {
+    const test::SampleMoments m = test::momentsOf(6, [&](int seed) {
+      RenderOptions options;
+      options.quiet = true;
+      options.strategy = strategy;
+      options.seed = std::uint64_t(seed + 1);
+      Scene scene = Scene::fromString(text, "mis.pbrt");
+      return test::channelMoments(render(scene, options), 1).mean;
+    });
+    results.push_back(m);
+  }
+  for (std::size_t i = 0; i < results.size(); ++i)
+    for (std::size_t j = i + 1; j < results.size(); ++j)
+      EXPECT_NEAR(results[i].mean, results[j].mean,
+                  5 * std::hypot(results[i].standardError, results[j].standardError))
+          << "strategies " << i << " and " << j;
+}
+
+TEST(Materials, CoatedConductorReadsPbrtV4sParameters) {
+  auto bxdfOf = [](const std::string& material, Vec2f uv = {}) {
+    const Scene scene =
+        Scene::fromString(std::string(kHeader) + material + "\nShape \"sphere\"\n", "t.pbrt");
+    return std::get<CoatedConductorBxdf>(scene.data().shapes[0].material->bxdf({uv, {}, {}}));
+  };
+  const Vec3f wm = normalize(Vec3f{0.3f, 0.2f, 0.9f});
+  // pbrt-v4 divides the conductor's eta and k by the coat's index; remaproughness applies to
+  // both interfaces.
+  const CoatedConductorBxdf b = bxdfOf(
+      "Material \"coatedconductor\" \"float interface.eta\" 1.6 \"rgb conductor.eta\" [0.2 0.4 "
+      "1.6] \"rgb conductor.k\" [3.2 2.4 1.6] \"float conductor.roughness\" 0.09 "
+      "\"float interface.uroughness\" 0.04 \"float interface.vroughness\" 0.16 "
+      "\"bool remaproughness\" false \"float thickness\" 0.05 \"rgb albedo\" [0.5 0.5 0.5] "
+      "\"float g\" 0.2 \"integer maxdepth\" 7 \"integer nsamples\" 3");
+  EXPECT_EQ(b.top.eta, 1.6f);
+  EXPECT_EQ(b.top.distribution.D(wm), TrowbridgeReitz(0.04f, 0.16f).D(wm));
+  EXPECT_EQ(b.bottom.distribution.D(wm), TrowbridgeReitz(0.09f, 0.09f).D(wm));
+  test::expectRgbNear(b.bottom.eta, Rgb(0.125f, 0.25f, 1), 1e-6f);
+  test::expectRgbNear(b.bottom.k, Rgb(2, 1.5f, 1), 1e-6f);
+  EXPECT_EQ(b.thickness, 0.05f);
+  EXPECT_EQ(b.albedo, Rgb(0.5f));
+  EXPECT_EQ(b.g, 0.2f);
+  EXPECT_EQ(b.maxDepth, 7);
+  EXPECT_EQ(b.nSamples, 3);
+  // "reflectance" r: eta = 1 and k = 2 sqrt(r) / sqrt(1 - r), both over the coat's 1.5.
+  const CoatedConductorBxdf r =
+      bxdfOf("Material \"coatedconductor\" \"rgb reflectance\" [0.5 0.5 0.5]");
+  test::expectRgbNear(r.bottom.eta, Rgb(1 / 1.5f), 1e-6f);
+  test::expectRgbNear(r.bottom.k, Rgb(2 / 1.5f), 1e-5f);
+  // Spectra: the pair fitted to the spectral Fresnel reflectance under the coat, which for
+  // constant spectra 0.3 + 3i is the relative 0.2 + 2i itself.
+  const CoatedConductorBxdf s = bxdfOf(
+      "Material \"coatedconductor\" \"spectrum conductor.eta\" [300 0.3 900 0.3] "
+      "\"spectrum conductor.k\" [300 3 900 3]");
+  test::expectRgbNear(s.bottom.eta, Rgb(0.2f), 5e-3f);
+  test::expectRgbNear(s.bottom.k, Rgb(2), 5e-3f);
+  // The default: copper under a smooth coat of 1.5.
+  const CoatedConductorBxdf copper = bxdfOf("Material \"coatedconductor\"");
+  test::expectRgbNear(copper.bottom.eta, *namedMetalSpectrum("metal-Cu-eta") / 1.5f, 1e-6f);
+  EXPECT_TRUE(copper.top.isSpecular() && copper.bottom.isSpecular());
+  // Roughness as a float texture: rough where the checkerboard is 1.
+  const std::string textured =
+      "Texture \"rough\" \"float\" \"checkerboard\" \"float tex1\" 0 \"float tex2\" 0.25\n"
+      "Material \"coatedconductor\" \"texture interface.roughness\" \"rough\"";
+  EXPECT_TRUE(bxdfOf(textured, {0.5f, 0.5f}).top.isSpecular());
+  EXPECT_EQ(bxdfOf(textured, {1.5f, 0.5f}).top.distribution.D(wm),
+            TrowbridgeReitz(0.5f, 0.5f).D(wm));
+  EXPECT_EQ(errorOf("Material \"coatedconductor\" \"rgb reflectance\" [0.5 0.5 0.5] "
+                    "\"rgb conductor.eta\" [1 1 1]\n"),
+            "t.pbrt:3:1: conductor: give \"reflectance\" or \"conductor.eta\" and "
+            "\"conductor.k\", not both");
+  EXPECT_EQ(errorOf("Material \"coatedconductor\" \"float interface.eta\" 0\n"),
+            "t.pbrt:3:28: coatedconductor interface.eta must be > 0");
+  EXPECT_EQ(errorOf("Material \"coatedconductor\" \"float conductor.roughness\" -1\n"),
+            "t.pbrt:3:28: conductor.roughness must not be negative");
+}
+
+TEST(Materials, CoatedConductorRendersTheWhiteFurnace) {
+  const auto [mean, stderror] = furnace(
+      "Material \"coatedconductor\" \"rgb conductor.eta\" [1 1 1] "
+      "\"rgb conductor.k\" [10000 10000 10000] \"float thickness\" 0.00001 "
+      "\"integer maxdepth\" 200");
+  EXPECT_NEAR(mean, 1, 4 * stderror + 2e-3);
 }

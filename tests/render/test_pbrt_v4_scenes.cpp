@@ -1,6 +1,7 @@
 // Real pbrt-v4 scenes (the shared killeroos), rendered unmodified and compared with pbrt-v4's
 // own images of them (../shared/data/pbrt-v4-scenes/README.md gives their spp and pbrt-v4's
-// own error). Skipped where the shared data is absent, as in a user's fresh clone.
+// own error); skipped where the shared data is absent, as in a user's fresh clone. Small scenes
+// of single features, with pbrt-v4's images of them, are in data/pbrt-v4 (its README.md).
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,8 @@ namespace {
 
 const std::filesystem::path kScenes =
     std::filesystem::path(MOLTEN_SHARED_DATA_DIR) / "pbrt-v4-scenes";
+const std::filesystem::path kFeatureScenes =
+    std::filesystem::path(MOLTEN_SOURCE_DIR) / "tests" / "render" / "data" / "pbrt-v4";
 
 std::array<double, 3> channelMeans(const Image& image, const std::array<int, 4>& crop) {
   std::array<double, 3> sum{};
@@ -33,15 +36,13 @@ std::array<double, 3> channelMeans(const Image& image, const std::array<int, 4>&
   return {sum[0] / n, sum[1] / n, sum[2] / n};
 }
 
-// Renders `scene` (a -small copy) unmodified at 64 spp, seed 2 (as pbrt-v4's own 64-spp image)
-// and checks the bounds against pbrt-v4's 1024-spp `reference`: no NaN or Inf, channel
-// means within 2%, relMSE at most 1.5 times `pbrtRelMse64`, pbrt-v4's own at 64 spp (README).
-// Returns the render and the reference, or nothing when the shared data is absent.
-std::optional<std::pair<Image, Image>> renderAndCheck(const std::string& scene,
-                                                      const std::string& reference,
+// Renders `scenePath` unmodified at 64 spp, seed 2 (as pbrt-v4's own 64-spp image) and checks
+// the bounds against pbrt-v4's 1024-spp `referencePath`: no NaN or Inf, channel means
+// within 2%, relMSE at most 1.5 times `pbrtRelMse64`, pbrt-v4's own at 64 spp (README).
+// Returns the render and the reference, or nothing when either file is absent.
+std::optional<std::pair<Image, Image>> renderAndCheck(const std::filesystem::path& scenePath,
+                                                      const std::filesystem::path& referencePath,
                                                       double pbrtRelMse64) {
-  const std::filesystem::path scenePath = kScenes / "killeroos" / scene;
-  const std::filesystem::path referencePath = kScenes / "refs" / reference;
   if (!std::filesystem::exists(scenePath) || !std::filesystem::exists(referencePath))
     return std::nullopt;
   RenderOptions options;
@@ -68,8 +69,8 @@ std::optional<std::pair<Image, Image>> renderAndCheck(const std::string& scene,
 }  // namespace
 
 TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
-  const auto images =
-      renderAndCheck("killeroo-simple-small.pbrt", "killeroo-simple-1024.exr", 0.00122);
+  const auto images = renderAndCheck(kScenes / "killeroos" / "killeroo-simple-small.pbrt",
+                                     kScenes / "refs" / "killeroo-simple-1024.exr", 0.00122);
   if (!images) GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
   const auto& [image, ref] = *images;
   // The light sphere dominates those means; the two coateddiffuse killeroos (roughness 0.15,
@@ -83,7 +84,8 @@ TEST(PbrtV4Scenes, KillerooSimpleMatchesPbrtV4) {
 }
 
 TEST(PbrtV4Scenes, KillerooGoldMatchesPbrtV4) {
-  const auto images = renderAndCheck("killeroo-gold-small.pbrt", "killeroo-gold-1024.exr", 0.0404);
+  const auto images = renderAndCheck(kScenes / "killeroos" / "killeroo-gold-small.pbrt",
+                                     kScenes / "refs" / "killeroo-gold-1024.exr", 0.0404);
   if (!images) GTEST_SKIP() << "no shared pbrt-v4 scenes at " << kScenes;
   const auto& [image, ref] = *images;
   // The gold (its spectral eta and k reduced to RGB, spectrum.h) on the killeroo's back and
@@ -93,4 +95,19 @@ TEST(PbrtV4Scenes, KillerooGoldMatchesPbrtV4) {
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(m[c] / r[c], 1, 0.02) << c;
   }
+}
+
+TEST(PbrtV4Scenes, CoatedConductorMatchesPbrtV4) {
+  // Two coatedconductor spheres (a smooth coat over a rough spectral conductor; a rough coat
+  // over a smooth one with a scattering slab) on a planar-mapped checkerboard floor.
+  const auto images = renderAndCheck(kFeatureScenes / "coatedconductor.pbrt",
+                                     kFeatureScenes / "coatedconductor-1024.exr", 1.0 /*TODO*/);
+  ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+}
+
+TEST(PbrtV4Scenes, TextureMappingsAndDirectionMixMatchPbrtV4) {
+  // Spherical and cylindrical mappings of an image, a 3D checkerboard and a directionmix.
+  const auto images = renderAndCheck(kFeatureScenes / "textures.pbrt",
+                                     kFeatureScenes / "textures-1024.exr", 1.0 /*TODO*/);
+  ASSERT_TRUE(images) << "missing " << kFeatureScenes;
 }

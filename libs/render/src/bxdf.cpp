@@ -294,7 +294,7 @@ float ConductorBxdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
   return distribution.pdf(wo, wm) / (4 * absDot(wo, wm));
 }
 
-// --- coated diffuse ---
+// --- coated diffuse and coated conductor ---
 
 namespace {
 
@@ -355,8 +355,10 @@ PhaseSample sampleHenyeyGreenstein(const Vec3f& wo, float g, Vec2f u) {
 // The walk starts below the coat (z = thickness) and ends when it leaves through the coat;
 // light can only leave on wo's side, as the base transmits nothing. Each vertex adds the light
 // that reaches wi through the coat: along wis (sampled into the slab from wi, the adjoint) and
-// along the direction the walk samples next, combined by the power heuristic.
-Rgb CoatedDiffuseBxdf::f(Vec3f wo, Vec3f wi) const {
+// along the direction the walk samples next, combined by the power heuristic where both can
+// find it (a specular coat or base leaves only one of them).
+template <class Base>
+Rgb CoatedBxdf<Base>::f(Vec3f wo, Vec3f wi) const {
   if (wo.z < 0) {  // two-sided: seen from below, the layers are mirrored
     wo = -wo;
     wi = -wi;
@@ -364,18 +366,18 @@ Rgb CoatedDiffuseBxdf::f(Vec3f wo, Vec3f wi) const {
   if (!sameHemisphere(wo, wi)) return {};
   Rgb f = top.f(wo, wi) * float(nSamples);
   WalkRng r(hashDirections(wo, wi));
-  const bool glossyCoat = !top.isSpecular();
+  const bool glossyCoat = !top.isSpecular(), glossyBase = !bottom.isSpecular();
   // Light from inside the slab along -w out through the coat toward wi, weighted against the
-  // walk's own density `pdf` of that direction. As in pbrt-v4, the other strategy's density is
-  // taken as the coat's forward one, pdf(-w -> wi), not the density of wis reaching -w: the
-  // weights then do not sum to one and f() comes out above what sample()'s walks average (by 8%
-  // of the albedo at roughness 0.15), but this is what pbrt-v4 renders. On killeroo-simple the
-  // roughness-0.15 killeroo matches pbrt-v4's image within 0.1% this way, and is 3% darker
-  // with the reverse density.
-  auto exitThroughCoat = [&](const Vec3f& w, float pdf) {
+  // walk's own density `walkPdf` of that direction (none: only the walk finds it). As in
+  // pbrt-v4, the other strategy's density is taken as the coat's forward one, pdf(-w -> wi),
+  // not the density of wis reaching -w: the weights then do not sum to one and f() comes out
+  // above what sample()'s walks average (by 8% of the albedo at roughness 0.15), but this is
+  // what pbrt-v4 renders. On killeroo-simple the roughness-0.15 killeroo matches pbrt-v4's
+  // image within 0.1% this way, and is 3% darker with the reverse density.
+  auto exitThroughCoat = [&](const Vec3f& w, std::optional<float> walkPdf) {
     const Rgb fExit = top.f(-w, wi);
-    if (fExit.isBlack()) return Rgb();
-    return fExit * powerHeuristic(pdf, top.pdf(-w, wi, Lobes::Transmission));
+    if (fExit.isBlack() || !walkPdf) return fExit;
+    return fExit * powerHeuristic(*walkPdf, top.pdf(-w, wi, Lobes::Transmission));
   };
   for (int s = 0; s < nSamples; ++s) {
     const auto wos = top.sample(wo, r(), {r(), r()}, Lobes::Transmission);
@@ -421,30 +423,38 @@ Rgb CoatedDiffuseBxdf::f(Vec3f wo, Vec3f wi) const {
         w = bs->wi;
         continue;
       }
-      // On the diffuse base.
-      const float baseToExit = bottom.pdf(-w, -wis->wi);
-      const float wt = glossyCoat ? powerHeuristic(wis->pdf, baseToExit) : 1;
-      f += beta * bottom.f(-w, -wis->wi) * wis->f *
-           (absCosTheta(wis->wi) * wt * slabTransmittance(thickness, wis->wi) / wis->pdf);
+      // On the base.
+      if (glossyBase) {
+        const float baseToExit = bottom.pdf(-w, -wis->wi);
+        const float wt = glossyCoat ? powerHeuristic(wis->pdf, baseToExit) : 1;
+        f += beta * bottom.f(-w, -wis->wi) * wis->f *
+             (absCosTheta(wis->wi) * wt * slabTransmittance(thickness, wis->wi) / wis->pdf);
+      }
       const auto bs = bottom.sample(-w, r(), {r(), r()});
       if (!usable(bs)) break;
       beta *= bs->f * (absCosTheta(bs->wi) / bs->pdf);
       w = bs->wi;
-      if (glossyCoat) f += beta * exitThroughCoat(w, bs->pdf) * slabTransmittance(thickness, w);
+      if (glossyCoat)
+        f += beta * exitThroughCoat(w, glossyBase ? std::optional(bs->pdf) : std::nullopt) *
+             slabTransmittance(thickness, w);
     }
   }
   return f / float(nSamples);
 }
 
 // A walk from wo until it leaves through the coat; f and pdf are the products along it, so
-// f / pdf is the walk's weight while pdf is only proportional to the density of wi.
-std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u) const {
+// f / pdf is the walk's weight while pdf is only proportional to the density of wi (MIS asks
+// pdf(), as pbrt-v4 does, also for the coat's own reflection). The sample is specular when
+// every event on the walk was.
+template <class Base>
+std::optional<BsdfSample> CoatedBxdf<Base>::sample(Vec3f wo, float uc, Vec2f u) const {
   const bool flip = wo.z < 0;
   if (flip) wo = -wo;
   auto bs = top.sample(wo, uc, u);
   if (!usable(bs)) return std::nullopt;
   if (!bs->transmission) {
     if (flip) bs->wi = -bs->wi;
+    bs->pdfIsProportional = true;
     return bs;
   }
   WalkRng r(hashValues(floatPairBits(wo.x, wo.y), floatPairBits(wo.z, uc), floatPairBits(u.x, u.y),
@@ -452,6 +462,7 @@ std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u)
   Rgb f = bs->f * absCosTheta(bs->wi);
   float pdf = bs->pdf, z = thickness;
   Vec3f w = bs->wi;
+  bool specularPath = bs->specular;
   for (int depth = 0; depth < maxDepth; ++depth) {
     const float rrBeta = f.maxComponent() / pdf;
     if (depth > 3 && rrBeta < 0.25f) {
@@ -460,6 +471,12 @@ std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u)
       pdf *= 1 - q;
     }
     if (w.z == 0) return std::nullopt;
+    // The product of densities underflows on long walks through a scattering slab; only
+    // f / pdf matters (the pdf is proportional), so it is kept in range.
+    if (pdf < 1e-20f) {
+      f = f / pdf;
+      pdf = 1;
+    }
     if (albedo.isBlack()) {
       z = z == thickness ? 0 : thickness;
       f *= slabTransmittance(thickness, w);
@@ -471,6 +488,7 @@ std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u)
         if (ps.p == 0 || ps.wi.z == 0) return std::nullopt;
         f *= albedo * ps.p;
         pdf *= ps.p;
+        specularPath = false;
         w = ps.wi;
         z = zp;
         continue;
@@ -483,9 +501,10 @@ std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u)
     if (!usable(is)) return std::nullopt;
     f *= is->f;
     pdf *= is->pdf;
+    specularPath = specularPath && is->specular;
     w = is->wi;
     if (is->transmission) {  // out through the coat
-      BsdfSample out{f, flip ? -w : w, pdf};
+      BsdfSample out{f, flip ? -w : w, pdf, specularPath};
       out.transmission = !sameHemisphere(wo, w);
       out.pdfIsProportional = true;
       return out;
@@ -496,8 +515,10 @@ std::optional<BsdfSample> CoatedDiffuseBxdf::sample(Vec3f wo, float uc, Vec2f u)
 }
 
 // pbrt-v4's estimate: the coat's reflection plus the walks' transmit-reflect-transmit density
-// (MIS over its two ways to sample it), mixed with 10% of the uniform sphere's density.
-float CoatedDiffuseBxdf::pdf(Vec3f wo, Vec3f wi) const {
+// (MIS over its two ways to sample it where neither interface is specular), mixed with 10% of
+// the uniform sphere's density.
+template <class Base>
+float CoatedBxdf<Base>::pdf(Vec3f wo, Vec3f wi) const {
   if (wo.z < 0) {
     wo = -wo;
     wi = -wi;
@@ -516,14 +537,21 @@ float CoatedDiffuseBxdf::pdf(Vec3f wo, Vec3f wi) const {
       }
       const auto rs = bottom.sample(-wos->wi, r(), {r(), r()});
       if (!usable(rs)) continue;
+      const float tPdf = top.pdf(-rs->wi, wi);
+      if (bottom.isSpecular()) {
+        pdfSum += tPdf;
+        continue;
+      }
       const float rPdf = bottom.pdf(-wos->wi, -wis->wi);
       pdfSum += powerHeuristic(wis->pdf, rPdf) * rPdf;
-      const float tPdf = top.pdf(-rs->wi, wi);
       pdfSum += powerHeuristic(rs->pdf, tPdf) * tPdf;
     }
   }
   return 0.1f / (4 * kPi) + 0.9f * pdfSum / float(nSamples);
 }
+
+template struct CoatedBxdf<DiffuseBxdf>;
+template struct CoatedBxdf<ConductorBxdf>;
 
 // --- BSDF in the world frame ---
 

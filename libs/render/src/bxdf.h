@@ -1,8 +1,8 @@
 #pragma once
 // BSDFs in the local shading frame (z = shading normal), following pbrt-v4's BxDFs: Lambertian
 // diffuse, diffuse transmission, dielectric (smooth or GGX rough), thin dielectric, conductor
-// (smooth or GGX rough) and coated diffuse (stochastic layers). Transmission carries the
-// radiance-mode 1/eta^2 factor (DESIGN §3).
+// (smooth or GGX rough), coated diffuse and coated conductor (stochastic layers). Transmission
+// carries the radiance-mode 1/eta^2 factor (DESIGN §3).
 
 #include <optional>
 #include <variant>
@@ -100,14 +100,16 @@ struct ConductorBxdf {
   bool isSpecular() const { return distribution.effectivelySmooth(); }
 };
 
-// pbrt-v4's CoatedDiffuseBxDF: a dielectric coat over a diffuse base with a slab of thickness
+// pbrt-v4's LayeredBxDF with a dielectric coat on top of a base that only reflects: a diffuse
+// base is its CoatedDiffuseBxDF, a conductor its CoatedConductorBxDF. A slab of thickness lies
 // between them (absorbing, or scattering with albedo and a Henyey-Greenstein phase function of
-// asymmetry g), evaluated, sampled and its pdf estimated by random walks between the two
-// interfaces (at most maxDepth events, nSamples walks for f and pdf). The walks' random numbers
-// come from hashes of the directions, so each call repeats exactly.
-struct CoatedDiffuseBxdf {
+// asymmetry g); f, sample and the pdf estimate are random walks between the two interfaces (at
+// most maxDepth events, nSamples walks for f and pdf). The walks' random numbers come from
+// hashes of the directions, so each call repeats exactly.
+template <class Base>
+struct CoatedBxdf {
   DielectricBxdf top;
-  DiffuseBxdf bottom;
+  Base bottom;
   float thickness = 0.01f;
   Rgb albedo;
   float g = 0;
@@ -115,11 +117,16 @@ struct CoatedDiffuseBxdf {
   Rgb f(Vec3f wo, Vec3f wi) const;
   std::optional<BsdfSample> sample(Vec3f wo, float uc, Vec2f u) const;
   float pdf(Vec3f wo, Vec3f wi) const;
-  bool isSpecular() const { return false; }
+  // Only a smooth coat over a smooth base with a clear slab is a pure mirror (pbrt-v4's flags).
+  bool isSpecular() const { return top.isSpecular() && bottom.isSpecular() && albedo.isBlack(); }
 };
+using CoatedDiffuseBxdf = CoatedBxdf<DiffuseBxdf>;
+using CoatedConductorBxdf = CoatedBxdf<ConductorBxdf>;
+extern template struct CoatedBxdf<DiffuseBxdf>;
+extern template struct CoatedBxdf<ConductorBxdf>;
 
 using Bxdf = std::variant<DiffuseBxdf, DiffuseTransmissionBxdf, DielectricBxdf, ThinDielectricBxdf,
-                          ConductorBxdf, CoatedDiffuseBxdf>;
+                          ConductorBxdf, CoatedDiffuseBxdf, CoatedConductorBxdf>;
 
 // Unpolarized Fresnel reflectance of a dielectric interface; cosTheta_i < 0 means from inside.
 float frDielectric(float cosThetaI, float eta);

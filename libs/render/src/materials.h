@@ -11,12 +11,21 @@
 
 namespace molten::render {
 
-// A texture of spectrum (Rgb) or float values, evaluated at surface texture coordinates.
+// Where a material and its textures are evaluated: the texture coordinates, the point (world
+// space) and its geometric normal that texture mappings and "directionmix" read, and the outgoing
+// direction that "mix" hashes with the point to choose one of its materials.
+struct MaterialContext {
+  Vec2f uv;
+  Vec3f p, wo;
+  Vec3f n{0, 0, 1};
+};
+
+// A texture of spectrum (Rgb) or float values.
 template <class T>
 class Texture {
  public:
   virtual ~Texture() = default;
-  virtual T evaluate(Vec2f uv) const = 0;
+  virtual T evaluate(const MaterialContext& ctx) const = 0;
   virtual bool isConstant() const { return false; }
 };
 using RgbTexture = Texture<Rgb>;
@@ -29,24 +38,19 @@ struct TextureMap {
 };
 
 // Makes the texture of a Texture directive, of `kind` "spectrum" or "float" (at `kindWhere`),
-// and stores it in `textures` under `name`. Relative image file names resolve against `dir`.
+// and stores it in `textures` under `name`. `worldFromTexture` is the current transformation at
+// the directive (the space of the spherical, cylindrical and planar mappings, the 3D
+// checkerboard and directionmix's direction). Relative image file names resolve against `dir`.
 void addTexture(TextureMap& textures, const std::string& name, const std::string& kind,
                 const FileLocation& kindWhere, const std::string& className,
                 const ParamList& params, const FileLocation& where,
-                const std::filesystem::path& dir);
-
-// Where a material is evaluated: the texture coordinates, and the point and outgoing direction
-// that "mix" hashes to choose one of its materials.
-struct MaterialContext {
-  Vec2f uv;
-  Vec3f p, wo;
-};
+                const Transform& worldFromTexture, const std::filesystem::path& dir);
 
 class Material {
  public:
   virtual ~Material() = default;
   virtual Bxdf bxdf(const MaterialContext& ctx) const = 0;
-  // Whether bxdf() depends on uv (so that hits can skip computing it).
+  // Whether bxdf() depends on where it is evaluated (so that hits can skip computing uv).
   virtual bool usesUv() const { return false; }
   FileLocation where;  // of the Material or MakeNamedMaterial directive
 };

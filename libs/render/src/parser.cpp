@@ -447,7 +447,8 @@ class Parser {
     Token kind = expect(t, "a texture type");
     const std::string className = expectString(t, "a texture class");
     ParamList params = withAttributes(parameters(), "texture");
-    addTexture(textures_, name, kind.text, kind.where, className, params, t.where, dir);
+    addTexture(textures_, name, kind.text, kind.where, className, params, t.where, state_.ctm,
+               dir);
     check(params, "Texture \"" + className + "\"");
     noteInputFile(params, dir);
   }

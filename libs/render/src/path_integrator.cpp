@@ -12,6 +12,7 @@ Rgb albedoOf(const Bxdf& bxdf) {
   if (const auto* c = std::get_if<ConductorBxdf>(&bxdf)) return c->fresnel(1);
   if (const auto* t = std::get_if<DiffuseTransmissionBxdf>(&bxdf)) return t->R + t->T;
   if (const auto* l = std::get_if<CoatedDiffuseBxdf>(&bxdf)) return l->bottom.R;
+  if (const auto* l = std::get_if<CoatedConductorBxdf>(&bxdf)) return l->bottom.fresnel(1);
   return Rgb(1);  // dielectrics: the charts' glass regions are albedo 1
 }
 
@@ -152,7 +153,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
       continue;
     }
     if (depth++ == maxDepth_) break;
-    const Bxdf bxdf = shape.material->bxdf({si.uv, si.p, wo});
+    const Bxdf bxdf = shape.material->bxdf({si.uv, si.p, wo, si.n});
     const Bsdf bsdf(bxdf, si.ns);
     if (first && !first->valid) *first = {albedoOf(bxdf), si.ns, distance, true};
 

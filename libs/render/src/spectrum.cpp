@@ -270,15 +270,16 @@ Rgb emissionRgb(const Spectrum& s) {
   return y > 0 ? clamped / y : Rgb();
 }
 
-ConductorRgb conductorRgb(const Spectrum& eta, const Spectrum& k) {
+ConductorRgb conductorRgb(const Spectrum& eta, const Spectrum& k, float outsideEta) {
   constexpr int kAngles = 64;
   std::vector<float> mu;
   for (int i = 0; i < kAngles; ++i) mu.push_back((float(i) + 0.5f) / kAngles);
   mu.push_back(1);
   std::array<std::vector<float>, 3> target;
   for (float m : mu) {
-    const Rgb f = reflectanceWeights().project(
-        [&](int nm) { return frConductor(m, float(eta.at(nm)), float(k.at(nm))); });
+    const Rgb f = reflectanceWeights().project([&](int nm) {
+      return frConductor(m, float(eta.at(nm)) / outsideEta, float(k.at(nm)) / outsideEta);
+    });
     for (int c = 0; c < 3; ++c) target[std::size_t(c)].push_back(channel(f, c));
   }
   ConductorRgb result;

@@ -58,12 +58,14 @@ Rgb emissionRgb(const Spectrum& s);
 // exactly at normal incidence and best (cosine-weighted least squares) over all angles. A
 // saturated metal (gold) reflects more than 1 in a channel (red) at some angles once reduced;
 // that channel gets the factor `scale` > 1 on its Fresnel reflectance, fitted with the pair.
+// Under a dielectric of index `outsideEta` (a coat), the pair is the conductor's index relative
+// to it, η/outsideEta + ik/outsideEta, and is fitted to that interface's reflectance.
 struct ConductorRgb {
   Rgb eta, k, scale = Rgb(1);
   // The cosine-weighted RMS difference between the fitted and the reduced spectral Fresnel
   // reflectance over the hemisphere, in the worst channel.
   float fresnelError = 0;
 };
-ConductorRgb conductorRgb(const Spectrum& eta, const Spectrum& k);
+ConductorRgb conductorRgb(const Spectrum& eta, const Spectrum& k, float outsideEta = 1);
 
 }  // namespace molten::render

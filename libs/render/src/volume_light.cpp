@@ -319,8 +319,9 @@ float volumeLightEta(const AreaLightSpec& spec, const Shape& shape) {
                      "AreaLightSource \"volume\" (" + spec.where.str() +
                          ") needs a \"dielectric\" or \"interface\" material on its shape");
   // Le_s follows smooth refraction and mirror reflections; rough glass would need the
-  // microfacet BSDF inside the chain, which it does not model, so it is refused.
-  if (!dielectric->distribution.effectivelySmooth())
+  // microfacet BSDF inside the chain, which it does not model, so it is refused (also a
+  // roughness texture, which varies over the surface).
+  if (!dielectric->distribution.effectivelySmooth() || shape.material->usesUv())
     throw InputError(spec.where,
                      "AreaLightSource \"volume\" needs smooth glass, but the shape's "
                      "dielectric (Material at " + shape.material->where.str() +
