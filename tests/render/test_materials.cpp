@@ -247,12 +247,14 @@ TEST(Materials, CoatedDiffuseOverAWhiteBaseConservesEnergy) {
   EXPECT_LT(rough.mean, smooth.mean);
 }
 
-TEST(Materials, CoatedDiffuseIsReciprocal) {
-  // f(wo, wi) = f(wi, wo) in expectation: averaged over many walks (directions jittered by
-  // 1e-4, which changes the walks' random numbers but not f). Smooth coat: see above.
-  const CoatedDiffuseBxdf b = coated(0, Rgb(0.4f, 0.5f, 0.4f));
+namespace {
+
+// f(wo, wi) = f(wi, wo) in expectation: averaged over many walks (directions jittered by 1e-4,
+// which changes the walks' random numbers but not f).
+template <class Layered>
+void expectReciprocal(const Layered& b, unsigned seed) {
   const Vec3f a = normalize(Vec3f{0.6f, 0.1f, 0.5f}), c = normalize(Vec3f{-0.1f, 0.3f, 0.9f});
-  std::mt19937 rng(8);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<float> jitter(-1e-4f, 1e-4f);
   auto jittered = [&](const Vec3f& w) {
     return normalize(w + Vec3f{jitter(rng), jitter(rng), jitter(rng)});
@@ -263,6 +265,12 @@ TEST(Materials, CoatedDiffuseIsReciprocal) {
       test::momentsOf(40000, [&](int) { return b.f(jittered(c), jittered(a)).g; });
   EXPECT_NEAR(forward.mean, backward.mean,
               4 * std::hypot(forward.standardError, backward.standardError));
+}
+
+}  // namespace
+
+TEST(Materials, CoatedDiffuseIsReciprocal) {
+  expectReciprocal(coated(0, Rgb(0.4f, 0.5f, 0.4f)), 8);  // smooth coat: see above
 }
 
 TEST(Materials, CoatedDiffuseRendersTheWhiteFurnace) {
@@ -375,19 +383,7 @@ TEST(Materials, CoatedConductorSamplingAndEvaluationAgreeOnTheAlbedo) {
 }
 
 TEST(Materials, CoatedConductorIsReciprocal) {
-  const CoatedConductorBxdf b = coatedConductor(0, 0.3f, kGoldish, kGoldishK);
-  const Vec3f a = normalize(Vec3f{0.6f, 0.1f, 0.5f}), c = normalize(Vec3f{-0.1f, 0.3f, 0.9f});
-  std::mt19937 rng(9);
-  std::uniform_real_distribution<float> jitter(-1e-4f, 1e-4f);
-  auto jittered = [&](const Vec3f& w) {
-    return normalize(w + Vec3f{jitter(rng), jitter(rng), jitter(rng)});
-  };
-  const test::SampleMoments forward =
-      test::momentsOf(40000, [&](int) { return b.f(jittered(a), jittered(c)).g; });
-  const test::SampleMoments backward =
-      test::momentsOf(40000, [&](int) { return b.f(jittered(c), jittered(a)).g; });
-  EXPECT_NEAR(forward.mean, backward.mean,
-              4 * std::hypot(forward.standardError, backward.standardError));
+  expectReciprocal(coatedConductor(0, 0.3f, kGoldish, kGoldishK), 9);
 }
 
 TEST(Materials, CoatedConductorSamplesAreForMisThroughPdf) {

@@ -159,6 +159,7 @@ TEST(Textures, SphericalCylindricalAndPlanarMappingsFollowPbrtV4sClosedForms) {
       "Material \"diffuse\" \"texture reflectance\" \"sphere\"\nShape \"sphere\"\n"
       "Material \"diffuse\" \"texture reflectance\" \"cylinder\"\nShape \"sphere\"\n"
       "Material \"diffuse\" \"texture reflectance\" \"plane\"\nShape \"sphere\"\n");
+  EXPECT_TRUE(scene.data().shapes[0].material->usesUv());  // it varies over the surface
   // Spherical: (s, t) = (theta / pi, phi / 2 pi), theta from +z, phi from +x toward +y.
   expectRgbNear(reflectanceAt(scene, 0, worldOf({0, 2, 0})), Rgb(0.5f, 0.25f, 0));
   expectRgbNear(reflectanceAt(scene, 0, worldOf({-1, 0, 1})), Rgb(0.25f, 0.5f, 0));
@@ -171,7 +172,6 @@ TEST(Textures, SphericalCylindricalAndPlanarMappingsFollowPbrtV4sClosedForms) {
   // Planar: (udelta + q.v1, vdelta + q.v2).
   expectRgbNear(reflectanceAt(scene, 2, worldOf({1, 5, 2})), Rgb(0.6f, 0.7f, 0));
   expectRgbNear(reflectanceAt(scene, 2, worldOf({0.4f, 0, -0.4f})), Rgb(0.3f, 0.1f, 0));
-  EXPECT_TRUE(scene.data().shapes[0].material->usesUv());
 }
 
 TEST(Textures, ACheckerboardOfDimension3ChecksThePointInTextureSpace) {
