@@ -97,17 +97,39 @@ TEST(PbrtV4Scenes, KillerooGoldMatchesPbrtV4) {
   }
 }
 
+// Means of the four quadrants of a 128x128 image within `tolerance` of the reference's.
+void expectQuadrantMeansNear(const Image& image, const Image& ref, double tolerance) {
+  for (const std::array<int, 4>& crop :
+       {std::array<int, 4>{0, 64, 0, 64}, std::array<int, 4>{64, 128, 0, 64},
+        std::array<int, 4>{0, 64, 64, 128}, std::array<int, 4>{64, 128, 64, 128}}) {
+    const auto m = channelMeans(image, crop), r = channelMeans(ref, crop);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(m[c] / r[c], 1, tolerance) << crop[0] << " " << crop[2] << " " << c;
+  }
+}
+
 TEST(PbrtV4Scenes, CoatedConductorMatchesPbrtV4) {
   // Two coatedconductor spheres (a smooth coat over a rough spectral conductor; a rough coat
   // over a smooth one with a scattering slab) on a planar-mapped checkerboard floor.
   const auto images = renderAndCheck(kFeatureScenes / "coatedconductor.pbrt",
-                                     kFeatureScenes / "coatedconductor-1024.exr", 1.0 /*TODO*/);
+                                     kFeatureScenes / "coatedconductor-1024.exr", 0.00628);
   ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+  expectQuadrantMeansNear(images->first, images->second, 0.03);
 }
 
 TEST(PbrtV4Scenes, TextureMappingsAndDirectionMixMatchPbrtV4) {
-  // Spherical and cylindrical mappings of an image, a 3D checkerboard and a directionmix.
+  // Spherical and cylindrical mappings of an image (back), a 3D checkerboard and a directionmix
+  // (front), one per quadrant.
   const auto images = renderAndCheck(kFeatureScenes / "textures.pbrt",
-                                     kFeatureScenes / "textures-1024.exr", 1.0 /*TODO*/);
+                                     kFeatureScenes / "textures-1024.exr", 0.00242);
   ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+  expectQuadrantMeansNear(images->first, images->second, 0.02);
+}
+
+TEST(PbrtV4Scenes, LayeredWhiteFurnaceMatchesPbrtV4) {
+  // The energy that rough layers lose, one material per quadrant (furnace.pbrt).
+  const auto images = renderAndCheck(kFeatureScenes / "furnace.pbrt",
+                                     kFeatureScenes / "furnace-1024.exr", 0.00631);
+  ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+  expectQuadrantMeansNear(images->first, images->second, 0.02);
 }
