@@ -83,7 +83,7 @@ TEST(Parser, ErrorsReportFileLineAndColumn) {
                          0),
             0u)
       << unused;
-  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"coatedconductor\"\n")
+  EXPECT_EQ(errorOf(std::string(kHeader) + "Material \"plastic\"\n")
                 .rfind("t.pbrt:3:1: unsupported material type", 0),
             0u);
   EXPECT_EQ(errorOf("Translate 1 x 2\n").rfind("t.pbrt:1:13: expected a number (got 'x')", 0), 0u)
