@@ -1,7 +1,8 @@
 // Real pbrt-v4 scenes (the shared killeroos), rendered unmodified and compared with pbrt-v4's
 // own images of them (../shared/data/pbrt-v4-scenes/README.md gives their spp and pbrt-v4's
-// own error). Skipped where the shared data is absent, as in a user's fresh clone. And the
-// small scenes of bump maps, normal maps and alpha in tests/render/data (README.md there).
+// own error); skipped where the shared data is absent, as in a user's fresh clone. Small scenes
+// of single features with pbrt-v4's images of them are in data (bump maps, normal maps, alpha)
+// and data/pbrt-v4 (layered materials, texture mappings); each has a README.md.
 
 #include <gtest/gtest.h>
 
@@ -26,6 +27,8 @@ const std::filesystem::path kScenes =
     std::filesystem::path(MOLTEN_SHARED_DATA_DIR) / "pbrt-v4-scenes";
 const std::filesystem::path kMapScenes =
     std::filesystem::path(MOLTEN_SOURCE_DIR) / "tests" / "render" / "data";
+const std::filesystem::path kFeatureScenes =
+    std::filesystem::path(MOLTEN_SOURCE_DIR) / "tests" / "render" / "data" / "pbrt-v4";
 
 std::array<double, 3> channelMeans(const Image& image, const std::array<int, 4>& crop) {
   std::array<double, 3> sum{};
@@ -119,4 +122,41 @@ TEST(PbrtV4Scenes, BumpMapsMatchPbrtV4) {
   // Without the displacement the relMSE is 0.14.
   EXPECT_TRUE(renderAndCheck(kMapScenes / "maps-bump.pbrt", kMapScenes / "maps-bump-1024.exr",
                              0.00136));
+}
+
+// Means of the four quadrants of a 128x128 image within `tolerance` of the reference's.
+void expectQuadrantMeansNear(const Image& image, const Image& ref, double tolerance) {
+  for (const std::array<int, 4>& crop :
+       {std::array<int, 4>{0, 64, 0, 64}, std::array<int, 4>{64, 128, 0, 64},
+        std::array<int, 4>{0, 64, 64, 128}, std::array<int, 4>{64, 128, 64, 128}}) {
+    const auto m = channelMeans(image, crop), r = channelMeans(ref, crop);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(m[c] / r[c], 1, tolerance) << crop[0] << " " << crop[2] << " " << c;
+  }
+}
+
+TEST(PbrtV4Scenes, CoatedConductorMatchesPbrtV4) {
+  // Two coatedconductor spheres (a smooth coat over a rough spectral conductor; a rough coat
+  // over a smooth one with a scattering slab) on a planar-mapped checkerboard floor.
+  const auto images = renderAndCheck(kFeatureScenes / "coatedconductor.pbrt",
+                                     kFeatureScenes / "coatedconductor-1024.exr", 0.00628);
+  ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+  expectQuadrantMeansNear(images->first, images->second, 0.03);
+}
+
+TEST(PbrtV4Scenes, TextureMappingsAndDirectionMixMatchPbrtV4) {
+  // Spherical and cylindrical mappings of an image (back), a 3D checkerboard and a directionmix
+  // (front), one per quadrant.
+  const auto images = renderAndCheck(kFeatureScenes / "textures.pbrt",
+                                     kFeatureScenes / "textures-1024.exr", 0.00242);
+  ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+  expectQuadrantMeansNear(images->first, images->second, 0.02);
+}
+
+TEST(PbrtV4Scenes, LayeredWhiteFurnaceMatchesPbrtV4) {
+  // The energy that rough layers lose, one material per quadrant (furnace.pbrt).
+  const auto images = renderAndCheck(kFeatureScenes / "furnace.pbrt",
+                                     kFeatureScenes / "furnace-1024.exr", 0.00631);
+  ASSERT_TRUE(images) << "missing " << kFeatureScenes;
+  expectQuadrantMeansNear(images->first, images->second, 0.02);
 }

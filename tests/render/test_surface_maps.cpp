@@ -29,8 +29,8 @@ class SineDisplacement final : public FloatTexture {
  public:
   SineDisplacement(float amplitude, float wavelength)
       : amplitude_(amplitude), wavelength_(wavelength) {}
-  float evaluate(Vec2f uv) const override {
-    return amplitude_ * std::sin(kTwoPi * uv.x / wavelength_);
+  float evaluate(const MaterialContext& ctx) const override {
+    return amplitude_ * std::sin(kTwoPi * ctx.uv.x / wavelength_);
   }
   float slope(float u) const {
     return amplitude_ * kTwoPi / wavelength_ * std::cos(kTwoPi * u / wavelength_);

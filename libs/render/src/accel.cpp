@@ -16,9 +16,10 @@ namespace {
 // decided by a hash of the ray (so that a ray always decides the same). pbrt-v4 hashes the ray
 // that it spawns again past each rejected hit; Embree tests the candidate hits of one ray, so
 // the primitive goes into the hash to keep the decisions of different surfaces apart.
-bool alphaKeepsHit(const Shape& shape, Vec2f uv, const Vec3f& o, const Vec3f& d, unsigned prim) {
+bool alphaKeepsHit(const Shape& shape, Vec2f uv, float t, const Vec3f& o, const Vec3f& d,
+                   unsigned prim) {
   return alphaKeeps(
-      shape.alpha->evaluate(uv),
+      shape.alpha->evaluate({uv, o + d * t, -d, {0, 0, 1}}),
       hashValues(floatPairBits(o.x, o.y), floatPairBits(o.z, d.x), floatPairBits(d.y, d.z), prim));
 }
 
@@ -39,8 +40,8 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
     const Vec2f uv =
         mesh.uvAt(prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i));
-    if (!alphaKeepsHit(shape, uv, rayOrigin(args->ray, args->N, i),
-                       rayDirection(args->ray, args->N, i), prim))
+    if (!alphaKeepsHit(shape, uv, RTCRayN_tfar(args->ray, args->N, i),
+                       rayOrigin(args->ray, args->N, i), rayDirection(args->ray, args->N, i), prim))
       args->valid[i] = 0;
   }
 }
@@ -96,7 +97,7 @@ double sphereHitN(const SphereUserData& data, RTCRayN* ray, unsigned N, unsigned
     if (t < 0 || !data.shape->alpha) return t;
     const Vec3f p = o + d * float(t);
     // Each root decides apart, as the far side of a sphere does for pbrt-v4's spawned ray.
-    if (alphaKeepsHit(*data.shape, Sphere::uvAt(normalize(p - s.center)), o, d, unsigned(root)))
+    if (alphaKeepsHit(*data.shape, Sphere::uvAt(normalize(p - s.center)), float(t), o, d, unsigned(root)))
       return t;
     tNear = t;
   }

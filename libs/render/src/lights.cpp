@@ -27,7 +27,7 @@ struct DiffuseEmission {
   bool twoSided = false;
   const FloatTexture* alpha = nullptr;
   Rgb L(const SurfaceInteraction& si, const Vec3f& w, float) const {
-    if (alpha && !alphaKeeps(alpha->evaluate(si.uv), hashValues(floatPairBits(si.p.x, si.p.y),
+    if (alpha && !alphaKeeps(alpha->evaluate({si.uv, si.p, w, si.n}), hashValues(floatPairBits(si.p.x, si.p.y),
                                                                 floatPairBits(si.p.z, 0), 0, 0)))
       return {};
     return twoSided || dot(si.n, w) > 0 ? Le : Rgb();

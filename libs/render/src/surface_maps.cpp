@@ -32,9 +32,12 @@ Vec2f bumpSteps(const SurfacePartials& d, const std::array<Vec3f, 2>& dpdxy) {
 
 Vec3f bumpedNormal(const FloatTexture& displacement, const SurfaceInteraction& si,
                    const SurfacePartials& d, Vec2f steps) {
-  const float h = displacement.evaluate(si.uv);
-  const float hu = displacement.evaluate({si.uv.x + steps.x, si.uv.y});
-  const float hv = displacement.evaluate({si.uv.x, si.uv.y + steps.y});
+  // As pbrt-v4, the shifted lookups move the point along dp/du (dp/dv) with the uv.
+  const float h = displacement.evaluate({si.uv, si.p, {}, si.n});
+  const float hu = displacement.evaluate(
+      {{si.uv.x + steps.x, si.uv.y}, si.p + d.dpdus * steps.x, {}, si.n});
+  const float hv = displacement.evaluate(
+      {{si.uv.x, si.uv.y + steps.y}, si.p + d.dpdvs * steps.y, {}, si.n});
   // p' = p + h ns: dp'/du = dp/du + dh/du ns + h dns/du (and v).
   const Vec3f dpdu = d.dpdus + si.ns * ((hu - h) / steps.x) + d.dndus * h;
   const Vec3f dpdv = d.dpdvs + si.ns * ((hv - h) / steps.y) + d.dndvs * h;
@@ -43,7 +46,7 @@ Vec3f bumpedNormal(const FloatTexture& displacement, const SurfaceInteraction& s
 
 Vec3f normalMappedNormal(const RgbTexture& normalMap, const SurfaceInteraction& si,
                          const SurfacePartials& d) {
-  const Rgb c = normalMap.evaluate(si.uv);
+  const Rgb c = normalMap.evaluate({si.uv, si.p, {}, si.n});
   const Vec3f local = normalize(Vec3f(2 * c.r - 1, 2 * c.g - 1, 2 * c.b - 1));
   const Vec3f x = normalize(d.dpdus), z = si.ns, y = cross(z, x);
   return orientedShadingNormal(x * local.x + y * local.y + z * local.z, si);
