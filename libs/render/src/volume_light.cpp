@@ -318,6 +318,14 @@ float volumeLightEta(const AreaLightSpec& spec, const Shape& shape) {
     throw InputError(shape.where,
                      "AreaLightSource \"volume\" (" + spec.where.str() +
                          ") needs a \"dielectric\" or \"interface\" material on its shape");
+  // Le_s refracts with the interpolated normals; a bump or normal map would bend the camera's
+  // rays one way and the light's chain another.
+  if (shape.material->mapsNormals())
+    throw InputError(spec.where,
+                     "AreaLightSource \"volume\" does not support a bump or normal "
+                     "map on its glass (\"displacement\" or \"normalmap\" of the "
+                     "Material at " +
+                         shape.material->where.str() + ")");
   // Le_s follows smooth refraction and mirror reflections; rough glass would need the
   // microfacet BSDF inside the chain, which it does not model, so it is refused (also a
   // roughness texture, which varies over the surface).
@@ -327,14 +335,6 @@ float volumeLightEta(const AreaLightSpec& spec, const Shape& shape) {
                      "dielectric (Material at " + shape.material->where.str() +
                          ") is rough: the VolumeLight refracts through smooth glass only; "
                          "remove its \"float roughness\" (or uroughness, vroughness)");
-  // Le_s refracts with the interpolated normals; a bump or normal map would bend the camera's
-  // rays one way and the light's chain another.
-  if (shape.material->mapsNormals())
-    throw InputError(spec.where,
-                     "AreaLightSource \"volume\" does not support a bump or normal "
-                     "map on its glass (\"displacement\" or \"normalmap\" of the "
-                     "Material at " +
-                         shape.material->where.str() + ")");
   return dielectric->eta;
 }
 
