@@ -100,6 +100,8 @@ std::string world(const std::string& shapes) {
          "vscale\" 4 \"rgb tex1\" [0.9 0.9 0.9] \"rgb tex2\" [0.1 0.1 0.5]\n"
          "MakeNamedMaterial \"checks\" \"string type\" \"diffuse\" \"texture reflectance\" "
          "\"checkerboard\"\n"
+         "Texture \"ripple\" \"float\" \"bilerp\" \"float v00\" 0 \"float v01\" 0.05 "
+         "\"float v10\" 0.1 \"float v11\" 0.02\n"
          "AttributeBegin\n"
          "  AreaLightSource \"diffuse\" \"rgb L\" [1 1 1] \"float scale\" 6\n"
          "  Shape \"trianglemesh\" \"integer indices\" [0 1 2 0 2 3]\n"
@@ -204,6 +206,21 @@ double divergence(const std::vector<Object>& objects, const std::vector<Object>&
 // Without refraction the paths stay the same: the images agree to float round-off.
 TEST(Instances, RenderTheSameImageAsSpelledOutCopies) {
   EXPECT_LT(divergence(props(false), props(false)), 1e-6);
+}
+
+// A bump-mapped quad (a smooth displacement: a discontinuous one would turn round-off into
+// other normals): its partial derivatives must be carried from the object's space to the
+// world's as the hit is, or rotated and scaled instances shade as if unrotated.
+TEST(Instances, BumpMappedInstancesShadeAsSpelledOutCopies) {
+  const std::vector<Object> bumpy = {
+      {"bumpy", "",
+       "Material \"diffuse\" \"rgb reflectance\" [0.7 0.7 0.7] \"texture displacement\" "
+       "\"ripple\"\n"
+       "Shape \"trianglemesh\" \"point3 P\" [-0.5 0 0  0.5 0 0  0.5 1 0  -0.5 1 0]\n"
+       "  \"integer indices\" [0 1 2 0 2 3] \"point2 uv\" [0 0 1 0 1 1 0 1]\n",
+       {"Translate -0.6 0 1\nRotate 50 0 1 0\nScale 1.3 1.3 1.3\n",
+        "Translate 0.9 0 1.5\nRotate -70 1 1 0\n"}}};
+  EXPECT_LT(divergence(bumpy, bumpy), 1e-6);
 }
 
 // Chains of refractions in the glass spheres amplify round-off until some paths take other ways

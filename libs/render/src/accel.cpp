@@ -290,6 +290,22 @@ SurfaceInteraction Accel::interaction(const RayHit& hit, const Vec3f& o, const V
   return si;
 }
 
+SurfacePartials Accel::partials(const RayHit& hit, const SurfaceInteraction& si) const {
+  const Shape& s = shape(hit);
+  if (hit.instance == kNoInstance) return s.partials(hit.prim, si);
+  const Transform& worldFromObject = (*instances_)[hit.instance].worldFromObject;
+  const Transform objectFromWorld = worldFromObject.inverse();
+  SurfaceInteraction local = si;
+  local.p = objectFromWorld.point(si.p);
+  local.n = normalize(objectFromWorld.normal(si.n));
+  local.ns = normalize(objectFromWorld.normal(si.ns));
+  SurfacePartials d = s.partials(hit.prim, local);
+  // Tangents as vectors; the normal's derivatives through the inverse transpose, as pbrt-v4.
+  for (Vec3f* v : {&d.dpdu, &d.dpdv, &d.dpdus, &d.dpdvs}) *v = worldFromObject.vector(*v);
+  for (Vec3f* n : {&d.dndus, &d.dndvs}) *n = worldFromObject.normal(*n);
+  return d;
+}
+
 Accel::~Accel() = default;
 
 void* Accel::embreeScene() const { return impl_->scene; }

@@ -65,6 +65,9 @@ class Accel {
   // The world-space surface point of a hit of the ray o + t d (see Shape::interaction).
   SurfaceInteraction interaction(const RayHit& hit, const Vec3f& o, const Vec3f& d,
                                  bool withUv = true) const;
+  // The shape's partial derivatives at `si` (a world-space interaction of `hit`), in world space:
+  // an instanced shape's are taken in its object space and carried over.
+  SurfacePartials partials(const RayHit& hit, const SurfaceInteraction& si) const;
   // The RTCScene, for benchmarks that trace bare rays against the same scene.
   void* embreeScene() const;
 

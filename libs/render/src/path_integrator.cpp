@@ -160,7 +160,7 @@ Rgb PathIntegrator::Li(Vec3f origin, Vec3f dir, PixelSampler& sampler, RayCounte
     const MaterialContext context{si.uv, si.p, wo, si.n};
     const Material& material = shape.material->resolve(context);
     if (material.mapsNormals())
-      si.ns = mappedShadingNormal(material, si, shape.partials(hit.prim, si),
+      si.ns = mappedShadingNormal(material, si, scene_.accel->partials(hit, si),
                                   footprint_.dpdxy(si.p, si.n));
     const Bxdf bxdf = material.bxdf(context);
     const Bsdf bsdf(bxdf, si.ns);
